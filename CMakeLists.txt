@@ -88,6 +88,7 @@ file(READ ${CAMSIM_DEFAULT_YAML} CAMSIM_DEFAULT_YAML_TEXT)
 configure_file(cmake/default_config.cpp.in ${CMAKE_BINARY_DIR}/generated/default_config.cpp @ONLY)
 configure_file(cmake/version.h.in ${CMAKE_BINARY_DIR}/generated/version.h @ONLY)
 
+add_subdirectory(core)
 add_subdirectory(scene)
 add_subdirectory(optics)
 add_subdirectory(sensor)

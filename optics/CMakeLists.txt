@@ -1,3 +1,2 @@
 add_library(camsim_optics STATIC camera.cpp diffraction.cpp)
-target_link_libraries(camsim_optics PUBLIC camsim_scene)
-target_link_libraries(camsim_optics PRIVATE opencv_core)
+target_link_libraries(camsim_optics PUBLIC camsim_core glm::glm PRIVATE opencv_core)

@@ -9,7 +9,7 @@
 #include <limits>
 #include <optional>
 
-#include "scene/spectrum.h"
+#include "core/spectrum.h"
 
 namespace camsim {
 

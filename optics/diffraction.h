@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "scene/spectrum.h"
+#include "core/spectrum.h"
 
 namespace camsim {
 

@@ -5,9 +5,9 @@
 #include <cstdint>
 #include <glm/vec3.hpp>
 
-#include "scene/sampler.h"
+#include "core/sampler.h"
 #include "scene/scene.h"
-#include "scene/spectrum.h"
+#include "core/spectrum.h"
 
 namespace camsim {
 

@@ -6,7 +6,7 @@
 #include <limits>
 
 #include "scene/scene_desc.h"
-#include "scene/spectrum.h"
+#include "core/spectrum.h"
 
 namespace camsim {
 

@@ -4,7 +4,7 @@
 #include <glm/vec3.hpp>
 
 #include "scene/scene_desc.h"
-#include "scene/spectrum.h"
+#include "core/spectrum.h"
 #include "scene/texture.h"
 
 namespace camsim {

@@ -10,7 +10,7 @@
 #include "scene/light.h"
 #include "scene/material.h"
 #include "scene/scene_desc.h"
-#include "scene/spectrum.h"
+#include "core/spectrum.h"
 #include "scene/texture.h"
 
 namespace camsim {

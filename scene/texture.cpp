@@ -1,6 +1,6 @@
 #include "scene/texture.h"
 
-#include "scene/colour_chart.h"
+#include "core/colour_chart.h"
 
 #include <algorithm>
 #include <cmath>

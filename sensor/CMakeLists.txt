@@ -1,2 +1,2 @@
 add_library(camsim_sensor STATIC sensor.cpp)
-target_link_libraries(camsim_sensor PUBLIC camsim_scene PRIVATE TBB::tbb)
+target_link_libraries(camsim_sensor PUBLIC camsim_core PRIVATE TBB::tbb)

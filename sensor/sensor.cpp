@@ -7,9 +7,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "scene/sampler.h"
-#include "scene/units.h"
-#include "sensor/random_variates.h"
+#include "core/sampler.h"
+#include "core/units.h"
+#include "core/random_variates.h"
 
 namespace camsim {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "scene/spectrum.h"
+#include "core/spectrum.h"
 
 namespace camsim {
 

@@ -12,7 +12,7 @@
 #include <stdexcept>
 
 #include "generated/version.h"
-#include "scene/spectrum.h"
+#include "core/spectrum.h"
 #include "sensor/sensor.h"
 #include "sim/output_dir.h"
 #include "sim/plot.h"

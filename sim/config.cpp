@@ -16,9 +16,9 @@
 #include <sstream>
 
 #include "scene/geometry.h"
-#include "scene/photometry.h"
+#include "core/photometry.h"
 #include "scene/scene.h"
-#include "scene/units.h"
+#include "core/units.h"
 
 namespace camsim {
 

@@ -11,7 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "generated/version.h"
-#include "scene/photometry.h"
+#include "core/photometry.h"
 #include "sim/exr_io.h"
 #include "sim/output_dir.h"
 

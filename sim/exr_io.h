@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "scene/spectrum.h"
+#include "core/spectrum.h"
 #include "sim/render.h"
 
 namespace camsim {

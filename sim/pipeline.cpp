@@ -9,7 +9,7 @@
 #include "generated/version.h"
 #include "optics/camera.h"
 #include "optics/diffraction.h"
-#include "scene/photometry.h"
+#include "core/photometry.h"
 #include "scene/scene.h"
 #include "sim/exr_io.h"
 #include "sim/output_dir.h"

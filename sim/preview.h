@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "scene/spectrum.h"
+#include "core/spectrum.h"
 #include "sim/render.h"
 
 namespace camsim {

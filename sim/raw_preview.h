@@ -5,7 +5,7 @@
 #include <array>
 #include <string>
 
-#include "scene/spectrum.h"
+#include "core/spectrum.h"
 #include "sensor/sensor.h"
 
 namespace camsim {

@@ -10,7 +10,7 @@
 #include <limits>
 #include <numeric>
 
-#include "scene/sampler.h"
+#include "core/sampler.h"
 
 namespace camsim {
 

@@ -23,11 +23,11 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "scene/sampler.h"
+#include "core/sampler.h"
 #include "sensor/sensor.h"
 #include "sim/config.h"
 #include "sim/default_config.h"
-#include "scene/photometry.h"
+#include "core/photometry.h"
 #include "sim/exr_io.h"
 #include "sim/output_dir.h"
 #include "sim/pipeline.h"

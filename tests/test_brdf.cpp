@@ -6,7 +6,7 @@
 
 #include "scene/geometry.h"
 #include "scene/material.h"
-#include "scene/sampler.h"
+#include "core/sampler.h"
 
 namespace camsim {
 namespace {

@@ -2,7 +2,7 @@
 // size order, with indirect light, MIS and textures in play.
 #include <gtest/gtest.h>
 
-#include "scene/sampler.h"
+#include "core/sampler.h"
 #include "sim/default_config.h"
 #include "test_util.h"
 

@@ -15,7 +15,7 @@
 
 #include <fmt/format.h>
 
-#include "scene/photometry.h"
+#include "core/photometry.h"
 #include "sensor/sensor.h"
 #include "sim/cam/camera.h"
 #include "sim/cam/sim_camera.h"

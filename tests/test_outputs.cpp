@@ -12,7 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "scene/geometry.h"
-#include "scene/photometry.h"
+#include "core/photometry.h"
 #include "scene/texture.h"
 #include "sim/exr_io.h"
 #include "sim/pipeline.h"
@@ -215,8 +215,8 @@ materials:
 
 }  // namespace camsim
 
-#include "scene/colour_chart.h"
-#include "scene/spectrum.h"
+#include "core/colour_chart.h"
+#include "core/spectrum.h"
 
 namespace camsim {
 

@@ -8,8 +8,8 @@
 #include <numeric>
 #include <vector>
 
-#include "scene/sampler.h"
-#include "sensor/random_variates.h"
+#include "core/sampler.h"
+#include "core/random_variates.h"
 #include "sensor/sensor.h"
 
 namespace camsim {

@@ -3,9 +3,9 @@
 
 #include <cmath>
 
-#include "scene/photometry.h"
-#include "scene/spectrum.h"
-#include "scene/units.h"
+#include "core/photometry.h"
+#include "core/spectrum.h"
+#include "core/units.h"
 #include "test_util.h"
 
 namespace camsim {

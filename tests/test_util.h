@@ -11,10 +11,10 @@
 #include <string>
 
 #include "optics/camera.h"
-#include "scene/colour_chart.h"
+#include "core/colour_chart.h"
 #include "scene/integrator.h"
 #include "scene/scene.h"
-#include "scene/spectrum.h"
+#include "core/spectrum.h"
 #include "sim/config.h"
 #include "sim/render.h"
 

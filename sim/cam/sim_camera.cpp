@@ -12,8 +12,8 @@
 #include <deque>
 #include <thread>
 
-#include "scene/cie_tables.h"
-#include "scene/photometry.h"
+#include "core/cie_tables.h"
+#include "core/photometry.h"
 #include "sensor/sensor.h"
 #include "sim/pipeline.h"
 #include "sim/raw_preview.h"

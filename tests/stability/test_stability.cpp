@@ -23,8 +23,8 @@
 #include "sensor/sensor.h"
 #include "sim/config.h"
 #include "sim/pipeline.h"
-#include "scene/photometry.h"
-#include "scene/spectrum.h"
+#include "core/photometry.h"
+#include "core/spectrum.h"
 
 namespace camsim {
 namespace {

@@ -1,6 +1,6 @@
-#include "scene/photometry.h"
+#include "core/photometry.h"
 
-#include "scene/units.h"
+#include "core/units.h"
 
 namespace camsim {
 

@@ -1,5 +1,5 @@
 // ColorChecker Classic spectral reflectances, Ohta (1997), every 10 nm from 380 to 730 nm.
-#include "scene/colour_chart.h"
+#include "core/colour_chart.h"
 
 namespace camsim::chart {
 

@@ -1,6 +1,6 @@
 // CIE 1931 2° standard observer and illuminant D65, 5 nm steps, 380–780 nm (CIE 015:2018
 // tables 1 and 2 as published by the CIE; the ȳ column is the photopic luminous efficiency V(λ)).
-#include "scene/cie_tables.h"
+#include "core/cie_tables.h"
 
 namespace camsim::cie {
 

@@ -1,7 +1,7 @@
 // Photometric ↔ radiometric conversion with the CIE photopic curve V(λ) and 683 lm/W.
 #pragma once
 
-#include "scene/spectrum.h"
+#include "core/spectrum.h"
 
 namespace camsim {
 

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "scene/sampler.h"
+#include "core/sampler.h"
 
 namespace camsim {
 

@@ -1,11 +1,11 @@
-#include "scene/spectrum.h"
+#include "core/spectrum.h"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
-#include "scene/cie_tables.h"
-#include "scene/units.h"
+#include "core/cie_tables.h"
+#include "core/units.h"
 
 namespace camsim {
 

@@ -1,0 +1,10 @@
+# core: what every stage shares and nothing that traces rays — spectra and the CIE tables,
+# photometry and units, the counter-based sampler and the random variates.
+add_library(camsim_core STATIC
+  cie_tables.cpp
+  colour_chart.cpp
+  photometry.cpp
+  spectrum.cpp
+)
+target_include_directories(camsim_core PUBLIC ${CMAKE_SOURCE_DIR} ${RANDOM123_INCLUDE_DIR})
+target_link_libraries(camsim_core PUBLIC glm::glm)

@@ -92,6 +92,7 @@ add_subdirectory(core)
 add_subdirectory(scene)
 add_subdirectory(optics)
 add_subdirectory(sensor)
+add_subdirectory(render)
 add_subdirectory(sim)
 
 add_subdirectory(examples)

@@ -14,15 +14,63 @@
 #include <string>
 #include <vector>
 
-#include "optics/camera.h"
-#include "scene/scene.h"
+#include "render/camera_packet.h"
+#include "render/frame_job.h"
 #include "sim/config.h"
 #include "sim/default_config.h"
-#include "sim/render.h"
+#include "sim/frame.h"
 
 using namespace camsim;
 
 namespace {
+
+/// \brief One camera ray as the renderer traces it (float, as Embree sees it).
+struct CameraRay {
+  glm::vec3 origin, direction;
+  uint8_t packetStart;  ///< 1 where a new packet of kPacketSize begins
+};
+
+// Calls f(packet) for every camera packet of a frame, in the renderer's order (tile, sample,
+// packet), on this thread: the renderer's own camera-ray path.
+template <class F>
+void forEachCameraPacket(const FrameJob& job, F&& f) {
+  const Camera& camera = *job.camera;
+  const CameraRayGenerator gen(camera, job.sampling.seed, job.sampling.spp);
+  std::vector<uint32_t> rotation;
+  CameraPacket cp;
+  for (const Tile& t : makeTiles(camera.intrinsics().width, camera.intrinsics().height, job.sampling.tileSize)) {
+    gen.strataRotation(t, rotation);
+    for (int s = 0; s < job.sampling.spp; ++s)
+      for (int k0 = 0; k0 < t.pixels(); k0 += kPacketSize) {
+        gen.fill(t, k0, s, rotation.data(), cp);
+        f(cp);
+      }
+  }
+}
+
+// The renderer's camera rays, in its order: the input of the raw-Embree variants.
+std::vector<CameraRay> cameraRays(const FrameJob& job) {
+  std::vector<CameraRay> rays;
+  forEachCameraPacket(job, [&](const CameraPacket& cp) {
+    for (int i = 0; i < cp.lanes; ++i)
+      rays.push_back({{cp.rh.ray.org_x[i], cp.rh.ray.org_y[i], cp.rh.ray.org_z[i]},
+                      {cp.rh.ray.dir_x[i], cp.rh.ray.dir_y[i], cp.rh.ray.dir_z[i]},
+                      static_cast<uint8_t>(i == 0)});
+  });
+  return rays;
+}
+
+// Generates and traces the renderer's camera rays on this thread, without shading; returns the
+// hits. With trace = false it only generates them (to measure generation alone).
+uint64_t traceCameraRays(const FrameJob& job, bool trace = true) {
+  EmbreeScene::setFlushDenormals();
+  uint64_t hits = 0;
+  forEachCameraPacket(job, [&](CameraPacket& cp) {
+    if (trace) CameraRayGenerator::trace(*job.scene, cp);
+    for (int i = 0; i < cp.lanes; ++i) hits += cp.rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+  });
+  return hits;
+}
 
 double seconds(const std::chrono::steady_clock::time_point& t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -94,17 +142,12 @@ int main(int argc, char** argv) {
   const Config cfg = configPath.empty()
                          ? parseConfig(defaultConfigYaml(), "<built-in default.yaml>", ".", {})
                          : loadConfigFile(configPath, {});
-  const WavelengthGrid grid(cfg.render.wavelengthMin_nm, cfg.render.wavelengthMax_nm,
-                            cfg.render.bands ? cfg.render.bands : (sceneIsGrey(cfg.scene) ? 1 : 16));
-  const Scene scene(cfg.scene, grid);
-  const Camera camera(cfg.camera, cfg.focalPlane, grid);
-  RenderSettings rs;
-  rs.spp = spp;
-  rs.seed = cfg.render.seed;
-  rs.tileSize = cfg.render.tileSize_px;
-  const std::vector<CameraRay> rays = cameraRays(scene, camera, rs);
+  FrameJob job = makeFrameJob(cfg);
+  job.sampling.spp = spp;
+  const Camera& camera = *job.camera;
+  const std::vector<CameraRay> rays = cameraRays(job);
   EmbreeScene::setFlushDenormals();
-  const RTCScene raw = scene.embree().handle();
+  const RTCScene raw = job.scene->embree().handle();
 
   struct Row {
     const char* name;
@@ -119,7 +162,7 @@ int main(int argc, char** argv) {
   // Interleave the variants so that clock drift and other load affect them alike.
   for (int r = 0; r < repeats; ++r) {
     auto t0 = std::chrono::steady_clock::now();
-    camsimRow.hits = traceCameraRays(scene, camera, rs);
+    camsimRow.hits = traceCameraRays(job);
     camsimRow.best = std::min(camsimRow.best, seconds(t0));
     t0 = std::chrono::steady_clock::now();
     single.hits = rawSingle(raw, rays);
@@ -131,7 +174,7 @@ int main(int argc, char** argv) {
     p16.hits = rawPackets<16, RTCRayHit16>(raw, rays, rtcIntersect16);
     p16.best = std::min(p16.best, seconds(t0));
     t0 = std::chrono::steady_clock::now();
-    gen.hits = traceCameraRays(scene, camera, rs, false);
+    gen.hits = traceCameraRays(job, false);
     gen.best = std::min(gen.best, seconds(t0));
   }
   const double n = static_cast<double>(rays.size());

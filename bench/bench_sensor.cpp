@@ -37,18 +37,25 @@ int main(int argc, char** argv) {
   d.blackLevel_DN = 64.0;
   const size_t n = static_cast<size_t>(W) * H;
   // A ramp of irradiance from dark to saturation, so every Poisson regime is exercised.
-  std::vector<float> E(n * bands);
+  IrradianceImage image;
+  image.width = W, image.height = H, image.bands = bands;
+  std::vector<float>& E = image.E;
+  E.resize(n * bands);
   for (size_t p = 0; p < n; ++p)
     for (int b = 0; b < bands; ++b) E[p * bands + b] = static_cast<float>(2e-2 * (p % W) / W / bands);
   const auto t0 = std::chrono::steady_clock::now();
-  const Sensor sensor(d, grid, W, H, 3.45e-6 * 3.45e-6);
+  PixelArray pixels;
+  pixels.width = W;
+  pixels.height = H;
+  pixels.pitchX_m = pixels.pitchY_m = 3.45e-6;
+  const Sensor sensor(d, pixels, grid);
   const double setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::vector<float> copy(E.size());
   double bestSensor = 1e30, bestCopy = 1e30;
   uint64_t check = 0;
   for (int r = 0; r < repeats; ++r) {
     auto t = std::chrono::steady_clock::now();
-    const RawFrame f = sensor.expose(E.data(), 100 + r, threads, nullptr);
+    const RawFrame f = exposeFrame(sensor, image, 100 + r, threads).raw;
     bestSensor = std::min(bestSensor, std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count());
     check += f.dn[n / 2];
     t = std::chrono::steady_clock::now();

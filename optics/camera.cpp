@@ -11,20 +11,8 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 }
 
-void cropToRoi(const CameraDesc& camera, const FocalPlaneDesc& plane, CameraDesc& roiCamera,
-               FocalPlaneDesc& roiPlane) {
-  roiCamera = camera;
-  roiPlane = plane;
-  if (!plane.hasRoi()) return;
-  const glm::dvec2 c = camera.principalPoint_px.value_or(glm::dvec2(0.5 * (plane.width - 1), 0.5 * (plane.height - 1)));
-  roiCamera.principalPoint_px = c - glm::dvec2(plane.roiX0, plane.roiY0);
-  roiPlane.width = plane.roiWidth;
-  roiPlane.height = plane.roiHeight;
-  roiPlane.roiX0 = roiPlane.roiY0 = roiPlane.roiWidth = roiPlane.roiHeight = 0;
-}
-
-Camera::Camera(const CameraDesc& cam, const FocalPlaneDesc& plane, const WavelengthGrid& grid)
-    : plane_(plane), position_(cam.position_m), fNumber_(cam.fNumber) {
+Camera::Camera(const CameraDesc& cam, const PixelArray& pixels, const WavelengthGrid& grid)
+    : pixels_(pixels), position_(cam.position_m), fNumber_(cam.fNumber) {
   axis_ = glm::normalize(cam.lookAt_m - cam.position_m);
   right_ = glm::cross(axis_, cam.up);
   const double len = glm::length(right_);
@@ -60,13 +48,15 @@ Camera::Camera(const CameraDesc& cam, const FocalPlaneDesc& plane, const Wavelen
     // A regular polygon of the circle's area: (n/2)·R²·sin(2π/n) = π·r².
     if (polygon_) polygonRadius_ = apertureRadius_ * std::sqrt(2.0 * kPi / (blades_ * std::sin(2.0 * kPi / blades_)));
   }
-  K_.width = plane.width;
-  K_.height = plane.height;
-  K_.fx = v_ / plane.pixelPitchX_m;
-  K_.fy = v_ / plane.pixelPitchY_m;
-  // OpenCV puts pixel centres at integers, so the geometric image centre is ((W−1)/2, (H−1)/2).
-  K_.cx = cam.principalPoint_px ? cam.principalPoint_px->x : 0.5 * (plane.width - 1);
-  K_.cy = cam.principalPoint_px ? cam.principalPoint_px->y : 0.5 * (plane.height - 1);
+  K_.width = pixels.imageWidth();
+  K_.height = pixels.imageHeight();
+  K_.fx = v_ / pixels.pitchX_m;
+  K_.fy = v_ / pixels.pitchY_m;
+  // OpenCV puts pixel centres at integers, so the full array's geometric centre is
+  // ((W−1)/2, (H−1)/2); a region of interest moves it by the region's origin.
+  const glm::dvec2 c = cam.principalPoint_px.value_or(glm::dvec2(0.5 * (pixels.width - 1), 0.5 * (pixels.height - 1)));
+  K_.cx = pixels.hasRoi() ? c.x - pixels.roiX0 : c.x;
+  K_.cy = pixels.hasRoi() ? c.y - pixels.roiY0 : c.y;
   T_ = cam.transmittance.bandAverages(grid);
   invFx_ = 1.0 / K_.fx;
   invFy_ = 1.0 / K_.fy;
@@ -78,17 +68,17 @@ Camera::Camera(const CameraDesc& cam, const FocalPlaneDesc& plane, const Wavelen
     // The inverse must exist over the whole field: check it on a grid of pixel positions
     // (every 4 px, coarser beyond 2048 px so that at most about 513 × 513 are checked, and the
     // borders, corners included). Unbounded, a 65536² sensor took minutes to validate.
-    const int step = std::max(4, (std::max(plane.width, plane.height) + 511) / 512);
-    for (int y = 0;; y = std::min(y + step, plane.height)) {
-      for (int x = 0;; x = std::min(x + step, plane.width)) {
+    const int step = std::max(4, (std::max(K_.width, K_.height) + 511) / 512);
+    for (int y = 0;; y = std::min(y + step, K_.height)) {
+      for (int x = 0;; x = std::min(x + step, K_.width)) {
         const double u = x - 0.5, v = y - 0.5;  // pixel corners bound the field
         glm::dvec3 d;
         if (!undistortDirection((u - K_.cx) * invFx_, (v - K_.cy) * invFy_, d))
           throw std::invalid_argument("the distortion is not invertible at pixel (" + std::to_string(u) + ", " +
                                       std::to_string(v) + "): the mapping folds or does not converge there");
-        if (x == plane.width) break;
+        if (x == K_.width) break;
       }
-      if (y == plane.height) break;
+      if (y == K_.height) break;
     }
   }
 }

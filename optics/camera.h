@@ -9,21 +9,10 @@
 #include <limits>
 #include <optional>
 
+#include "core/pixel_array.h"
 #include "core/spectrum.h"
 
 namespace camsim {
-
-/// \brief The focal plane: resolution, pixel pitch and the pixel's active (light-sensitive) area.
-struct FocalPlaneDesc {
-  int width = 640;
-  int height = 480;
-  double pixelPitchX_m = 3.45e-6;
-  double pixelPitchY_m = 3.45e-6;
-  double fillFactor = 1.0;  ///< active fraction of the pixel area, a centred square
-  /// Region of interest on the sensor (0 size: the whole sensor). Only these pixels render.
-  int roiX0 = 0, roiY0 = 0, roiWidth = 0, roiHeight = 0;
-  bool hasRoi() const { return roiWidth > 0; }
-};
 
 
 /// \brief Lens distortion in OpenCV's models and coefficient order: Brown–Conrady
@@ -54,11 +43,6 @@ struct CameraDesc {
   bool diffraction = false;  ///< convolve the irradiance with the stop's Airy PSF, band by band
 };
 
-/// \brief The camera and focal plane of a region of interest: the ROI's size, and the
-/// principal point moved by the ROI origin (OpenCV's convention for a cropped image).
-void cropToRoi(const CameraDesc& camera, const FocalPlaneDesc& plane, CameraDesc& roiCamera,
-               FocalPlaneDesc& roiPlane);
-
 /// \brief Pinhole intrinsics in the OpenCV convention: pixel centres at integer coordinates,
 /// x right, y down, the optical axis +z.
 struct Intrinsics {
@@ -72,10 +56,13 @@ struct Intrinsics {
 /// carries the weight A·cos⁴θ/v² of that aperture sample, so that E = ∫ L·T·cos⁴θ/v² dA.
 class Camera {
  public:
-  Camera(const CameraDesc& camera, const FocalPlaneDesc& plane, const WavelengthGrid& grid);
+  /// The image is the pixel array's region of interest (or the whole array): its intrinsics
+  /// are those of the cropped image, the principal point moved by the region's origin
+  /// (OpenCV's convention for a crop).
+  Camera(const CameraDesc& camera, const PixelArray& pixels, const WavelengthGrid& grid);
 
   const Intrinsics& intrinsics() const { return K_; }
-  const FocalPlaneDesc& focalPlane() const { return plane_; }
+  const PixelArray& pixels() const { return pixels_; }
   const glm::dvec3& position() const { return position_; }
   /// Optical axis in world space.
   const glm::dvec3& axis() const { return axis_; }
@@ -126,7 +113,7 @@ class Camera {
   void apertureSample(double u, double v, double& lx, double& ly) const;
 
   Intrinsics K_;
-  FocalPlaneDesc plane_;
+  PixelArray pixels_;
   glm::dvec3 position_, right_, down_, axis_;
   double fNumber_;
   double invFx_ = 0.0, invFy_ = 0.0;
@@ -200,7 +187,7 @@ void Camera::generate(const double* __restrict__ x, const double* __restrict__ y
   const bool infinite = std::isinf(focus_);
   for (int i = 0; i < N; ++i) {
     // Image-plane coordinates of the sample (m), upright; the sensor point sits at (−xs, −ys, −v).
-    const double xs = (x[i] - K_.cx) * plane_.pixelPitchX_m, ys = (y[i] - K_.cy) * plane_.pixelPitchY_m;
+    const double xs = (x[i] - K_.cx) * pixels_.pitchX_m, ys = (y[i] - K_.cy) * pixels_.pitchY_m;
     double lx, ly;
     apertureSample(lu[i], lv[i], lx, ly);
     // Irradiance weight of this stop sample: A·cos⁴θ/v², θ the angle of the sensor-to-stop ray.

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "core/sampler.h"
 #include "core/units.h"
@@ -42,10 +43,10 @@ double photonCount(double irradiance_W_per_m2, double wavelength_nm, double area
   return area_m2 * time_s * irradiance_W_per_m2 / photonEnergy_J;
 }
 
-Sensor::Sensor(const SensorDesc& desc, const WavelengthGrid& grid, int width, int height, double pixelArea_m2,
-               int x0, int y0, int fullWidth)
-    : desc_(desc), width_(width), height_(height), bands_(grid.bands()), x0_(x0), y0_(y0),
-      fullWidth_(fullWidth > 0 ? fullWidth : width) {
+Sensor::Sensor(const SensorDesc& desc, const PixelArray& pixels, const WavelengthGrid& grid)
+    : desc_(desc), width_(pixels.imageWidth()), height_(pixels.imageHeight()), bands_(grid.bands()),
+      x0_(pixels.roiX0), y0_(pixels.roiY0), fullWidth_(pixels.width) {
+  const double pixelArea_m2 = pixels.pixelArea_m2();
   // Per band: photons per (W/m²) are A·t·λ/(hc); weight by QE·T_IR averaged over the band with
   // λ inside the integral (the band's irradiance is taken as flat within it).
   const double hc = units::kPlanck_Js * units::kSpeedOfLight_mps;
@@ -64,7 +65,7 @@ Sensor::Sensor(const SensorDesc& desc, const WavelengthGrid& grid, int width, in
     weights_.push_back(w);
   }
   if (desc_.noise.dark) darkElectrons_ = desc_.darkCurrentAtTemperature_e_per_s() * desc_.exposureTime_s;
-  const size_t n = static_cast<size_t>(width) * height;
+  const size_t n = static_cast<size_t>(width_) * height_;
   // Fixed pattern: a property of this sensor instance, drawn once from the sensor seed.
   if (desc_.noise.prnu && desc_.prnu > 0.0) prnuGain_.resize(n);
   if (desc_.noise.dsnu && desc_.dsnu_e > 0.0) dsnu_.resize(n);
@@ -108,6 +109,28 @@ std::vector<std::string> Sensor::stages() const {
   if (desc_.noise.rowColumn && (desc_.rowNoise_e > 0.0 || desc_.columnNoise_e > 0.0)) s.push_back("row_column_noise");
   s.insert(s.end(), {"gain", "black_level", "adc"});
   return s;
+}
+
+NoiseBudget Sensor::noiseBudget(double fraction) const {
+  NoiseBudget b;
+  b.fraction = fraction;
+  for (int y = 0; y < 2; ++y)
+    for (int x = 0; x < 2; ++x) b.channelTile[y * 2 + x] = channelAt(x, y);
+  b.electronsPerIrradiance = weights_;
+  b.darkElectrons = darkElectrons_;
+  const double read = desc_.noise.read ? desc_.readNoise_e : 0.0;
+  b.readVariance_e2 = read * read;
+  return b;
+}
+
+ExposedFrame exposeFrame(const Sensor& sensor, const IrradianceImage& image, uint64_t frameSeed, int threads,
+                         bool electrons) {
+  if (image.width != sensor.width() || image.height != sensor.height() || image.bands != sensor.bands() ||
+      image.E.size() != image.pixels() * static_cast<size_t>(image.bands))
+    throw std::invalid_argument("exposeFrame: the irradiance image does not fit the sensor");
+  ExposedFrame f;
+  f.raw = sensor.expose(image.E.data(), frameSeed, threads, electrons ? &f.electrons : nullptr);
+  return f;
 }
 
 RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::vector<float>* meanElectrons) const {

@@ -7,6 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "core/irradiance_image.h"
+#include "core/noise_budget.h"
+#include "core/pixel_array.h"
 #include "core/spectrum.h"
 
 namespace camsim {
@@ -66,10 +69,10 @@ double photonCount(double irradiance_W_per_m2, double wavelength_nm, double area
 /// \brief A sensor instance: its per-band responses and fixed pattern are computed once here.
 class Sensor {
  public:
-  /// (x0, y0, fullWidth) place a region of interest on the full sensor: the CFA phase, the
-  /// fixed pattern and the noise keys follow the full sensor's pixel coordinates.
-  Sensor(const SensorDesc& desc, const WavelengthGrid& grid, int width, int height, double pixelArea_m2,
-         int x0 = 0, int y0 = 0, int fullWidth = 0);
+  /// The sensor of `desc` over the pixel array's region of interest (or the whole array), for
+  /// irradiance on `grid`. The CFA phase, the fixed pattern and the noise keys follow the full
+  /// array's pixel coordinates, so a region's frame is the crop of the full frame.
+  Sensor(const SensorDesc& desc, const PixelArray& pixels, const WavelengthGrid& grid);
 
   const SensorDesc& desc() const { return desc_; }
   /// CFA channel (0 = R or mono, 1 = G, 2 = B) at pixel (x, y).
@@ -80,8 +83,13 @@ class Sensor {
   double meanDarkElectrons() const { return darkElectrons_; }
   /// \brief Exposes one frame: band irradiance E[(y·W + x)·bands + b] in W/m² → DN. Temporal
   /// noise is keyed by (frameSeed, pixel). meanElectrons, when given, receives the expected
-  /// electrons per pixel before noise (ground truth).
+  /// electrons per pixel before noise (ground truth). Callers use exposeFrame.
   RawFrame expose(const float* E, uint64_t frameSeed, int threads, std::vector<float>* meanElectrons) const;
+  /// The data a render needs to sample to a noise budget of `fraction` against this sensor.
+  NoiseBudget noiseBudget(double fraction) const;
+  int width() const { return width_; }
+  int height() const { return height_; }
+  int bands() const { return bands_; }
   /// The terms of the chain that run, in order (metadata).
   std::vector<std::string> stages() const;
   /// Electrons per band per unit irradiance of each channel: A·t·(1/Δλ)∫λ·QE·T_IR dλ/(hc).
@@ -100,5 +108,16 @@ class Sensor {
   std::vector<float> prnuGain_, dsnu_;
   double tukeyInvStd_ = 1.0;
 };
+
+/// \brief A raw frame and, when asked for, the expected electrons per pixel before noise.
+struct ExposedFrame {
+  RawFrame raw;
+  std::vector<float> electrons;  ///< photo + dark electrons per pixel (empty unless asked for)
+};
+
+/// \brief The sensor stage: exposes an irradiance image (its size and bands must be the
+/// sensor's; std::invalid_argument otherwise) with temporal noise keyed by frameSeed.
+ExposedFrame exposeFrame(const Sensor& sensor, const IrradianceImage& image, uint64_t frameSeed, int threads,
+                         bool electrons = false);
 
 }  // namespace camsim

@@ -10,10 +10,10 @@ add_library(camsim_sim STATIC
   output_dir.cpp
   plot.cpp
   pipeline.cpp
+  frame.cpp
   preview.cpp
   progress.cpp
   raw_preview.cpp
-  render.cpp
   sweep.cpp
   ${CMAKE_BINARY_DIR}/generated/default_config.cpp
 )
@@ -21,7 +21,7 @@ target_include_directories(camsim_sim PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_
 # Sensor presets given by a relative path are also looked up in the shipped configs/.
 target_compile_definitions(camsim_sim PRIVATE CAMSIM_CONFIG_DIR="${CMAKE_SOURCE_DIR}/configs")
 target_link_libraries(camsim_sim
-  PUBLIC camsim_optics camsim_sensor camsim_scene nlohmann_json::nlohmann_json
+  PUBLIC camsim_render camsim_sensor nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp fmt::fmt spdlog::spdlog TBB::tbb OpenEXR::OpenEXR opencv_core opencv_imgcodecs opencv_imgproc)
 
 if(CAMSIM_HAVE_LIBCAMERA)

@@ -56,15 +56,19 @@ Line fitLine(const std::vector<double>& x, const std::vector<double>& y, const s
 class Rig {
  public:
   Rig(const Config& cfg, const CharacterizeOptions& o) : cfg_(cfg), o_(o), grid_(o.wavelength_nm - 0.5, o.wavelength_nm + 0.5, 1) {
-    const FocalPlaneDesc& fp = cfg.focalPlane;
-    fullW_ = fp.width;
+    const PixelArray& fp = cfg.pixels;
     w_ = o.size_px > 0 ? std::min(o.size_px, fp.width) : fp.width;
     h_ = o.size_px > 0 ? std::min(o.size_px, fp.height) : fp.height;
     x0_ = ((fp.width - w_) / 2) & ~1;
     y0_ = ((fp.height - h_) / 2) & ~1;
-    area_ = fp.pixelPitchX_m * fp.pixelPitchY_m;
-    light_.assign(static_cast<size_t>(w_) * h_, 0.0f);
-    dark_.assign(light_.size(), 0.0f);
+    area_ = fp.pixelArea_m2();
+    // The analysed region, read out as a region of interest of the full array.
+    region_ = fp;
+    region_.roiX0 = x0_, region_.roiY0 = y0_, region_.roiWidth = w_, region_.roiHeight = h_;
+    for (IrradianceImage* field : {&light_, &dark_}) {
+      field->width = w_, field->height = h_, field->bands = 1;
+      field->E.assign(static_cast<size_t>(w_) * h_, 0.0f);
+    }
     const Sensor probe = sensorAt(1.0);
     const auto& wts = probe.electronsPerIrradiance();
     for (int c = 1; c < static_cast<int>(wts.size()); ++c)
@@ -77,14 +81,14 @@ class Rig {
   Sensor sensorAt(double t) const {
     SensorDesc d = cfg_.sensor;
     d.exposureTime_s = t;
-    return Sensor(d, grid_, w_, h_, area_, x0_, y0_, fullW_);
+    return Sensor(d, region_, grid_);
   }
   void setIrradiance(double E) {
     E_ = E;
-    std::fill(light_.begin(), light_.end(), static_cast<float>(E));
+    std::fill(light_.E.begin(), light_.E.end(), static_cast<float>(E));
   }
   RawFrame shoot(const Sensor& s, bool lit) {
-    return s.expose(lit ? light_.data() : dark_.data(), mix(o_.seed * 0x100000001b3ull + frame_++), o_.threads, nullptr);
+    return exposeFrame(s, lit ? light_ : dark_, mix(o_.seed * 0x100000001b3ull + frame_++), o_.threads).raw;
   }
   double mean(const RawFrame& f) const {
     double s = 0;
@@ -109,7 +113,7 @@ class Rig {
     return cfg_.sensor.qe[channel_].eval(nm) * cfg_.sensor.irCut.eval(nm);
   }
 
-  int w_ = 0, h_ = 0, x0_ = 0, y0_ = 0, fullW_ = 0, channel_ = 0;
+  int w_ = 0, h_ = 0, x0_ = 0, y0_ = 0, channel_ = 0;
   double area_ = 0, E_ = 0;
   std::vector<size_t> mask_;
 
@@ -117,7 +121,8 @@ class Rig {
   const Config& cfg_;
   const CharacterizeOptions& o_;
   WavelengthGrid grid_;
-  std::vector<float> light_, dark_;
+  PixelArray region_;
+  IrradianceImage light_, dark_;
   uint64_t frame_ = 0;
 };
 

@@ -22,9 +22,6 @@
 
 namespace camsim {
 
-/// The bands the render will use: render.bands, or 1 for a grey scene, else 16.
-int bandsOf(const Config& cfg);
-
 using nlohmann::json;
 
 Override parseOverride(const std::string& arg) {
@@ -556,7 +553,7 @@ class Parser {
     parseObjects(r.child("objects"), out["objects"], cfg.scene);
     parseLights(r.child("lights"), out["lights"], cfg.scene);
     parseCamera(r.child("camera"), out["camera"], cfg.camera);
-    parseSensor(r.child("sensor"), out["sensor"], cfg.focalPlane, cfg.sensor, cfg.sensorEnabled);
+    parseSensor(r.child("sensor"), out["sensor"], cfg.pixels, cfg.sensor, cfg.sensorEnabled);
     checkPrincipalPoint(cfg);
     checkMemory(cfg, top);
     checkDistortion(cfg);
@@ -933,7 +930,9 @@ class Parser {
   void checkDistortion(const Config& cfg) {
     if (!distortion_) return;
     try {
-      const Camera probe(cfg.camera, cfg.focalPlane, WavelengthGrid());
+      PixelArray full = cfg.pixels;  // the whole field, whatever the region of interest
+      full.roiX0 = full.roiY0 = full.roiWidth = full.roiHeight = 0;
+      const Camera probe(cfg.camera, full, WavelengthGrid());
     } catch (const std::invalid_argument& e) {
       distortion_->fail(e.what());
     }
@@ -948,12 +947,12 @@ class Parser {
     if (physical > 0 && bytes > 0.9 * physical && bytes <= limit)
       at.fail(fmt::format("a {}×{} frame needs about {:.1f} GiB ({} bands), more than 90 % of this machine's {:.1f} GiB; "
                           "use a region of interest (sensor.roi_px) or fewer bands",
-                          cfg.focalPlane.width, cfg.focalPlane.height, bytes / 1073741824.0, bandsOf(cfg),
+                          cfg.pixels.width, cfg.pixels.height, bytes / 1073741824.0, bandsOf(cfg),
                           physical / 1073741824.0));
     if (bytes <= limit) return;
     at.fail(fmt::format("a {}×{} frame needs about {:.1f} GiB ({} bands), more than render.memory_limit_MiB = {:g} "
                         "({:.1f} GiB); use a region of interest (sensor.roi_px), fewer bands, or raise the limit",
-                        cfg.focalPlane.width, cfg.focalPlane.height, bytes / 1073741824.0, bandsOf(cfg),
+                        cfg.pixels.width, cfg.pixels.height, bytes / 1073741824.0, bandsOf(cfg),
                         cfg.render.memoryLimit_MiB, limit / 1073741824.0));
   }
 
@@ -961,13 +960,13 @@ class Parser {
   void checkPrincipalPoint(const Config& cfg) {
     if (!principalPoint_ || !cfg.camera.principalPoint_px) return;
     const glm::dvec2 p = *cfg.camera.principalPoint_px;
-    const int W = cfg.focalPlane.width, H = cfg.focalPlane.height;
+    const int W = cfg.pixels.width, H = cfg.pixels.height;
     if (p.x < -0.5 || p.x > W - 0.5 || p.y < -0.5 || p.y > H - 0.5)
       principalPoint_->fail(fmt::format("({}, {}) lies outside the {}×{} sensor ([-0.5, {}] × [-0.5, {}] px)", p.x, p.y,
                                         W, H, W - 0.5, H - 0.5));
   }
 
-  void parseSensor(const CNode& n, json& out, FocalPlaneDesc& f, SensorDesc& sd, bool& enabled) {
+  void parseSensor(const CNode& n, json& out, PixelArray& f, SensorDesc& sd, bool& enabled) {
     MapReader r(n, out);
     const CNode preset = r.child("preset");
     if (preset.present()) {
@@ -1021,11 +1020,11 @@ class Parser {
     if (pitch.present() && size.present()) size.fail("give pixel_pitch_um or sensor_size_mm, not both");
     if (size.present()) {
       const auto s = r.vector<2>("sensor_size_mm", {0, 0}, kPositive);
-      f.pixelPitchX_m = units::mmToM(s[0]) / f.width;
-      f.pixelPitchY_m = units::mmToM(s[1]) / f.height;
+      f.pitchX_m = units::mmToM(s[0]) / f.width;
+      f.pitchY_m = units::mmToM(s[1]) / f.height;
     } else {
-      const double p = r.number("pixel_pitch_um", f.pixelPitchX_m * 1e6, Range{1e-3, 1e5, true, false});
-      f.pixelPitchX_m = f.pixelPitchY_m = units::umToM(p);
+      const double p = r.number("pixel_pitch_um", f.pitchX_m * 1e6, Range{1e-3, 1e5, true, false});
+      f.pitchX_m = f.pitchY_m = units::umToM(p);
     }
     f.fillFactor = r.number("fill_factor", f.fillFactor, Range{0.0, 1.0, true, false});
     const CNode roi = r.child("roi_px");
@@ -1217,7 +1216,7 @@ int bandsOf(const Config& cfg) {
   return cfg.render.bands ? cfg.render.bands : (sceneIsGrey(cfg.scene) ? 1 : 16); }
 
 double estimatedMemoryBytes(const Config& cfg) {
-  const FocalPlaneDesc& f = cfg.focalPlane;
+  const PixelArray& f = cfg.pixels;
   const double pixels = static_cast<double>(f.hasRoi() ? f.roiWidth : f.width) * (f.hasRoi() ? f.roiHeight : f.height);
   // The irradiance image (bands + variance, depth, normal, ids, spp: 4 bytes each) twice over
   // (the render's and the EXR writer's planar copy), the raw frame, the mean electrons and the

@@ -51,7 +51,7 @@ struct Config {
   std::string source;  ///< the config's file name, or "<built-in default>"
   RenderDesc render;
   CameraDesc camera;
-  FocalPlaneDesc focalPlane;
+  PixelArray pixels;  ///< the sensor's pixels, shared by the optics and the sensor
   SensorDesc sensor;
   bool sensorEnabled = true;  ///< run the sensor stage after the render
   SceneDesc scene;
@@ -72,6 +72,9 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
                    const std::vector<Override>& overrides);
 /// Reads and parses a config file.
 Config loadConfigFile(const std::string& path, const std::vector<Override>& overrides);
+
+/// The bands the render will use: render.bands, or 1 for a grey scene, else 16.
+int bandsOf(const Config& cfg);
 
 /// Indirect bounces the scene needs when render.max_bounces is auto.
 int resolveMaxBounces(const Config& cfg);

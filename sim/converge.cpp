@@ -13,6 +13,7 @@
 #include "generated/version.h"
 #include "core/photometry.h"
 #include "sim/exr_io.h"
+#include "sim/frame.h"
 #include "sim/output_dir.h"
 
 namespace camsim {
@@ -90,9 +91,12 @@ void plotConvergence(const std::string& path, const std::vector<ConvergeRow>& ro
 
 ConvergeResult runConverge(const Config& cfg, const ConvergeOptions& opts) {
   const auto t0 = std::chrono::steady_clock::now();
-  PreparedRender prep = prepareRender(cfg, opts.threads);
-  const int W = prep.plane.width, H = prep.plane.height, bands = prep.grid.bands();
-  (void)bands;
+  // The sample loop's own error is measured: at fixed spp, without a noise budget (which would
+  // pick the spp itself) and without the focal-plane optics.
+  FrameJob job = makeFrameJob(cfg);
+  job.noiseBudget = NoiseBudget{};
+  job.diffraction = false;
+  const int W = job.camera->intrinsics().width, H = job.camera->intrinsics().height, bands = job.grid().bands();
   // The reference: a given irradiance.exr of the same size and bands, or a long render.
   ConvergeResult result;
   // Compared per pixel on the total irradiance (the sum over bands), the quantity whose
@@ -125,19 +129,18 @@ ConvergeResult runConverge(const Config& cfg, const ConvergeOptions& opts) {
     if (const auto v = exr.channels.find("var.E"); v != exr.channels.end())
       for (size_t p = 0; p < ref.size(); ++p) refVar[p] = v->second[p];
   } else {
-    RenderSettings rs = prep.settings;
+    FrameJob reference = job;
     result.referenceSpp = defaultReferenceSpp(opts.maxSpp);
-    rs.spp = result.referenceSpp;
-    rs.seed = prep.settings.seed + 1000003;
-    RenderStats st;
-    const IrradianceImage img = renderIrradiance(*prep.scene, *prep.camera, rs, st);
+    reference.sampling.spp = result.referenceSpp;
+    reference.sampling.seed = job.sampling.seed + 1000003;
+    const IrradianceImage img = renderFrame(reference, opts.threads).image;
     ref.resize(img.pixels());
     refVar.resize(img.pixels());
     for (size_t p = 0; p < img.pixels(); ++p) {
       ref[p] = img.totalIrradiance(p);
       refVar[p] = img.variance[p];
     }
-    writeIrradianceExr(out->stage("reference.exr"), img, prep.grid, photopicWeights(prep.grid), opts.threads);
+    writeIrradianceExr(out->stage("reference.exr"), img, job.grid(), photopicWeights(job.grid()), opts.threads);
   }
   double refMean = 0.0, refNoise = 0.0;
   for (size_t p = 0; p < ref.size(); ++p) {
@@ -148,10 +151,11 @@ ConvergeResult runConverge(const Config& cfg, const ConvergeOptions& opts) {
   refNoise /= std::max<size_t>(1, ref.size());  // the reference's own mean squared error, removed below
 
   for (int spp = 1; spp <= opts.maxSpp; spp *= 2) {
-    RenderSettings rs = prep.settings;
-    rs.spp = spp;
-    RenderStats st;
-    const IrradianceImage img = renderIrradiance(*prep.scene, *prep.camera, rs, st);
+    FrameJob at = job;
+    at.sampling.spp = spp;
+    const RenderedFrame frame = renderFrame(at, opts.threads);
+    const IrradianceImage& img = frame.image;
+    const RenderStats& st = frame.stats;
     double se = 0.0, sumErr = 0.0;
     for (size_t p = 0; p < ref.size(); ++p) {
       const double d = img.totalIrradiance(p) - ref[p];
@@ -201,7 +205,7 @@ ConvergeResult runConverge(const Config& cfg, const ConvergeOptions& opts) {
   meta["resolved_config"] = *cfg.resolved;
   meta["reference"] = opts.referencePath
                           ? json{{"file", *opts.referencePath}}
-                          : json{{"file", "reference.exr"}, {"spp", result.referenceSpp}, {"seed", prep.settings.seed + 1000003},
+                          : json{{"file", "reference.exr"}, {"spp", result.referenceSpp}, {"seed", job.sampling.seed + 1000003},
                                  {"rule", "4x the largest spp, at least 256, seed + 1000003"}};
   meta["fit"] = {{"rows", "spp >= 4"},
                  {"slope_relative_rmse_vs_seconds", result.slopeTime},

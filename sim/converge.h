@@ -7,7 +7,6 @@
 #include <vector>
 
 #include "sim/config.h"
-#include "sim/pipeline.h"
 
 namespace camsim {
 

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "core/spectrum.h"
-#include "sim/render.h"
+#include "core/irradiance_image.h"
 
 namespace camsim {
 

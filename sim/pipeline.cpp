@@ -7,46 +7,22 @@
 #include <spdlog/spdlog.h>
 
 #include "generated/version.h"
-#include "optics/camera.h"
-#include "optics/diffraction.h"
 #include "core/photometry.h"
-#include "scene/scene.h"
+#include "render/frame_job.h"
+#include "sensor/sensor.h"
 #include "sim/exr_io.h"
+#include "sim/frame.h"
 #include "sim/output_dir.h"
 #include "sim/preview.h"
+#include "sim/progress.h"
 #include "sim/raw_preview.h"
-#include "sensor/sensor.h"
-#include "sim/render.h"
+#include "sim/stage_clock.h"
 
 namespace camsim {
 
 using nlohmann::json;
 
 namespace {
-
-class StageClock {
- public:
-  explicit StageClock(json& stages) : stages_(stages) {}
-  template <class F>
-  auto run(const std::string& name, F&& f) {
-    const auto t0 = std::chrono::steady_clock::now();
-    if constexpr (std::is_void_v<decltype(f())>) {
-      f();
-      record(name, t0);
-    } else {
-      auto r = f();
-      record(name, t0);
-      return r;
-    }
-  }
-  void add(const std::string& name, double seconds) { stages_.push_back({{"stage", name}, {"seconds", seconds}}); }
-
- private:
-  void record(const std::string& name, std::chrono::steady_clock::time_point t0) {
-    add(name, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  }
-  json& stages_;
-};
 
 std::unique_ptr<OutputDir> openOutput(const std::string& dir) {
   try {
@@ -77,24 +53,17 @@ void finishRun(json& meta, StageClock& clock, OutputDir& out, const RunOptions& 
 }
 
 // The sensor stage on band irradiance E: raw.png, preview.png, electrons.exr, metadata.
-void runSensorStage(const Config& cfg, const float* E, const WavelengthGrid& grid, int threads,
+void runSensorStage(const Config& cfg, const IrradianceImage& image, const WavelengthGrid& grid, int threads,
                     OutputDir& out, StageClock& clock, json& meta, json& outputs,
-                    std::unique_ptr<Sensor> prebuilt = nullptr) {
-  const FocalPlaneDesc& full = cfg.focalPlane;
-  CameraDesc roiCamera;
-  FocalPlaneDesc fp;
-  cropToRoi(cfg.camera, full, roiCamera, fp);
-  const uint64_t frameSeed = cfg.sensor.frameSeed.value_or(cfg.render.seed);
-  std::unique_ptr<Sensor> sensor = std::move(prebuilt);
+                    std::shared_ptr<const Sensor> sensor = nullptr) {
+  const uint64_t frameSeed = frameSeedOf(cfg);
   if (!sensor)
-    clock.run("sensor_setup", [&] {
-      sensor = std::make_unique<Sensor>(cfg.sensor, grid, fp.width, fp.height, fp.pixelPitchX_m * fp.pixelPitchY_m,
-                                        full.roiX0, full.roiY0, full.width);
-    });
-  std::vector<float> meanE;
-  const RawFrame raw = clock.run("sensor_expose", [&] {
-    return sensor->expose(E, frameSeed, threads, cfg.output.electronsExr ? &meanE : nullptr);
+    clock.run("sensor_setup", [&] { sensor = std::make_shared<const Sensor>(cfg.sensor, cfg.pixels, grid); });
+  const ExposedFrame exposed = clock.run("sensor_expose", [&] {
+    return exposeFrame(*sensor, image, frameSeed, threads, cfg.output.electronsExr);
   });
+  const RawFrame& raw = exposed.raw;
+  const std::vector<float>& meanE = exposed.electrons;
   if (cfg.output.rawPng) {
     clock.run("write_raw", [&] { writeRawPng(out.stage("raw.png"), raw); });
     outputs.push_back("raw.png");
@@ -109,7 +78,7 @@ void runSensorStage(const Config& cfg, const float* E, const WavelengthGrid& gri
   }
   if (cfg.output.electronsExr) {
     clock.run("write_electrons", [&] {
-      writeScalarExr(out.stage("electrons.exr"), fp.width, fp.height, meanE, "electrons",
+      writeScalarExr(out.stage("electrons.exr"), raw.width, raw.height, meanE, "electrons",
                      "expected electrons per pixel before noise (photo + dark), e-");
     });
     outputs.push_back("electrons.exr");
@@ -157,61 +126,7 @@ void runSensorStage(const Config& cfg, const float* E, const WavelengthGrid& gri
       {"SensorTemperature", d.temperature_C}};
 }
 
-WavelengthGrid chooseGrid(const Config& cfg) {
-  int bands = cfg.render.bands;
-  if (bands == 0) bands = sceneIsGrey(cfg.scene) ? 1 : 16;
-  return WavelengthGrid(cfg.render.wavelengthMin_nm, cfg.render.wavelengthMax_nm, bands);
-}
-
 }  // namespace
-
-PreparedRender prepareRender(const Config& cfg, int threads) {
-  PreparedRender p;
-  p.grid = chooseGrid(cfg);
-  // Scene build errors (unreadable meshes, textures) are user errors: nothing is written yet.
-  try {
-    p.scene = std::make_unique<Scene>(cfg.scene, p.grid);
-  } catch (const std::runtime_error& e) {
-    throw ConfigError(fmt::format("{}: {}", cfg.source, e.what()));
-  }
-  // A region of interest renders only its pixels, with the principal point moved accordingly.
-  CameraDesc camDesc;
-  cropToRoi(cfg.camera, cfg.focalPlane, camDesc, p.plane);
-  p.camera = std::make_unique<Camera>(camDesc, p.plane, p.grid);
-  RenderSettings& rs = p.settings;
-  rs.spp = cfg.render.spp;
-  rs.seed = cfg.render.seed;
-  rs.threads = threads;
-  rs.tileSize = cfg.render.tileSize_px;
-  rs.integrator.maxBounces = resolveMaxBounces(cfg);
-  rs.integrator.rouletteDepth = cfg.render.rouletteDepth;
-  rs.roiX0 = cfg.focalPlane.roiX0;
-  rs.roiY0 = cfg.focalPlane.roiY0;
-  rs.roiFullWidth = cfg.focalPlane.width;
-  rs.targetRelativeError = cfg.render.targetRelativeError;
-  rs.maxSpp = cfg.render.maxSpp;
-  rs.maxSeconds = cfg.render.maxSeconds;
-  return p;
-}
-
-std::unique_ptr<Sensor> attachNoiseBudget(const Config& cfg, PreparedRender& prep, NoiseBudget& budget) {
-  if (cfg.render.noiseBudget <= 0.0) return nullptr;
-  const FocalPlaneDesc& plane = prep.plane;
-  auto sensor = std::make_unique<Sensor>(cfg.sensor, prep.grid, plane.width, plane.height,
-                                         plane.pixelPitchX_m * plane.pixelPitchY_m, cfg.focalPlane.roiX0,
-                                         cfg.focalPlane.roiY0, cfg.focalPlane.width);
-  budget.fraction = cfg.render.noiseBudget;
-  budget.sensor = sensor.get();
-  prep.settings.noiseBudget = &budget;
-  return sensor;
-}
-
-void applyFocalPlaneOptics(const Config& cfg, const PreparedRender& prep, IrradianceImage& img) {
-  // The Airy pattern of the stop at the working f-number, per band (off unless asked for).
-  if (!cfg.camera.diffraction) return;
-  applyDiffraction(img.E, img.width, img.height, prep.grid, prep.camera->workingFNumber(), prep.plane.pixelPitchX_m,
-                   prep.plane.pixelPitchY_m);
-}
 
 RunSummary runRender(const Config& cfg, const RunOptions& opts) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -222,38 +137,31 @@ RunSummary runRender(const Config& cfg, const RunOptions& opts) {
   StageClock clock(stages);
   clock.add("config", opts.configSeconds);
 
-  PreparedRender prep = clock.run("scene_build", [&] { return prepareRender(cfg, opts.threads); });
-  const WavelengthGrid& grid = prep.grid;
-  const Camera& camera = *prep.camera;
-  const FocalPlaneDesc& plane = prep.plane;
-  RenderSettings& rs = prep.settings;
-  std::unique_ptr<Scene>& scene = prep.scene;
+  // The render job; with a noise budget also the sensor, before the render.
+  std::shared_ptr<const Sensor> budgetSensor;
+  const FrameJob job = makeFrameJob(cfg, &clock, &budgetSensor);
+  const WavelengthGrid& grid = job.grid();
+  const Camera& camera = *job.camera;
+  const SamplingSettings& rs = job.sampling;
 
   std::unique_ptr<OutputDir> outPtr = openOutput(opts.outDir);
   OutputDir& out = *outPtr;
-  RenderStats stats;
-  const int tileCount = ((plane.width + rs.tileSize - 1) / rs.tileSize) * ((plane.height + rs.tileSize - 1) / rs.tileSize);
-  // A noise budget needs the sensor before the render: its noise sets how long to sample.
-  std::unique_ptr<Sensor> budgetSensor;
-  NoiseBudget budget;
-  if (cfg.render.noiseBudget > 0.0) clock.run("sensor_setup", [&] { budgetSensor = attachNoiseBudget(cfg, prep, budget); });
-  Progress progress("render", static_cast<uint64_t>(tileCount), Progress::stderrIsTty());
-  rs.progress = &progress;
-  IrradianceImage img = clock.run("render", [&] { return renderIrradiance(*scene, camera, rs, stats); });
+  Progress progress("render", static_cast<uint64_t>(job.tileCount()), Progress::stderrIsTty());
+  const RenderedFrame frame = renderFrame(job, opts.threads, [&](uint64_t tiles, uint64_t samples) {
+    progress.advance(tiles, samples);
+  });
   progress.finish();
-  rs.progress = nullptr;
-  if (cfg.camera.diffraction) {
-    // The Airy pattern of the stop at the working f-number, per band (off unless asked for).
-    clock.run("diffraction", [&] { applyFocalPlaneOptics(cfg, prep, img); });
-  }
+  clock.add(frame.stages);
+  const IrradianceImage& img = frame.image;
+  const RenderStats& stats = frame.stats;
   const BandValues photopic = photopicWeights(grid);
   json outputs = json::array();
   if (cfg.output.irradianceExr) {
-    clock.run("write_exr", [&] { writeIrradianceExr(out.stage("irradiance.exr"), img, grid, photopic, rs.threads); });
+    clock.run("write_exr", [&] { writeIrradianceExr(out.stage("irradiance.exr"), img, grid, photopic, opts.threads); });
     outputs.push_back("irradiance.exr");
   }
   if (cfg.sensorEnabled) {
-    runSensorStage(cfg, img.E.data(), grid, rs.threads, out, clock, meta, outputs, std::move(budgetSensor));
+    runSensorStage(cfg, img, grid, opts.threads, out, clock, meta, outputs, std::move(budgetSensor));
   } else if (cfg.output.previewPng) {
     clock.run("preview", [&] { writePreviewPng(out.stage("preview.png"), img, grid); });
     outputs.push_back("preview.png");
@@ -275,9 +183,9 @@ RunSummary runRender(const Config& cfg, const RunOptions& opts) {
   meta["intrinsics"] = {
       {"convention", "OpenCV: pixel centres at integer coordinates, x right, y down, z forward"},
       {"width", K.width}, {"height", K.height}, {"fx", K.fx}, {"fy", K.fy}, {"cx", K.cx}, {"cy", K.cy},
-      {"roi_px", cfg.focalPlane.hasRoi() ? json{cfg.focalPlane.roiX0, cfg.focalPlane.roiY0, cfg.focalPlane.roiWidth,
-                                                cfg.focalPlane.roiHeight}
-                                          : json{0, 0, cfg.focalPlane.width, cfg.focalPlane.height}},
+      {"roi_px", cfg.pixels.hasRoi() ? json{cfg.pixels.roiX0, cfg.pixels.roiY0, cfg.pixels.roiWidth,
+                                                cfg.pixels.roiHeight}
+                                          : json{0, 0, cfg.pixels.width, cfg.pixels.height}},
       {"camera_matrix", {{K.fx, 0.0, K.cx}, {0.0, K.fy, K.cy}, {0.0, 0.0, 1.0}}},
       {"distortion_model", [&] {
          switch (cfg.camera.distortion.model) {
@@ -293,12 +201,12 @@ RunSummary runRender(const Config& cfg, const RunOptions& opts) {
   meta["camera"] = {{"model", camera.samplesAperture() ? "thin_lens" : "pinhole"},
                     {"focal_length_m", cfg.camera.focalLength_m},
                     {"f_number", camera.fNumber()},
-                    {"pixel_pitch_m", {cfg.focalPlane.pixelPitchX_m, cfg.focalPlane.pixelPitchY_m}},
-                    {"fill_factor", cfg.focalPlane.fillFactor},
+                    {"pixel_pitch_m", {cfg.pixels.pitchX_m, cfg.pixels.pitchY_m}},
+                    {"fill_factor", cfg.pixels.fillFactor},
                     {"image_distance_m", camera.imageDistance_m()}};
   if (camera.samplesAperture()) {
     // Depth of field for a circle of confusion of two pixel pitches.
-    const double coc = 2.0 * std::max(cfg.focalPlane.pixelPitchX_m, cfg.focalPlane.pixelPitchY_m);
+    const double coc = 2.0 * std::max(cfg.pixels.pitchX_m, cfg.pixels.pitchY_m);
     json& c = meta["camera"];
     c["focus_distance_m"] = std::isinf(camera.focusDistance_m()) ? json("infinity") : json(camera.focusDistance_m());
     c["magnification"] = camera.magnification();
@@ -325,10 +233,10 @@ RunSummary runRender(const Config& cfg, const RunOptions& opts) {
                              {"upper_nm", upper}};
   meta["sampling"] = {{"spp", rs.spp},
                       {"seed", rs.seed},
-                      {"threads", rs.threads},
+                      {"threads", opts.threads},
                       {"max_bounces", rs.integrator.maxBounces},
                       {"max_bounces_source", cfg.render.maxBounces < 0 ? "auto" : "render.max_bounces"},
-                      {"mis", scene->hasSampledEmitters()},
+                      {"mis", job.scene->hasSampledEmitters()},
                       {"indirect", rs.integrator.maxBounces > 0}};
   if (!img.spp.empty()) {
     uint32_t lo = ~0u, hi = 0;
@@ -345,7 +253,7 @@ RunSummary runRender(const Config& cfg, const RunOptions& opts) {
       if (m == 0.0 || std::sqrt(img.variance[p]) <= rs.targetRelativeError * m) ++reached;
     }
     const double renderSeconds = stats.seconds;
-    meta["sampling"]["adaptive"] = {{"criterion", rs.noiseBudget ? "noise budget" : "target relative error"},
+    meta["sampling"]["adaptive"] = {{"criterion", job.noiseBudget.enabled() ? "noise budget" : "target relative error"},
                                     {"noise_budget", cfg.render.noiseBudget},
                                     {"target_relative_error", rs.targetRelativeError},
                                     {"estimated_seconds_at_fixed_spp_max", mean > 0 ? renderSeconds * hi / mean : 0.0},
@@ -355,7 +263,7 @@ RunSummary runRender(const Config& cfg, const RunOptions& opts) {
                                     {"max_seconds", rs.maxSeconds},
                                     {"stopped_by", stats.adaptiveStop},
                                     {"spp_min", lo}, {"spp_mean", mean}, {"spp_max", hi},
-                                    {"fraction_of_pixels_at_target", rs.noiseBudget || !img.pixels() ? json(nullptr) : json(static_cast<double>(reached) / img.pixels())},
+                                    {"fraction_of_pixels_at_target", job.noiseBudget.enabled() || !img.pixels() ? json(nullptr) : json(static_cast<double>(reached) / img.pixels())},
                                     {"spp_map", "irradiance.exr channel spp"}};
   }
   meta["rays"] = {{"camera", stats.rays.camera},
@@ -429,18 +337,23 @@ RunSummary runExpose(const Config& cfg, const std::string& exrPath, const RunOpt
       throw ConfigError(fmt::format("{}: channel E.b{:02d} is missing (the header lists {} bands)", exrPath, b, bands));
   if (exr.channels.count(fmt::format("E.b{:02d}", bands)))
     throw ConfigError(fmt::format("{}: more E.bNN channels than the {} bands its header lists", exrPath, bands));
-  const int expectW = cfg.focalPlane.hasRoi() ? cfg.focalPlane.roiWidth : cfg.focalPlane.width;
-  const int expectH = cfg.focalPlane.hasRoi() ? cfg.focalPlane.roiHeight : cfg.focalPlane.height;
+  const int expectW = cfg.pixels.hasRoi() ? cfg.pixels.roiWidth : cfg.pixels.width;
+  const int expectH = cfg.pixels.hasRoi() ? cfg.pixels.roiHeight : cfg.pixels.height;
   if (exr.width != expectW || exr.height != expectH)
     throw ConfigError(fmt::format("{}: the image is {}x{} px but sensor.{} is [{}, {}]", exrPath, exr.width, exr.height,
-                                  cfg.focalPlane.hasRoi() ? "roi_px size" : "resolution_px", expectW, expectH));
+                                  cfg.pixels.hasRoi() ? "roi_px size" : "resolution_px", expectW, expectH));
   const WavelengthGrid grid(lowerIt->second.front(), upperIt->second.back(), bands);
   for (int b = 0; b < bands; ++b)
     if (std::abs(grid.lower_nm(b) - lowerIt->second[b]) > 1e-3 || std::abs(grid.upper_nm(b) - upperIt->second[b]) > 1e-3)
       throw ConfigError(fmt::format("{}: the bands are not an even split of {}–{} nm", exrPath,
                                     lowerIt->second.front(), upperIt->second.back()));
   const size_t n = static_cast<size_t>(exr.width) * exr.height;
-  std::vector<float> E(n * bands);
+  IrradianceImage image;
+  image.width = exr.width;
+  image.height = exr.height;
+  image.bands = bands;
+  std::vector<float>& E = image.E;
+  E.resize(n * bands);
   for (int b = 0; b < bands; ++b) {
     const auto& ch = exr.channels.at(fmt::format("E.b{:02d}", b));
     for (size_t p = 0; p < n; ++p) {
@@ -455,7 +368,7 @@ RunSummary runExpose(const Config& cfg, const std::string& exrPath, const RunOpt
   json outputs = json::array();
   Config sensorCfg = cfg;
   sensorCfg.sensorEnabled = true;
-  runSensorStage(sensorCfg, E.data(), grid, opts.threads, out, clock, meta, outputs);
+  runSensorStage(sensorCfg, image, grid, opts.threads, out, clock, meta, outputs);
   outputs.push_back("metadata.json");
   meta["resolved_config"] = *cfg.resolved;
   meta["wavelength_grid"] = {{"bands", bands}, {"lower_nm", lowerIt->second}, {"upper_nm", upperIt->second},

@@ -1,14 +1,11 @@
-// The render job: config → scene and camera → irradiance → files, with per-stage timings.
+// The render and expose commands: config → frame job → irradiance → sensor → files, with
+// per-stage timings in metadata.json.
 #pragma once
 
 #include <memory>
 #include <string>
 
-#include "optics/camera.h"
-#include "scene/scene.h"
 #include "sim/config.h"
-#include "sim/render.h"
-#include "sensor/sensor.h"
 
 namespace camsim {
 
@@ -27,23 +24,6 @@ struct RunSummary {
   double meanRelativeStdError = 0.0;
   std::string outDir;
 };
-
-/// \brief A scene, camera and render settings built from a config, ready to render.
-struct PreparedRender {
-  WavelengthGrid grid;
-  std::unique_ptr<Scene> scene;
-  std::unique_ptr<Camera> camera;
-  FocalPlaneDesc plane;  ///< the rendered focal plane (the ROI when there is one)
-  RenderSettings settings;
-};
-/// Builds them; scene build errors are ConfigErrors.
-PreparedRender prepareRender(const Config& cfg, int threads);
-
-/// With render.noise_budget: builds the sensor the budget is measured against and points the
-/// render settings at it (the budget must outlive the render); otherwise returns null.
-std::unique_ptr<Sensor> attachNoiseBudget(const Config& cfg, PreparedRender& prep, NoiseBudget& budget);
-/// The focal-plane optics applied after the render (diffraction, when camera.diffraction is on).
-void applyFocalPlaneOptics(const Config& cfg, const PreparedRender& prep, IrradianceImage& img);
 
 /// Runs the render job (scene → optics → sensor unless sensor.enabled is false); throws
 /// ConfigError for user errors and writes nothing then.

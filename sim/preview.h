@@ -4,7 +4,7 @@
 #include <string>
 
 #include "core/spectrum.h"
-#include "sim/render.h"
+#include "core/irradiance_image.h"
 
 namespace camsim {
 

@@ -30,7 +30,7 @@
 #include "core/photometry.h"
 #include "sim/exr_io.h"
 #include "sim/output_dir.h"
-#include "sim/pipeline.h"
+#include "sim/frame.h"
 #include "sim/plot.h"
 #include "sim/progress.h"
 #include "sim/raw_preview.h"
@@ -476,18 +476,13 @@ SweepReport runSweep(const std::string& sweepPath, const SweepOptions& opts) {
   std::mutex mu;  // guards rep and the progress line
   SweepProgress progress(toRun, rep.pointsSkipped, Progress::stderrIsTty());
   struct Rendered {
-    PreparedRender prep;
-    IrradianceImage img;
-    RenderStats stats;
+    FrameJob job;
+    RenderedFrame frame;
   };
   auto render = [&](const Config& cfg, int threads) {
     auto r = std::make_shared<Rendered>();
-    r->prep = prepareRender(cfg, threads);
-    NoiseBudget budget;
-    const std::unique_ptr<Sensor> budgetSensor = attachNoiseBudget(cfg, r->prep, budget);
-    r->img = renderIrradiance(*r->prep.scene, *r->prep.camera, r->prep.settings, r->stats);
-    r->prep.settings.noiseBudget = nullptr;
-    applyFocalPlaneOptics(cfg, r->prep, r->img);
+    r->job = makeFrameJob(cfg);
+    r->frame = renderFrame(r->job, threads);
     std::lock_guard<std::mutex> lock(mu);
     ++rep.renders;
     return std::shared_ptr<const Rendered>(r);
@@ -498,13 +493,13 @@ SweepReport runSweep(const std::string& sweepPath, const SweepOptions& opts) {
     const Config cfg = pointConfig(sw, pt, renderSeed);
     std::shared_ptr<const Rendered> rd = shared ? shared : render(cfg, threads);
     const auto t0 = std::chrono::steady_clock::now();
-    const FocalPlaneDesc& plane = rd->prep.plane;
-    const Sensor sensor(cfg.sensor, rd->prep.grid, plane.width, plane.height, plane.pixelPitchX_m * plane.pixelPitchY_m,
-                        cfg.focalPlane.roiX0, cfg.focalPlane.roiY0, cfg.focalPlane.width);
+    const Sensor sensor(cfg.sensor, cfg.pixels, rd->job.grid());
     const uint64_t frameSeed = pt.seed;
-    std::vector<float> meanE;
-    const RawFrame a = sensor.expose(rd->img.E.data(), frameSeed, threads, sw.electronsExr ? &meanE : nullptr);
-    const RawFrame b = sensor.expose(rd->img.E.data(), frameSeed + 1, threads, nullptr);  // for temporal noise
+    const ExposedFrame exposedA = exposeFrame(sensor, rd->frame.image, frameSeed, threads, sw.electronsExr);
+    const ExposedFrame exposedB = exposeFrame(sensor, rd->frame.image, frameSeed + 1, threads);  // for temporal noise
+    const RawFrame& a = exposedA.raw;
+    const RawFrame& b = exposedB.raw;
+    const std::vector<float>& meanE = exposedA.electrons;
     const double exposeSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     // Per channel: mean DN, temporal noise from the frame pair (EMVA: σ² = var(A − B)/2,
     // which cancels fixed-pattern noise), SNR, saturated fraction.
@@ -539,15 +534,15 @@ SweepReport runSweep(const std::string& sweepPath, const SweepOptions& opts) {
                  {"saturated_fraction", static_cast<double>(sat) / n}};
       row["channels"][channelName(d.cfa, c)] = ch;
     }
-    row["render_relative_std_error"] = rd->stats.meanRelativeStdError;
+    row["render_relative_std_error"] = rd->frame.stats.meanRelativeStdError;
     row["render_shared"] = shared != nullptr;
     row["config_hash"] = configHash.at(i);
     // Wall times differ from run to run: they stay out of the row (so a summary is the same
     // however the points were run) and go to metadata.json's timing and timings.csv.
-    const json timing = {{"render_seconds", rd->stats.seconds}, {"expose_seconds", exposeSeconds}};
+    const json timing = {{"render_seconds", rd->frame.stats.seconds}, {"expose_seconds", exposeSeconds}};
     OutputDir pdir((outDir / "points" / pt.id).string());
     if (sw.rawPng) writeRawPng(pdir.stage("raw.png"), a);
-    if (sw.previewPng) writeRawPreview(pdir.stage("preview.png"), a, sensor, colourRendering(sensor, rd->prep.grid));
+    if (sw.previewPng) writeRawPreview(pdir.stage("preview.png"), a, sensor, colourRendering(sensor, rd->job.grid()));
     if (sw.electronsExr)
       writeScalarExr(pdir.stage("electrons.exr"), a.width, a.height, meanE, "electrons",
                      "expected electrons per pixel before noise (photo + dark), e-");
@@ -568,7 +563,7 @@ SweepReport runSweep(const std::string& sweepPath, const SweepOptions& opts) {
   auto saveRender = [&](const GroupWork& gw, const std::shared_ptr<const Rendered>& rd, int threads) {
     if (!sw.irradianceExr || !rd) return;
     OutputDir rdir((outDir / "renders" / fmt::format("{:016x}", fnv1a(gw.key))).string());
-    writeIrradianceExr(rdir.stage("irradiance.exr"), rd->img, rd->prep.grid, photopicWeights(rd->prep.grid), threads);
+    writeIrradianceExr(rdir.stage("irradiance.exr"), rd->frame.image, rd->job.grid(), photopicWeights(rd->job.grid()), threads);
     rdir.commit();
   };
   auto groupSetup = [&](const GroupWork& gw) {

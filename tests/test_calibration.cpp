@@ -31,7 +31,7 @@ objects: [{{shape: rectangle, size_m: [{}, {}], material: board, transform: {{ro
 lights: [{{type: environment, radiance_W_per_sr_m2: 1}}]
 )", eye.x, eye.y, eye.z, target.x, target.y, target.z, camera, kSquare, kSquaresX * kSquare, kSquaresY * kSquare));
   RenderStats st;
-  const IrradianceImage img = renderIrradiance(*b.scene, *b.camera, test::settingsFor(b), st);
+  const IrradianceImage img = test::render(b, 1, &st);
   float peak = 0.0f;
   for (float e : img.E) peak = std::max(peak, e);
   cv::Mat out(img.height, img.width, CV_8UC1);

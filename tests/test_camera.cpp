@@ -22,7 +22,7 @@ sensor: {{resolution_px: [64, 48], pixel_pitch_um: 20}}
 lights: [{{type: environment, radiance_W_per_sr_m2: {}}}]
 )", N, T, L));
   RenderStats stats;
-  const IrradianceImage img = renderIrradiance(*b.scene, *b.camera, test::settingsFor(b), stats);
+  const IrradianceImage img = test::render(b, 1, &stats);
   const Intrinsics& K = b.camera->intrinsics();
   double worst = 0.0;
   for (int y = 0; y < img.height; ++y)
@@ -58,8 +58,8 @@ sensor: {resolution_px: [16, 12], pixel_pitch_um: 20}
   const test::Built d65 = test::build(base + "lights: [{type: environment, spectrum: {cie: D65}, radiance_W_per_sr_m2: 3}]");
   ASSERT_EQ(d65.grid.bands(), 16);
   RenderStats s;
-  const IrradianceImage a = renderIrradiance(*grey.scene, *grey.camera, test::settingsFor(grey), s);
-  const IrradianceImage c = renderIrradiance(*d65.scene, *d65.camera, test::settingsFor(d65), s);
+  const IrradianceImage a = test::render(grey, 1, &s);
+  const IrradianceImage c = test::render(d65, 1, &s);
   for (size_t p = 0; p < a.pixels(); ++p) EXPECT_NEAR(c.totalIrradiance(p), a.E[p], 1e-5 * a.E[p]);
 }
 
@@ -82,7 +82,7 @@ lights: [{type: environment, radiance_W_per_sr_m2: 1}]
   const glm::dvec3 Xc(0.25 - 0.1, -(0.2 - 0.3), 0.0 + 2.0);
   const double u = K.fx * Xc.x / Xc.z + K.cx, v = K.fy * Xc.y / Xc.z + K.cy;
   RenderStats s;
-  const IrradianceImage img = renderIrradiance(*b.scene, *b.camera, test::settingsFor(b), s);
+  const IrradianceImage img = test::render(b, 1, &s);
   const int px = static_cast<int>(std::lround(u)), py = static_cast<int>(std::lround(v));
   const size_t p = static_cast<size_t>(py) * img.width + px;
   EXPECT_EQ(img.objectId[p], 1u) << "sphere expected at (" << u << ", " << v << ")";

@@ -74,8 +74,8 @@ camera: {focal_length_mm: 35}
 sensor: {resolution_px: [100, 50], sensor_size_mm: [5, 2]}
 )");
   EXPECT_DOUBLE_EQ(c.camera.focalLength_m, 0.035);
-  EXPECT_DOUBLE_EQ(c.focalPlane.pixelPitchX_m, 5e-5);
-  EXPECT_DOUBLE_EQ(c.focalPlane.pixelPitchY_m, 4e-5);
+  EXPECT_DOUBLE_EQ(c.pixels.pitchX_m, 5e-5);
+  EXPECT_DOUBLE_EQ(c.pixels.pitchY_m, 4e-5);
 }
 
 TEST(Config, BuiltInDefaultIsTheShippedFile) {

@@ -64,10 +64,9 @@ TEST(Converge, EstimatedStandardErrorMatchesTheEmpiricalErrorOverTwentySeeds) {
   std::vector<double> sum(n, 0.0), sum2(n, 0.0), est(n, 0.0);
   const int seeds = 20;
   for (int s = 1; s <= seeds; ++s) {
-    RenderSettings rs = test::settingsFor(b);
-    rs.seed = static_cast<uint64_t>(s);
-    RenderStats st;
-    const IrradianceImage img = renderIrradiance(*b.scene, *b.camera, rs, st);
+    FrameJob job = b.job;
+    job.sampling.seed = static_cast<uint64_t>(s);
+    const IrradianceImage img = test::render(job);
     for (size_t p = 0; p < n; ++p) {
       const double e = img.totalIrradiance(p);
       sum[p] += e;
@@ -102,11 +101,10 @@ objects:
 lights:
   - {type: rectangle, size_m: [2, 2], radiance_W_per_sr_m2: 5, transform: {rotate_deg: [180, 0, 0], translate_m: [-2.5, 0, 2]}}
 )");
-  RenderSettings rs = test::settingsFor(b, 2);
-  rs.targetRelativeError = b.cfg.render.targetRelativeError;
-  rs.maxSpp = b.cfg.render.maxSpp;
+  ASSERT_EQ(b.job.sampling.targetRelativeError, 0.04);
+  ASSERT_EQ(b.job.sampling.maxSpp, 4096);
   RenderStats st;
-  const IrradianceImage img = renderIrradiance(*b.scene, *b.camera, rs, st);
+  const IrradianceImage img = test::render(b, 2, &st);
   ASSERT_EQ(img.spp.size(), img.pixels());
   size_t reached = 0, lit = 0;
   double sppBright = 0, nBright = 0, sppNoisy = 0, nNoisy = 0;
@@ -131,9 +129,7 @@ lights:
   ASSERT_GT(nNoisy, 0);
   EXPECT_GT(sppNoisy / nNoisy, 2.0 * sppBright / nBright) << "noisy pixels get more samples";
   // Deterministic for any thread count (no time cap).
-  rs.threads = 1;
-  RenderStats st1;
-  const IrradianceImage one = renderIrradiance(*b.scene, *b.camera, rs, st1);
+  const IrradianceImage one = test::render(b, 1);
   EXPECT_TRUE(one.E == img.E);
   EXPECT_TRUE(one.spp == img.spp);
 }
@@ -155,7 +151,7 @@ materials: {{m: {{type: lambert, albedo: 0.5}}}}
 objects: [{{shape: rectangle, size_m: [10, 10], material: m}}]
 lights: [{{type: rectangle, size_m: [1, 1], radiance_W_per_sr_m2: {}, transform: {{rotate_deg: [180, 0, 0], translate_m: [0.5, 0, 2]}}}}]
 )", radiance));
-    const Sensor sensor(b.cfg.sensor, b.grid, 16, 12, 100e-6 * 100e-6);
+    const Sensor sensor(b.cfg.sensor, b.cfg.pixels, b.grid);
     return test::meanSpp(test::renderBudgeted(b, 0.1, sensor));
   };
   const double day = meanSpp(10.0), star = meanSpp(1e-7);
@@ -184,20 +180,21 @@ lights: [{type: environment, radiance_W_per_sr_m2: 0.005}]
 )";
   test::Built b = test::build(yaml);
   const int W = 64, H = 40;
-  const Sensor sensor(b.cfg.sensor, b.grid, W, H, 20e-6 * 20e-6);
+  const Sensor sensor(b.cfg.sensor, b.cfg.pixels, b.grid);
+  ASSERT_EQ(sensor.width(), W);
+  ASSERT_EQ(sensor.height(), H);
   const IrradianceImage budgeted = test::renderBudgeted(b, 0.3, sensor);
   const double meanSpp = test::meanSpp(budgeted);
-  RenderStats st;
-  RenderSettings longer = test::settingsFor(b, 2);
-  longer.spp = static_cast<int>(std::ceil(16 * meanSpp));
-  longer.seed = 77;
-  const IrradianceImage reference = renderIrradiance(*b.scene, *b.camera, longer, st);
+  FrameJob longer = b.job;  // fixed spp: no budget
+  longer.noiseBudget = NoiseBudget{};
+  longer.sampling.spp = static_cast<int>(std::ceil(16 * meanSpp));
+  longer.sampling.seed = 77;
+  const IrradianceImage reference = test::render(longer, 2);
   auto dnVariance = [&](const IrradianceImage& img) {
-    const RawFrame f = sensor.expose(img.E.data(), 5, 2, nullptr);
+    const RawFrame f = exposeFrame(sensor, img, 5, 2).raw;
     // Over the central 32×20 pixels, after removing the frame's smooth cos⁴ falloff by
     // subtracting the 16×-render's expected DN.
-    std::vector<float> mu;
-    sensor.expose(reference.E.data(), 5, 1, &mu);
+    const std::vector<float> mu = exposeFrame(sensor, reference, 5, 1, true).electrons;
     double s = 0, s2 = 0;
     int n = 0;
     for (int y = 10; y < 30; ++y)

@@ -9,17 +9,13 @@
 namespace camsim {
 
 TEST(Determinism, SameImageForOneAndTwoThreads) {
-  test::Built b = test::build(defaultConfigYaml());
-  b.cfg.focalPlane.width = 80;
-  b.cfg.focalPlane.height = 60;
-  b.cfg.focalPlane.pixelPitchX_m = b.cfg.focalPlane.pixelPitchY_m = 3.45e-6 * 8;
-  b.camera = std::make_unique<Camera>(b.cfg.camera, b.cfg.focalPlane, b.grid);
-  RenderSettings rs = test::settingsFor(b, 1);
-  rs.spp = 4;
+  const test::Built b = test::build(defaultConfigYaml(), {{"sensor.resolution_px", "[80, 60]", "test"},
+                                                          {"sensor.pixel_pitch_um", "27.6", "test"}});
+  FrameJob job = b.job;
+  job.sampling.spp = 4;
   RenderStats s1, s2;
-  const IrradianceImage a = renderIrradiance(*b.scene, *b.camera, rs, s1);
-  rs.threads = 2;
-  const IrradianceImage c = renderIrradiance(*b.scene, *b.camera, rs, s2);
+  const IrradianceImage a = test::render(job, 1, &s1);
+  const IrradianceImage c = test::render(job, 2, &s2);
   ASSERT_EQ(a.E.size(), c.E.size());
   EXPECT_TRUE(a.E == c.E);
   EXPECT_TRUE(a.variance == c.variance);
@@ -37,11 +33,10 @@ materials: {m: {type: lambert, albedo: 0.5}}
 objects: [{shape: rectangle, size_m: [10, 10], material: m}]
 lights: [{type: rectangle, size_m: [1, 1], radiance_W_per_sr_m2: 10, transform: {rotate_deg: [180, 0, 0], translate_m: [0, 0, 2]}}]
 )");
-  RenderSettings rs = test::settingsFor(b);
-  RenderStats s;
-  const IrradianceImage a = renderIrradiance(*b.scene, *b.camera, rs, s);
-  rs.seed = 99;
-  const IrradianceImage c = renderIrradiance(*b.scene, *b.camera, rs, s);
+  FrameJob job = b.job;
+  const IrradianceImage a = test::render(job);
+  job.sampling.seed = 99;
+  const IrradianceImage c = test::render(job);
   EXPECT_FALSE(a.E == c.E);
   double ma = 0, mc = 0;
   for (size_t p = 0; p < a.pixels(); ++p) {

@@ -107,7 +107,7 @@ objects: [{shape: rectangle, size_m: [20, 20], material: m}]
 lights: [{type: environment, radiance_W_per_sr_m2: 1}]
 )");
   RenderStats st;
-  const IrradianceImage img = renderIrradiance(*r.scene, *r.camera, test::settingsFor(r), st);
+  const IrradianceImage img = test::render(r, 1, &st);
   for (float e : img.E) ASSERT_TRUE(std::isfinite(e) && e >= 0.0f);
 }
 
@@ -128,7 +128,7 @@ materials: {m: {type: lambert, albedo: 0.5}}
     objects += fmt::format("  - {{shape: sphere, radius_m: 0.05, material: m, transform: {{translate_m: [{}, {}, {}]}}}}\n", c.x, c.y, c.z);
   const test::Built b = test::build(cam + objects);
   RenderStats st;
-  const IrradianceImage img = renderIrradiance(*b.scene, *b.camera, test::settingsFor(b), st);
+  const IrradianceImage img = test::render(b, 1, &st);
   const Pose p = poseOf(*b.camera);
   const cv::Mat dist = (cv::Mat_<double>(1, 5) << -0.3, 0.1, 0.0, 0.0, 0.0);
   std::vector<cv::Point2d> uv;

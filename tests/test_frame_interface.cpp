@@ -19,6 +19,7 @@
 #include "sensor/sensor.h"
 #include "sim/cam/camera.h"
 #include "sim/cam/sim_camera.h"
+#include "sim/frame.h"
 #include "sim/pipeline.h"
 #include "test_util.h"
 #ifdef CAMSIM_HAVE_LIBCAMERA
@@ -78,8 +79,8 @@ struct Running {
   Completions completions;
 };
 
-void startCamera(Running& r, PixelFormat format = {}) {
-  r.cam = camera();
+void startCamera(Running& r, PixelFormat format = {}, const std::string& yaml = kScene) {
+  r.cam = camera(yaml);
   ASSERT_EQ(r.cam->acquire(), 0);
   r.cfg = r.cam->generateConfiguration({StreamRole::Raw});
   ASSERT_TRUE(r.cfg);
@@ -281,20 +282,58 @@ TEST(FrameInterface, MetadataAndPixelsAreTheSensorStagesForTheAppliedSettings) {
   // The same frame from the sensor stage directly: same config, exposure, gain and frame seed.
   const Config cfg = test::configFrom(kScene, {{"sensor.exposure_time_ms", "5", "test"},
                                                {"sensor.analogue_gain", "2", "test"}});
-  PreparedRender prep = prepareRender(cfg, 2);
-  RenderStats st;
-  IrradianceImage img = renderIrradiance(*prep.scene, *prep.camera, prep.settings, st);
-  const Sensor s(cfg.sensor, prep.grid, 64, 48, prep.plane.pixelPitchX_m * prep.plane.pixelPitchY_m);
-  const RawFrame raw = s.expose(img.E.data(), cfg.render.seed + 0, 2, nullptr);
+  const FrameJob job = makeFrameJob(cfg);
+  const IrradianceImage img = renderFrame(job, 2).image;
+  const Sensor s(cfg.sensor, cfg.pixels, job.grid());
+  const RawFrame raw = exposeFrame(s, img, cfg.render.seed + 0, 2).raw;
   EXPECT_TRUE(frameOf(r, req) == raw.dn) << "the buffer holds the sensor stage's DN";
   // Lux: the 18 % grey-world illuminance that gives the mean focal-plane illuminance through the
   // camera equation, 4N²·Ē_v/(0.18·T), with N = 2.8 and T = 1 here.
-  const BandValues w = photopicWeights(prep.grid);
+  const BandValues w = photopicWeights(job.grid());
   double Ev = 0;
   for (size_t p = 0; p < img.pixels(); ++p)
-    for (int b = 0; b < prep.grid.bands(); ++b) Ev += w[b] * img.E[p * prep.grid.bands() + b];
+    for (int b = 0; b < job.grid().bands(); ++b) Ev += w[b] * img.E[p * job.grid().bands() + b];
   Ev /= img.pixels();
   EXPECT_NEAR(md.get(controls::Lux).value_or(0), 4 * 2.8 * 2.8 * Ev / 0.18, 1e-4 * 4 * 2.8 * 2.8 * Ev / 0.18);
+}
+
+TEST(FrameInterface, RenderNoiseBudgetReachesTheSimCamera) {
+  // render.noise_budget works through the frame interface: the sim camera renders the config's
+  // frame job, budget included, so its first frame is the sensor stage's frame of the budgeted
+  // render bit for bit, and not that of the fixed-spp render the budget replaces (which the
+  // frame interface used to give, ignoring the key).
+  // kScene with a budget and a small area light, whose sampling noise needs more than 2 spp.
+  const std::string yaml = R"(
+render: {spp: 2, noise_budget: 0.05, max_spp: 256}
+camera: {position_m: [0, -1.55, 0.55], look_at_m: [0, 0.1, 0.16], up: [0, 0, 1], focal_length_mm: 3.5, f_number: 2.8}
+sensor: {resolution_px: [64, 48], pixel_pitch_um: 34.5, cfa: RGGB, black_level_DN: 64, exposure_time_ms: 2}
+lights:
+  - {type: environment, radiance_W_per_sr_m2: 0.01}
+  - {type: rectangle, size_m: [0.3, 0.3], radiance_W_per_sr_m2: 0.5, transform: {rotate_deg: [90, 0, 0], translate_m: [0.8, -1, 0.6]}}
+objects: [{shape: rectangle, size_m: [3, 3], material: m, transform: {rotate_deg: [90, 0, 0], translate_m: [0, 1, 0]}}]
+materials: {m: {type: lambert, albedo: 0.5}}
+)";
+  Running r;
+  ASSERT_NO_FATAL_FAILURE(startCamera(r, {}, yaml));
+  Request* req = r.requests[0].get();
+  req->controls().set(controls::ExposureTime, int32_t{5000});
+  ASSERT_EQ(r.cam->queueRequest(req), 0);
+  ASSERT_EQ(r.completions.next(), req);
+  // The render's budget is set against the config's sensor (2 ms); the request exposes 5 ms.
+  const Config cfg = test::configFrom(yaml);
+  const FrameJob job = makeFrameJob(cfg);
+  ASSERT_TRUE(job.noiseBudget.enabled());
+  const RenderedFrame budgeted = renderFrame(job, 2);
+  FrameJob fixedJob = job;
+  fixedJob.noiseBudget = NoiseBudget{};
+  const RenderedFrame fixed = renderFrame(fixedJob, 2);
+  EXPECT_GT(test::meanSpp(budgeted.image), 4.0) << "the budget asks for more samples than spp 2 gives";
+  SensorDesc d = cfg.sensor;
+  d.exposureTime_s = 5000 * 1e-6;
+  const Sensor s(d, cfg.pixels, job.grid());
+  const std::vector<uint16_t> got = frameOf(r, req);
+  EXPECT_TRUE(got == exposeFrame(s, budgeted.image, cfg.render.seed, 2).raw.dn) << "the budgeted render's frame";
+  EXPECT_FALSE(got == exposeFrame(s, fixed.image, cfg.render.seed, 2).raw.dn) << "not the fixed-spp render's";
 }
 
 TEST(FrameInterface, MeanDnScalesLinearlyWithExposureTime) {

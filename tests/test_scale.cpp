@@ -28,7 +28,7 @@ lights: [{{type: directional, direction: [0.3, 0.4, -0.866], irradiance_W_per_m2
       fmt::arg("p", 20 * s), fmt::arg("r", 0.5 * s));
   const test::Built b = test::build(yaml);
   RenderStats st;
-  const IrradianceImage img = renderIrradiance(*b.scene, *b.camera, test::settingsFor(b), st);
+  const IrradianceImage img = test::render(b, 1, &st);
   const glm::dvec3 toLight = -glm::normalize(glm::dvec3(0.3, 0.4, -0.866));
   const glm::dvec3 centre(0, 0, 0.5 * s);
   int checked = 0, bad = 0;

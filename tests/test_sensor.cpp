@@ -11,6 +11,7 @@
 #include "core/sampler.h"
 #include "core/random_variates.h"
 #include "sensor/sensor.h"
+#include "test_util.h"
 
 namespace camsim {
 namespace {
@@ -109,7 +110,7 @@ TEST(Sensor, PhotonCountMatchesTheEmvaClosedForm) {
   SensorDesc d;
   d.qe = {Spectrum::constant(1.0)};
   d.exposureTime_s = t_ms * 1e-3;
-  const Sensor s(d, kLine, 1, 1, A_um2 * 1e-12);
+  const Sensor s(d, test::pixelArray(1, 1, A_um2 * 1e-12), kLine);
   const float E[1] = {static_cast<float>(E_uW_cm2 * 1e-2)};
   EXPECT_NEAR(s.meanPhotoElectrons(E, 0) / emva, 1.0, 1e-3);
 }
@@ -118,7 +119,7 @@ TEST(Sensor, MeanAndVarianceFollowTheLinearModelFromDarkToSaturation) {
   // μy = K(η·μp + μd) + black; σy² = K²σd² + σq² + K(μy − μy.dark), σd² = σread² + μd, σq² = 1/12.
   const SensorDesc d = testSensor();
   const int W = 64, H = 64;
-  const Sensor s(d, kLine, W, H, kArea);
+  const Sensor s(d, test::pixelArray(W, H, kArea), kLine);
   const double K = d.K(), mud = 20.0, sd2 = d.readNoise_e * d.readNoise_e + mud;
   const double darkMean = K * mud + d.blackLevel_DN;
   int levels = 0;
@@ -145,7 +146,7 @@ TEST(Sensor, PhotonTransferRecoversGainDarkNoiseAndQuantumEfficiency) {
   d.dsnu_e = 3.0;
   d.darkCurrent_e_per_s = 0.0;
   const int W = 128, H = 128;
-  const Sensor s(d, kLine, W, H, kArea);
+  const Sensor s(d, test::pixelArray(W, H, kArea), kLine);
   const std::vector<float> dark(W * H, 0.0f);
   const Stats st0 = pairStats(s.expose(dark.data(), 1, 2, nullptr), s.expose(dark.data(), 2, 2, nullptr));
   double sxx = 0, sxy = 0, spp = 0, spy = 0;
@@ -172,11 +173,11 @@ TEST(Sensor, FixedPatternIsFixedBySensorSeedAndHasItsRms) {
   d.prnu = 0.02;
   d.dsnu_e = 5.0;
   const int W = 100, H = 100;
-  const Sensor a(d, kLine, W, H, kArea), b(d, kLine, W, H, kArea);
+  const Sensor a(d, test::pixelArray(W, H, kArea), kLine), b(d, test::pixelArray(W, H, kArea), kLine);
   EXPECT_TRUE(a.prnuGain() == b.prnuGain());
   EXPECT_TRUE(a.dsnuOffset_e() == b.dsnuOffset_e());
   d.seed = 2;
-  const Sensor c(d, kLine, W, H, kArea);
+  const Sensor c(d, test::pixelArray(W, H, kArea), kLine);
   EXPECT_FALSE(a.prnuGain() == c.prnuGain());
   auto rms = [](const std::vector<float>& v, double centre) {
     double s = 0;
@@ -200,7 +201,7 @@ TEST(Sensor, FullWellAndAdcClipCleanlyAndTheMeanIsMonotone) {
   double previous = -1.0;
   for (double t : {1e-5, 1e-4, 1e-3, 3e-3, 1e-2, 3e-2, 1e-1}) {
     d.exposureTime_s = t;
-    const Sensor s(d, kLine, W, H, kArea);
+    const Sensor s(d, test::pixelArray(W, H, kArea), kLine);
     const std::vector<float> E(W * H, static_cast<float>(irradianceFor(2e5, 1.0)));
     const Stats st = stats(s.expose(E.data(), 7, 2, nullptr).dn);
     EXPECT_GE(st.mean, previous) << "t " << t;
@@ -210,7 +211,7 @@ TEST(Sensor, FullWellAndAdcClipCleanlyAndTheMeanIsMonotone) {
   EXPECT_NEAR(previous, 0.5 * 6000.0 + 100.0, 1.0);
   // With a larger well the ADC clips at 2¹² − 1.
   d.fullWell_e = 20000.0;
-  const Sensor s(d, kLine, W, H, kArea);
+  const Sensor s(d, test::pixelArray(W, H, kArea), kLine);
   const std::vector<float> E(W * H, static_cast<float>(irradianceFor(1e6, 0.1)));
   for (uint16_t v : s.expose(E.data(), 7, 2, nullptr).dn) ASSERT_EQ(v, 4095);
 }
@@ -220,7 +221,7 @@ TEST(Sensor, DirectSunSaturatesAndStarlightMatchesTheDark) {
   SensorDesc d = testSensor();
   d.exposureTime_s = 1.0;
   const int W = 16, H = 16;
-  const Sensor sun(d, kLine, W, H, kArea);
+  const Sensor sun(d, test::pixelArray(W, H, kArea), kLine);
   const std::vector<float> Esun(W * H, 40.0f);
   // The well holds 6000 e⁻ (K·FW + black = 3100 DN); read noise is added after it, in readout.
   const RawFrame f = sun.expose(Esun.data(), 3, 1, nullptr);
@@ -230,7 +231,7 @@ TEST(Sensor, DirectSunSaturatesAndStarlightMatchesTheDark) {
   // Starlight: 10⁻⁴ lx ≈ 1.5·10⁻⁷ W/m² at the scene, far less on the focal plane; 1 µs.
   d.exposureTime_s = 1e-6;
   const int n = 128;
-  const Sensor star(d, kLine, n, n, kArea);
+  const Sensor star(d, test::pixelArray(n, n, kArea), kLine);
   const std::vector<float> Estar(n * n, 1e-9f);
   std::vector<float> mean;
   const RawFrame starFrame = star.expose(Estar.data(), 4, 2, &mean);
@@ -250,7 +251,7 @@ TEST(Sensor, SameSeedsSameFrameForAnyThreadCount) {
   d.rowNoise_e = 0.5;
   d.columnNoise_e = 0.5;
   const int W = 200, H = 150;
-  const Sensor s(d, kLine, W, H, kArea);
+  const Sensor s(d, test::pixelArray(W, H, kArea), kLine);
   std::vector<float> E(W * H);
   for (size_t i = 0; i < E.size(); ++i) E[i] = static_cast<float>(irradianceFor(10.0 * (i % 1000)));
   EXPECT_TRUE(s.expose(E.data(), 5, 1, nullptr).dn == s.expose(E.data(), 5, 2, nullptr).dn);
@@ -259,7 +260,7 @@ TEST(Sensor, SameSeedsSameFrameForAnyThreadCount) {
 TEST(Sensor, AllNoiseOffIsExactAndDrawsNothing) {
   SensorDesc d = testSensor();
   d.noise = {false, false, false, false, false, false, true};
-  const Sensor s(d, kLine, 4, 4, kArea);
+  const Sensor s(d, test::pixelArray(4, 4, kArea), kLine);
   const std::vector<float> E(16, static_cast<float>(irradianceFor(2000.0)));
   const RawFrame f = s.expose(E.data(), 1, 1, nullptr), g = s.expose(E.data(), 2, 1, nullptr);
   EXPECT_TRUE(f.dn == g.dn) << "no randomness";
@@ -284,13 +285,13 @@ TEST(Sensor, BayerChannelsFollowThePattern) {
   SensorDesc d;
   d.qe = {Spectrum::constant(0.3), Spectrum::constant(0.5), Spectrum::constant(0.4)};
   d.cfa = Cfa::RGGB;
-  const Sensor rggb(d, kLine, 4, 4, kArea);
+  const Sensor rggb(d, test::pixelArray(4, 4, kArea), kLine);
   EXPECT_EQ(rggb.channelAt(0, 0), 0);
   EXPECT_EQ(rggb.channelAt(1, 0), 1);
   EXPECT_EQ(rggb.channelAt(0, 1), 1);
   EXPECT_EQ(rggb.channelAt(1, 1), 2);
   d.cfa = Cfa::GBRG;
-  const Sensor gbrg(d, kLine, 4, 4, kArea);
+  const Sensor gbrg(d, test::pixelArray(4, 4, kArea), kLine);
   EXPECT_EQ(gbrg.channelAt(0, 0), 1);
   EXPECT_EQ(gbrg.channelAt(1, 0), 2);
   EXPECT_EQ(gbrg.channelAt(0, 1), 0);

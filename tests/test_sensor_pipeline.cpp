@@ -67,7 +67,7 @@ TEST(SensorConfig, PresetsProvideDefaultsThatTheConfigOverrides) {
     f << "sensor: {preset: cam.yaml, read_noise_e: 3.0}\n";
   }
   const Config c = loadConfigFile((d / "scene.yaml").string(), {});
-  EXPECT_DOUBLE_EQ(c.focalPlane.pixelPitchX_m, 5.86e-6);
+  EXPECT_DOUBLE_EQ(c.pixels.pitchX_m, 5.86e-6);
   EXPECT_DOUBLE_EQ(c.sensor.fullWell_e, 32000.0);
   EXPECT_DOUBLE_EQ(c.sensor.readNoise_e, 3.0);
   // An error inside the preset names the preset file and its line.
@@ -92,7 +92,7 @@ TEST(SensorConfig, PresetsProvideDefaultsThatTheConfigOverrides) {
                                    parseOverride("sensor.full_well_e=20000")});
   EXPECT_DOUBLE_EQ(s.sensor.readNoise_e, 6.5);      // the preset's, not the file's 3.0
   EXPECT_DOUBLE_EQ(s.sensor.fullWell_e, 20000.0);   // --set beats the preset
-  EXPECT_DOUBLE_EQ(s.focalPlane.pixelPitchX_m, 5.86e-6);
+  EXPECT_DOUBLE_EQ(s.pixels.pitchX_m, 5.86e-6);
 }
 
 // The default scene's own sensor section does not mask a preset given on the command line:
@@ -133,9 +133,9 @@ TEST(SensorPresets, ShippedDatasheetPresetsLoadAsCited) {
     const Config cfg = parseConfig(std::string("sensor: {preset: ") + c.file + "}\n", "test.yaml",
                                    CAMSIM_SOURCE_DIR "/configs", {});
     const SensorDesc& s = cfg.sensor;
-    EXPECT_NEAR(cfg.focalPlane.pixelPitchX_m, c.pitch_um * 1e-6, 1e-12);
-    EXPECT_EQ(cfg.focalPlane.width, c.w);
-    EXPECT_EQ(cfg.focalPlane.height, c.h);
+    EXPECT_NEAR(cfg.pixels.pitchX_m, c.pitch_um * 1e-6, 1e-12);
+    EXPECT_EQ(cfg.pixels.width, c.w);
+    EXPECT_EQ(cfg.pixels.height, c.h);
     ASSERT_EQ(s.qe.size(), 1u);
     EXPECT_NEAR(s.qe[0].eval(525.0), c.qe525, 1e-9);
     EXPECT_LE(s.qe[0].maxOver(380, 730), c.qe525 + 0.02);  // 525 nm is at or near the peak
@@ -166,8 +166,8 @@ TEST(SensorPresets, BayerPresetIsTheMonoDieBehindAColourFilterArray) {
   EXPECT_DOUBLE_EQ(c.fullWell_e, m.fullWell_e);
   EXPECT_DOUBLE_EQ(c.K(), m.K());
   EXPECT_EQ(c.adcBits, m.adcBits);
-  EXPECT_EQ(col.focalPlane.width, mono.focalPlane.width);
-  EXPECT_DOUBLE_EQ(col.focalPlane.pixelPitchX_m, mono.focalPlane.pixelPitchX_m);
+  EXPECT_EQ(col.pixels.width, mono.pixels.width);
+  EXPECT_DOUBLE_EQ(col.pixels.pitchX_m, mono.pixels.pitchX_m);
   EXPECT_NEAR(c.qe[1].eval(525.0), m.qe[0].eval(525.0), 1e-9);
   EXPECT_NEAR(c.qe[1].eval(525.0) * c.irCut.eval(525.0), 0.716, 0.001);
   // No channel's QE exceeds the bare silicon's, at any wavelength.
@@ -220,7 +220,7 @@ TEST(RawPreview, ColourMatrixFromTheQeCurvesReproducesTheColourChecker) {
   const WavelengthGrid g(380.0, 730.0, 16);
   for (const Case& k : cases) {
     SCOPED_TRACE(k.name);
-    const Sensor s(k.cfg.sensor, g, 64, 40, 25e-12);
+    const Sensor s(k.cfg.sensor, test::pixelArray(64, 40, 25e-12), g);
     const ColourRendering cr = colourRendering(s, g);
     auto camera = [&](const Spectrum& refl) {
       std::array<double, 3> cam{0, 0, 0};

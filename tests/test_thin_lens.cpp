@@ -58,7 +58,7 @@ lights: [{{type: environment, radiance_W_per_sr_m2: {}}}]
 )", N, focus, T, L));
       EXPECT_NEAR(b.camera->magnification(), m, 1e-12);
       RenderStats st;
-      const IrradianceImage img = renderIrradiance(*b.scene, *b.camera, test::settingsFor(b), st);
+      const IrradianceImage img = test::render(b, 1, &st);
       const double onAxis = kPi * L * T / (4.0 * N * N * (1 + m) * (1 + m));
       EXPECT_NEAR(blockMean(img, 32, 24) / onAxis, 1.0, 0.01) << "N " << N << " m " << m;
       // Off axis (pixel (60, 24): θ ≈ 8–11°): the exact thin-lens integral within 1%, and the
@@ -92,8 +92,8 @@ camera: {model: thin_lens, position_m: [0, 0, 0], look_at_m: [0, 1, 0], focal_le
 camera: {{position_m: [0, 0, 0], look_at_m: [0, 1, 0], focal_length_mm: {}, f_number: {}}}
 )", v * 1e3, Nw));
   RenderStats s1, s2;
-  const IrradianceImage a = renderIrradiance(*lens.scene, *lens.camera, test::settingsFor(lens), s1);
-  const IrradianceImage b = renderIrradiance(*pin.scene, *pin.camera, test::settingsFor(pin), s2);
+  const IrradianceImage a = test::render(lens, 1, &s1);
+  const IrradianceImage b = test::render(pin, 1, &s2);
   int bad = 0;
   for (size_t p = 0; p < a.pixels(); ++p) {
     const double tol = 4.0 * std::sqrt(a.variance[p] + b.variance[p]) + 2e-3 * b.E[p];
@@ -118,7 +118,7 @@ materials: {{glow: {{type: emissive, radiance_W_per_sr_m2: 100}}}}
 objects: [{{shape: sphere, radius_m: {}, material: glow, transform: {{translate_m: [0, {}, 0]}}}}]
 )", N, focus, radius, d));
   RenderStats st;
-  const IrradianceImage img = renderIrradiance(*b.scene, *b.camera, test::settingsFor(b), st);
+  const IrradianceImage img = test::render(b, 1, &st);
   double w = 0, mx = 0, my = 0;
   for (int y = 0; y < img.height; ++y)
     for (int x = 0; x < img.width; ++x) {
@@ -162,7 +162,7 @@ TEST(ThinLens, DepthOfFieldLimitsBoundTheSharpRegion) {
   const double N = 2.0, focus = 1.0, f = 0.02, c0 = 60e-6;
   const Config cfg = test::configFrom(fmt::format(
       "camera: {{model: thin_lens, focal_length_mm: 20, f_number: {}, focus_distance_m: {}}}", N, focus));
-  const Camera cam(cfg.camera, cfg.focalPlane, WavelengthGrid());
+  const Camera cam(cfg.camera, cfg.pixels, WavelengthGrid());
   const double A = cam.apertureDiameter_m(), vs = cam.imageDistance_m();
   auto distance = [&](double v) { return 1.0 / (1.0 / f - 1.0 / v); };
   const double nearLimit = distance(vs * A / (A - c0)), farLimit = distance(vs * A / (A + c0));
@@ -185,13 +185,12 @@ sensor: {resolution_px: [16, 12], pixel_pitch_um: 20}
 lights: [{type: environment, radiance_W_per_sr_m2: 1}]
 )";
   const test::Built circle = test::build(base);
-  test::Built poly = test::build(base);
-  poly.cfg.camera.aperture = CameraDesc::Aperture::Polygon;
-  poly.cfg.camera.blades = 5;
-  poly.camera = std::make_unique<Camera>(poly.cfg.camera, poly.cfg.focalPlane, poly.grid);
+  const test::Built poly = test::build(base, {{"camera.aperture_shape", "polygon", "test"},
+                                             {"camera.aperture_blades", "5", "test"}});
+  ASSERT_EQ(poly.cfg.camera.aperture, CameraDesc::Aperture::Polygon);
   RenderStats s;
-  const IrradianceImage a = renderIrradiance(*circle.scene, *circle.camera, test::settingsFor(circle), s);
-  const IrradianceImage b = renderIrradiance(*poly.scene, *poly.camera, test::settingsFor(poly), s);
+  const IrradianceImage a = test::render(circle, 1, &s);
+  const IrradianceImage b = test::render(poly, 1, &s);
   EXPECT_NEAR(blockMean(b, 8, 6) / blockMean(a, 8, 6), 1.0, 0.01);
 }
 
@@ -224,7 +223,7 @@ objects: [{{shape: sphere, radius_m: 0.3, material: m, transform: {{translate_m:
 lights: [{{type: environment, radiance_W_per_sr_m2: 1}}]
 )", cam));
     RenderStats s;
-    const IrradianceImage img = renderIrradiance(*b.scene, *b.camera, test::settingsFor(b), s);
+    const IrradianceImage img = test::render(b, 1, &s);
     for (float e : img.E) ASSERT_TRUE(std::isfinite(e) && e >= 0.0f) << cam;
     const double Nw = b.camera->workingFNumber();
     // Sky pixels near the axis (uniform radiance 1) sit at π/(4·Nw²), within the Monte Carlo

@@ -6,17 +6,20 @@
 #include <filesystem>
 #include <fstream>
 #include <array>
+#include <cmath>
 #include <memory>
 #include <sstream>
 #include <string>
 
-#include "optics/camera.h"
 #include "core/colour_chart.h"
-#include "scene/integrator.h"
-#include "scene/scene.h"
+#include "core/pixel_array.h"
 #include "core/spectrum.h"
+#include "optics/camera.h"
+#include "render/frame_job.h"
+#include "scene/scene.h"
+#include "sensor/sensor.h"
 #include "sim/config.h"
-#include "sim/render.h"
+#include "sim/frame.h"
 
 namespace camsim::test {
 
@@ -57,32 +60,41 @@ inline std::string configError(const std::string& yaml, const std::vector<Overri
   return "(no error)";
 }
 
-/// A parsed config with its scene, grid and camera built.
+/// A parsed config and its frame job (makeFrameJob), with the job's scene, camera and grid.
 struct Built {
   Config cfg;
+  FrameJob job;
   WavelengthGrid grid;
-  std::unique_ptr<Scene> scene;
-  std::unique_ptr<Camera> camera;
+  std::shared_ptr<const Scene> scene;
+  std::shared_ptr<const Camera> camera;
 };
 
-inline Built build(const std::string& yaml) {
-  Built b{configFrom(yaml), {}, nullptr, nullptr};
-  const int bands = b.cfg.render.bands ? b.cfg.render.bands : (sceneIsGrey(b.cfg.scene) ? 1 : 16);
-  b.grid = WavelengthGrid(b.cfg.render.wavelengthMin_nm, b.cfg.render.wavelengthMax_nm, bands);
-  b.scene = std::make_unique<Scene>(b.cfg.scene, b.grid);
-  b.camera = std::make_unique<Camera>(b.cfg.camera, b.cfg.focalPlane, b.grid);
+inline Built build(const std::string& yaml, const std::vector<Override>& overrides = {}) {
+  Built b{configFrom(yaml, overrides), {}, {}, nullptr, nullptr};
+  b.job = makeFrameJob(b.cfg);
+  b.grid = b.job.grid();
+  b.scene = b.job.scene;
+  b.camera = b.job.camera;
   return b;
 }
 
-inline RenderSettings settingsFor(const Built& b, int threads = 1) {
-  RenderSettings rs;
-  rs.spp = b.cfg.render.spp;
-  rs.seed = b.cfg.render.seed;
-  rs.threads = threads;
-  rs.tileSize = b.cfg.render.tileSize_px;
-  rs.integrator.maxBounces = resolveMaxBounces(b.cfg);
-  rs.integrator.rouletteDepth = b.cfg.render.rouletteDepth;
-  return rs;
+/// Renders a frame job (renderFrame); `stats`, when given, receives what it cost.
+inline IrradianceImage render(const FrameJob& job, int threads = 1, RenderStats* stats = nullptr) {
+  RenderedFrame f = renderFrame(job, threads);
+  if (stats) *stats = f.stats;
+  return std::move(f.image);
+}
+inline IrradianceImage render(const Built& b, int threads = 1, RenderStats* stats = nullptr) {
+  return render(b.job, threads, stats);
+}
+
+/// A pixel array of w × h square pixels of area `area_m2`, without a region of interest.
+inline PixelArray pixelArray(int w, int h, double area_m2) {
+  PixelArray p;
+  p.width = w;
+  p.height = h;
+  p.pitchX_m = p.pitchY_m = std::sqrt(area_m2);
+  return p;
 }
 
 /// The whole file, as bytes ("" if it cannot be read).
@@ -104,12 +116,9 @@ inline std::filesystem::path tempDir(const std::string& prefix, const std::strin
 
 /// Renders with a noise budget of `fraction` against `sensor`, up to the config's max_spp.
 inline IrradianceImage renderBudgeted(const Built& b, double fraction, const Sensor& sensor) {
-  const NoiseBudget nb{fraction, &sensor};
-  RenderSettings rs = settingsFor(b, 2);
-  rs.noiseBudget = &nb;
-  rs.maxSpp = b.cfg.render.maxSpp;
-  RenderStats st;
-  return renderIrradiance(*b.scene, *b.camera, rs, st);
+  FrameJob job = b.job;
+  job.noiseBudget = sensor.noiseBudget(fraction);
+  return render(job, 2);
 }
 
 inline double meanSpp(const IrradianceImage& img) {

@@ -15,7 +15,7 @@
 #include "core/cie_tables.h"
 #include "core/photometry.h"
 #include "sensor/sensor.h"
-#include "sim/pipeline.h"
+#include "sim/frame.h"
 #include "sim/raw_preview.h"
 
 namespace camsim::cam {
@@ -58,8 +58,8 @@ class SimCamera : public Camera {
   SimCamera(std::string id, Config cfg, int threads) : id_(std::move(id)), cfg_(std::move(cfg)) {
     threads_ = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     const SensorDesc& s = cfg_.sensor;
-    width_ = cfg_.focalPlane.roiWidth > 0 ? cfg_.focalPlane.roiWidth : cfg_.focalPlane.width;
-    height_ = cfg_.focalPlane.roiHeight > 0 ? cfg_.focalPlane.roiHeight : cfg_.focalPlane.height;
+    width_ = cfg_.pixels.imageWidth();
+    height_ = cfg_.pixels.imageHeight();
     cfaOrder_ = cfaProperty(s.cfa);
     const int bits = s.adcBits;
     native_ = rawFormat(cfaOrder_, bits, false);
@@ -75,10 +75,10 @@ class SimCamera : public Camera {
     info_[&ColourGains] = {0.0f, 32.0f, std::vector<float>{1.0f, 1.0f}};
     info_[&FrameDurationLimits] = {int64_t{1000}, int64_t{20000000}, std::vector<int64_t>{33333, 10000100}};
     properties_.set(properties::Model, std::string("camsim ") + id_);
-    properties_.set(properties::PixelArraySize, Size{static_cast<unsigned>(cfg_.focalPlane.width),
-                                                     static_cast<unsigned>(cfg_.focalPlane.height)});
-    properties_.set(properties::UnitCellSize, Size{static_cast<unsigned>(std::lround(cfg_.focalPlane.pixelPitchX_m * 1e9)),
-                                                   static_cast<unsigned>(std::lround(cfg_.focalPlane.pixelPitchY_m * 1e9))});
+    properties_.set(properties::PixelArraySize, Size{static_cast<unsigned>(cfg_.pixels.width),
+                                                     static_cast<unsigned>(cfg_.pixels.height)});
+    properties_.set(properties::UnitCellSize, Size{static_cast<unsigned>(std::lround(cfg_.pixels.pitchX_m * 1e9)),
+                                                   static_cast<unsigned>(std::lround(cfg_.pixels.pitchY_m * 1e9))});
     properties_.set(properties::ColorFilterArrangement, cfaOrder_);
     exposure_us_ = exp_us;
     gain_ = static_cast<float>(s.analogueGain);
@@ -168,14 +168,13 @@ class SimCamera : public Camera {
 
   void ensureRendered() {
     if (rendered_) return;
-    prep_ = prepareRender(cfg_, threads_);
-    RenderStats st;
-    img_ = renderIrradiance(*prep_.scene, *prep_.camera, prep_.settings, st);
-    applyFocalPlaneOptics(cfg_, prep_, img_);
+    // The config's frame job, noise budget included.
+    job_ = makeFrameJob(cfg_);
+    img_ = renderFrame(job_, threads_).image;
     renders_++;
     // Scene statistics for the metadata: the mean focal-plane spectrum's illuminance and its
     // correlated colour temperature (McCamy's formula on the CIE 1931 chromaticity).
-    const WavelengthGrid& g = prep_.grid;
+    const WavelengthGrid& g = job_.grid();
     const BandValues w = photopicWeights(g);
     std::vector<double> mean(g.bands(), 0.0);
     for (size_t p = 0; p < img_.pixels(); ++p)
@@ -203,7 +202,7 @@ class SimCamera : public Camera {
     }
     // Lux: the illuminance on an 18 % grey Lambertian scene that gives this mean focal-plane
     // illuminance through the camera equation E = π·L·T/(4N²), L = 0.18·E_scene/π.
-    const double N = prep_.camera->workingFNumber(), T = cfg_.camera.transmittance.eval(555.0);
+    const double N = job_.camera->workingFNumber(), T = cfg_.camera.transmittance.eval(555.0);
     lux_ = static_cast<float>(T > 0 ? 4.0 * N * N * Ev / (0.18 * T) : 0.0);
     rendered_ = true;
   }
@@ -243,11 +242,9 @@ class SimCamera : public Camera {
     SensorDesc d = cfg_.sensor;
     d.exposureTime_s = static_cast<double>(exposure) * 1e-6;
     d.analogueGain = gain_;
-    const FocalPlaneDesc& plane = prep_.plane;
-    const Sensor sensor(d, prep_.grid, plane.width, plane.height, plane.pixelPitchX_m * plane.pixelPitchY_m,
-                        cfg_.focalPlane.roiX0, cfg_.focalPlane.roiY0, cfg_.focalPlane.width);
-    const uint64_t seed = d.frameSeed.value_or(cfg_.render.seed) + sequence_;
-    RawFrame raw = sensor.expose(img_.E.data(), seed, threads_, nullptr);
+    const Sensor sensor(d, cfg_.pixels, job_.grid());
+    const uint64_t seed = frameSeedOf(cfg_) + sequence_;
+    RawFrame raw = exposeFrame(sensor, img_, seed, threads_).raw;
     if (digitalGain_ != 1.0f) {
       const double maxDn = std::ldexp(1.0, d.adcBits) - 1.0, black = d.blackLevel_DN;
       for (uint16_t& v : raw.dn) v = static_cast<uint16_t>(std::clamp(std::nearbyint((v - black) * digitalGain_ + black), 0.0, maxDn));
@@ -272,7 +269,7 @@ class SimCamera : public Camera {
       // The QE curves fix the white balance; exposure and gain scale every channel alike, so
       // it is computed once.
       if (whiteBalance_.empty()) {
-        const ColourRendering cr = colourRendering(sensor, prep_.grid);
+        const ColourRendering cr = colourRendering(sensor, job_.grid());
         whiteBalance_ = {static_cast<float>(cr.whiteBalance[0] / cr.whiteBalance[1]),
                          static_cast<float>(cr.whiteBalance[2] / cr.whiteBalance[1])};
       }
@@ -322,7 +319,7 @@ class SimCamera : public Camera {
   uint64_t nextTimestamp_ = 0;
   // The render, reused by every frame.
   bool rendered_ = false;
-  PreparedRender prep_;
+  FrameJob job_;
   IrradianceImage img_;
   float lux_ = 0;
   int32_t colourTemperature_ = 0;

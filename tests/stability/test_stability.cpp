@@ -22,6 +22,7 @@
 
 #include "sensor/sensor.h"
 #include "sim/config.h"
+#include "sim/frame.h"
 #include "sim/pipeline.h"
 #include "core/photometry.h"
 #include "core/spectrum.h"
@@ -35,21 +36,27 @@ const fs::path kCases = fs::path(CAMSIM_SOURCE_DIR) / "configs" / "stability";
 
 struct Frame {
   Config cfg;
-  PreparedRender prep;
+  FrameJob job;
   IrradianceImage img;
   RenderStats stats;
 };
 
+// The case's frame through the frame job, as camsim render makes it.
 Frame render(const Config& cfg, int threads) {
-  Frame f{cfg, prepareRender(cfg, threads), {}, {}};
-  f.img = renderIrradiance(*f.prep.scene, *f.prep.camera, f.prep.settings, f.stats);
-  applyFocalPlaneOptics(cfg, f.prep, f.img);
+  Frame f{cfg, makeFrameJob(cfg), {}, {}};
+  RenderedFrame r = renderFrame(f.job, threads);
+  f.img = std::move(r.image);
+  f.stats = r.stats;
   return f;
 }
 
-Sensor sensorFor(const Frame& f, const SensorDesc& d) {
-  const FocalPlaneDesc& p = f.prep.plane;
-  return Sensor(d, f.prep.grid, p.width, p.height, p.pixelPitchX_m * p.pixelPitchY_m);
+Sensor sensorFor(const Frame& f, const SensorDesc& d) { return Sensor(d, f.cfg.pixels, f.job.grid()); }
+
+// The sensor stage on the frame; `electrons`, when given, receives the expected electrons.
+RawFrame shoot(const Sensor& s, const Frame& f, uint64_t frameSeed, int threads, std::vector<float>* electrons) {
+  ExposedFrame x = exposeFrame(s, f.img, frameSeed, threads, electrons != nullptr);
+  if (electrons) *electrons = std::move(x.electrons);
+  return std::move(x.raw);
 }
 
 double meanOf(const std::vector<uint16_t>& v) {
@@ -115,7 +122,7 @@ Outcome checkGeneric(const Frame& f, const Frame& f1thread) {
   finite = finite && std::isfinite(f.stats.meanRelativeStdError);
   const Sensor s = sensorFor(f, d);
   std::vector<float> meanE;
-  const RawFrame raw = s.expose(f.img.E.data(), d.frameSeed.value_or(f.cfg.render.seed), 2, &meanE);
+  const RawFrame raw = shoot(s, f, d.frameSeed.value_or(f.cfg.render.seed), 2, &meanE);
   for (float v : meanE) finite = finite && std::isfinite(v) && v >= 0;
   CHECK_OR_FAIL(finite, "NaN, Inf or a negative value");
   // 2. DN within [0, 2^bits − 1].
@@ -133,7 +140,7 @@ Outcome checkGeneric(const Frame& f, const Frame& f1thread) {
   for (double k : {0.25, 1.0, 4.0}) {
     SensorDesc e = q;
     e.exposureTime_s = std::clamp(d.exposureTime_s * k, 1e-9, 1e3);
-    const double m = meanOf(sensorFor(f, e).expose(f.img.E.data(), 1, 1, nullptr).dn);
+    const double m = meanOf(shoot(sensorFor(f, e), f, 1, 1, nullptr).dn);
     monotone = monotone && m >= prev;
     prev = m;
   }
@@ -141,14 +148,14 @@ Outcome checkGeneric(const Frame& f, const Frame& f1thread) {
   for (double g : {1.0, 4.0, 64.0}) {
     SensorDesc e = q;
     e.analogueGain = std::min(1e4, d.analogueGain * g);
-    const double m = meanOf(sensorFor(f, e).expose(f.img.E.data(), 1, 1, nullptr).dn);
+    const double m = meanOf(shoot(sensorFor(f, e), f, 1, 1, nullptr).dn);
     monotone = monotone && m >= prev;
     prev = m;
   }
   CHECK_OR_FAIL(monotone, "the mean DN fell as exposure or gain rose");
   // 4. Deterministic across thread counts: irradiance and raw frame bit-identical.
   out.checks.push_back("identical with 1 and 2 threads");
-  const RawFrame raw1 = sensorFor(f1thread, d).expose(f1thread.img.E.data(), d.frameSeed.value_or(f.cfg.render.seed), 1, nullptr);
+  const RawFrame raw1 = shoot(sensorFor(f1thread, d), f1thread, d.frameSeed.value_or(f.cfg.render.seed), 1, nullptr);
   CHECK_OR_FAIL(f.img.E == f1thread.img.E && raw.dn == raw1.dn, "the frame depends on the thread count");
   // 5. metadata.json of the same config through the whole pipeline: no null (how a NaN or an
   // Inf would be written), every number finite.
@@ -287,7 +294,7 @@ const std::vector<Case>& cases() {
       {"poisson_1e-9", false, [](const Frame& f, Outcome& out) {
          const Sensor s = sensorFor(f, f.cfg.sensor);
          std::vector<float> e;
-         s.expose(f.img.E.data(), 1, 1, &e);
+         shoot(s, f, 1, 1, &e);
          double m = 0;
          for (float v : e) m += v;
          m /= e.size();
@@ -299,7 +306,7 @@ const std::vector<Case>& cases() {
          const SensorDesc& d = f.cfg.sensor;
          const Sensor s = sensorFor(f, d);
          std::vector<float> e;
-         const RawFrame raw = s.expose(f.img.E.data(), 1, 1, &e);
+         const RawFrame raw = shoot(s, f, 1, 1, &e);
          double me = 0;
          for (float v : e) me += v;
          me /= e.size();
@@ -311,7 +318,7 @@ const std::vector<Case>& cases() {
          const SensorDesc& d = f.cfg.sensor;
          SensorDesc q = d;
          q.noise.read = false;
-         const RawFrame raw = sensorFor(f, q).expose(f.img.E.data(), 1, 1, nullptr);
+         const RawFrame raw = shoot(sensorFor(f, q), f, 1, 1, nullptr);
          out.checks.push_back("DN ≤ K·1 e⁻ + black");
          uint16_t mx = 0;
          for (auto v : raw.dn) mx = std::max(mx, v);
@@ -322,7 +329,7 @@ const std::vector<Case>& cases() {
          const double expect = 10.0 * std::exp2((80.0 - 25.0) / 6.5) * 1.0;
          const Sensor s = sensorFor(f, d);
          expectNear(out, "dark electrons = I·2^(ΔT/6.5 K)·t", s.meanDarkElectrons(), expect, 1e-12);
-         const RawFrame raw = s.expose(f.img.E.data(), 1, 1, nullptr);
+         const RawFrame raw = shoot(s, f, 1, 1, nullptr);
          // Shot noise of the mean over 768 pixels of 3525 e⁻: 0.06 %; rounding to DN adds less.
          expectNear(out, "mean DN (EMVA: K·μd + black)", meanOf(raw.dn), d.K() * expect + d.blackLevel_DN, 0.005);
        }},
@@ -330,7 +337,7 @@ const std::vector<Case>& cases() {
          const SensorDesc& d = f.cfg.sensor;
          const Sensor s = sensorFor(f, d);
          std::vector<float> e;
-         const RawFrame a = s.expose(f.img.E.data(), 1, 2, &e), b = s.expose(f.img.E.data(), 999, 1, nullptr);
+         const RawFrame a = shoot(s, f, 1, 2, &e), b = shoot(s, f, 999, 1, nullptr);
          out.checks.push_back("exact: DN = round(K·μe + black), the same for any seed");
          bool exact = a.dn == b.dn;
          for (size_t p = 0; p < e.size(); ++p)
@@ -346,7 +353,7 @@ const std::vector<Case>& cases() {
          const SensorDesc& d = f.cfg.sensor;
          const Sensor s = sensorFor(f, d);
          std::vector<float> e;
-         const RawFrame a = s.expose(f.img.E.data(), 11, 2, &e), b = s.expose(f.img.E.data(), 12, 2, nullptr);
+         const RawFrame a = shoot(s, f, 11, 2, &e), b = shoot(s, f, 12, 2, nullptr);
          double me = 0, sd = 0, sd2 = 0;
          for (float v : e) me += v;
          me /= e.size();

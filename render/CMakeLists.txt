@@ -1,0 +1,11 @@
+# render: the render stage — camera rays and packets, the per-pixel sample loop, adaptive
+# sampling and the noise budget, tiles, accumulation, and the one frame job every caller uses.
+add_library(camsim_render STATIC
+  accumulator.cpp
+  adaptive.cpp
+  camera_packet.cpp
+  error_estimate.cpp
+  frame_job.cpp
+  sample_loop.cpp
+)
+target_link_libraries(camsim_render PUBLIC camsim_scene camsim_optics PRIVATE TBB::tbb)

@@ -1,0 +1,127 @@
+#include "render/camera_packet.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+namespace camsim {
+
+CameraPacket::CameraPacket() { initRayPacket(rh); }
+
+Sampler CameraPacket::sampler(uint64_t seed, int i, int sample) const {
+  const uint32_t first[4] = {block[0][i], block[1][i], block[2][i], block[3][i]};
+  Sampler smp(seed, pixel[i], static_cast<uint32_t>(sample), first);
+  smp.next2D();
+  smp.next2D();
+  return smp;
+}
+
+CameraRayGenerator::CameraRayGenerator(const Camera& camera, uint64_t seed, int spp) : camera_(camera), seed_(seed) {
+  strataX_ = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(spp))));
+  strataY_ = (spp + strataX_ - 1) / strataX_;
+  activeSide_ = std::sqrt(camera.pixels().fillFactor);
+  invStrataX_ = 1.0 / strataX_;
+  invStrataY_ = 1.0 / strataY_;
+  const int cells = strataX_ * strataY_;
+  for (int c = 0; c < cells; ++c) {
+    cellX_.push_back(c % strataX_);
+    cellY_.push_back(c / strataX_);
+  }
+  lensStride_ = 7919;  // a prime; stepped up until coprime with the cell count
+  while (std::gcd(lensStride_, static_cast<uint64_t>(cells)) != 1) lensStride_ += 2;
+}
+
+void CameraRayGenerator::strataRotation(const Tile& t, std::vector<uint32_t>& rotation) const {
+  const int npx = t.pixels();
+  rotation.resize(2 * static_cast<size_t>(npx));  // pixel strata, then aperture strata
+  const uint32_t cells = static_cast<uint32_t>(strataX_ * strataY_);
+  // The first words of Philox at counter {pixel, 0xFFFFFFFF, 0}, a packet of pixels at a time.
+  for (int k0 = 0; k0 < npx; k0 += kPacketSize) {
+    uint32_t ctr[4][kPacketSize], out[4][kPacketSize];
+    for (int i = 0; i < kPacketSize; ++i) {
+      const uint64_t pix = pixelKey(t, std::min(k0 + i, npx - 1));
+      ctr[0][i] = static_cast<uint32_t>(pix);
+      ctr[1][i] = static_cast<uint32_t>(pix >> 32);
+      ctr[2][i] = 0xFFFFFFFFu;
+      ctr[3][i] = 0u;
+    }
+    philox4x32x10Lanes(ctr, static_cast<uint32_t>(seed_), static_cast<uint32_t>(seed_ >> 32), out);
+    for (int i = 0; i < kPacketSize && k0 + i < npx; ++i) {
+      rotation[k0 + i] = out[0][i] % cells;
+      rotation[npx + k0 + i] = out[1][i] % cells;
+    }
+  }
+}
+
+void CameraRayGenerator::fill(const Tile& t, int k0, int s, const uint32_t* rotation, CameraPacket& cp) const {
+  constexpr int N = kPacketSize;
+  const int tw = t.width(), npx = t.pixels();
+  const uint32_t cells = static_cast<uint32_t>(strataX_ * strataY_);
+  // Embree writes only tfar and the hit; the other ray fields keep their initial values.
+  for (int i = 0; i < N; ++i) {
+    cp.rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
+    cp.rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+    cp.rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+  }
+  cp.lanes = std::min(N, npx - k0);
+  // Pixel coordinates of the lanes, stepping along the tile's rows (no divisions per lane).
+  // Masked lanes past the tile only feed the RNG counter.
+  double x[N], y[N];
+  {
+    int xi = t.x0 + k0 % tw, yi = t.y0 + k0 / tw;
+    for (int i = 0; i < N; ++i) {
+      x[i] = xi;
+      y[i] = yi;
+      cp.pixel[i] = camera_.pixels().keyOf(xi, yi);
+      if (++xi == t.x1) {
+        xi = t.x0;
+        ++yi;
+      }
+    }
+  }
+  // The first random block of every lane in one vectorised Philox call.
+  uint32_t ctr[4][N];
+  for (int i = 0; i < N; ++i) {
+    ctr[0][i] = static_cast<uint32_t>(cp.pixel[i]);
+    ctr[1][i] = static_cast<uint32_t>(cp.pixel[i] >> 32);
+    ctr[2][i] = static_cast<uint32_t>(s);
+    ctr[3][i] = 0u;
+  }
+  philox4x32x10Lanes(ctr, static_cast<uint32_t>(seed_), static_cast<uint32_t>(seed_ >> 32), cp.block);
+  double lu[N], lv[N];
+  for (int i = 0; i < N; ++i) {
+    const int k = std::min(k0 + i, npx - 1);
+    uint32_t cell = static_cast<uint32_t>(s) + rotation[k];  // < 2·cells
+    if (cell >= cells) cell -= cells;
+    const double sx = (cellX_[cell] + cp.block[0][i] * 0x1p-32) * invStrataX_;
+    const double sy = (cellY_[cell] + cp.block[1][i] * 0x1p-32) * invStrataY_;
+    // Samples cover the pixel's active area: a centred square of side √(fill factor).
+    x[i] += (sx - 0.5) * activeSide_;
+    y[i] += (sy - 0.5) * activeSide_;
+  }
+  if (camera_.samplesAperture()) {
+    // Aperture samples are stratified too, in a stride through the cells that decorrelates
+    // them from the pixel strata. A pinhole samples no aperture.
+    const uint64_t step = static_cast<uint64_t>(s) * lensStride_ % cells;
+    for (int i = 0; i < N; ++i) {
+      const int k = std::min(k0 + i, npx - 1);
+      uint32_t lensCell = static_cast<uint32_t>(step) + rotation[npx + k];
+      if (lensCell >= cells) lensCell -= cells;
+      lu[i] = (cellX_[lensCell] + cp.block[2][i] * 0x1p-32) * invStrataX_;
+      lv[i] = (cellY_[lensCell] + cp.block[3][i] * 0x1p-32) * invStrataY_;
+    }
+  }
+  camera_.generate<N>(x, y, lu, lv, cp.ox, cp.oy, cp.oz, cp.dx, cp.dy, cp.dz, cp.weight);
+  for (int i = 0; i < N; ++i) {
+    cp.valid[i] = i < cp.lanes ? -1 : 0;
+    cp.rh.ray.org_x[i] = cp.ox[i];
+    cp.rh.ray.org_y[i] = cp.oy[i];
+    cp.rh.ray.org_z[i] = cp.oz[i];
+    cp.rh.ray.dir_x[i] = cp.dx[i];
+    cp.rh.ray.dir_y[i] = cp.dy[i];
+    cp.rh.ray.dir_z[i] = cp.dz[i];
+  }
+}
+
+}  // namespace camsim

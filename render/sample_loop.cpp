@@ -1,0 +1,115 @@
+#include "render/sample_loop.h"
+
+#include <algorithm>
+#include <limits>
+
+namespace camsim {
+
+namespace {
+
+template <class Packet>
+void setLane(Packet& rh, int i, const glm::dvec3& o, const glm::dvec3& d) {
+  rh.ray.org_x[i] = static_cast<float>(o.x);
+  rh.ray.org_y[i] = static_cast<float>(o.y);
+  rh.ray.org_z[i] = static_cast<float>(o.z);
+  rh.ray.dir_x[i] = static_cast<float>(d.x);
+  rh.ray.dir_y[i] = static_cast<float>(d.y);
+  rh.ray.dir_z[i] = static_cast<float>(d.z);
+}
+
+}  // namespace
+
+TileRenderer::TileRenderer(const Scene& scene, const Camera& camera, const SamplingSettings& s, int strataSpp,
+                           const PathIntegrator& integrator, const NoiseBudget* budget, IrradianceImage& img)
+    : scene_(scene), camera_(camera), s_(s), integrator_(integrator), budget_(budget && budget->enabled() ? budget : nullptr),
+      img_(img), rays_(camera, s.seed, strataSpp) {}
+
+void TileRenderer::renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& acc, RayCounts& counts) const {
+  EmbreeScene::setFlushDenormals();
+  const int tw = t.width(), npx = t.pixels(), nb = img_.bands;
+  std::vector<uint32_t> rotation;
+  rays_.strataRotation(t, rotation);
+  auto global = [&](int k) { return static_cast<size_t>(t.y0 + k / tw) * img_.width + (t.x0 + k % tw); };
+  bool any = false;
+  for (int k = 0; k < npx && !any; ++k) any = acc.active[global(k)] != 0;
+  if (!any) return;
+  CameraPacket cp;
+  for (int s = sBegin; s < sEnd; ++s) {
+    for (int k0 = 0; k0 < npx; k0 += kPacketSize) {
+      rays_.fill(t, k0, s, rotation.data(), cp);
+      int live = 0;
+      for (int i = 0; i < cp.lanes; ++i) {
+        if (!acc.active[global(k0 + i)]) cp.valid[i] = 0;
+        live += cp.valid[i] != 0;
+      }
+      if (live == 0) continue;
+      CameraRayGenerator::trace(scene_, cp);
+      const CameraPacketHit& rh = cp.rh;
+      counts.camera += static_cast<uint64_t>(live);
+      for (int i = 0; i < cp.lanes; ++i) {
+        if (!cp.valid[i]) continue;
+        const size_t p = global(k0 + i);
+        SurfaceHit hit;
+        const bool found = rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+        const glm::dvec3 dir = cp.dir(i), org = cp.origin(i);
+        if (found)
+          scene_.resolveHit(org, dir, rh.hit.geomID[i], rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i], rh.ray.tfar[i], hit);
+        Sampler sampler = cp.sampler(s_.seed, i, s);
+        const BandValues E = integrator_.radiance(org, dir, found ? &hit : nullptr, sampler, counts) *
+                             camera_.transmittance() * cp.weight[i];
+        double total = 0.0;
+        for (int b = 0; b < nb; ++b) {
+          acc.sum[p * nb + b] += E[b];
+          total += E[b];
+        }
+        acc.welford[p].add(total, s + 1);
+        if (budget_) {
+          // The sample in expected electrons of this pixel's channel: Σ_b E_b·w_b.
+          const int x = static_cast<int>(p % img_.width), y = static_cast<int>(p / img_.width);
+          const BandValues& w = budget_->weightsAt(x, y);
+          double e = 0.0;
+          for (int b = 0; b < nb; ++b) e += static_cast<double>(E[b]) * w[b];
+          acc.electrons[p].add(e, s + 1);
+        }
+      }
+    }
+  }
+}
+
+void TileRenderer::aovs(const Tile& t, uint64_t& aovRays) const {
+  const int tw = t.width(), npx = t.pixels();
+  const glm::dvec3 origin = camera_.position();
+  alignas(32) RTCRayHit8 rh;
+  alignas(32) int valid[8];
+  glm::dvec3 dirs[8];
+  for (int k0 = 0; k0 < npx; k0 += 8) {
+    initRayPacket(rh);
+    const int lanes = std::min(8, npx - k0);
+    for (int i = 0; i < 8; ++i) {
+      valid[i] = i < lanes ? -1 : 0;
+      if (i >= lanes) continue;
+      const int k = k0 + i;
+      double c;
+      dirs[i] = camera_.direction(t.x0 + k % tw, t.y0 + k / tw, c);
+      setLane(rh, i, origin, dirs[i]);
+    }
+    scene_.embree().intersect8(valid, rh);
+    aovRays += static_cast<uint64_t>(lanes);
+    for (int i = 0; i < lanes; ++i) {
+      const int k = k0 + i;
+      const size_t p = static_cast<size_t>(t.y0 + k / tw) * img_.width + (t.x0 + k % tw);
+      if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) {
+        img_.depth_m[p] = std::numeric_limits<float>::infinity();
+        continue;
+      }
+      SurfaceHit hit;
+      scene_.resolveHit(origin, dirs[i], rh.hit.geomID[i], rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i], rh.ray.tfar[i], hit);
+      img_.depth_m[p] = static_cast<float>(camera_.depth(hit.p));
+      for (int c = 0; c < 3; ++c) img_.normal[p * 3 + c] = static_cast<float>(hit.ng[c]);
+      img_.objectId[p] = static_cast<uint32_t>(hit.object + 1);
+      img_.materialId[p] = hit.material >= 0 ? static_cast<uint32_t>(hit.material + 1) : 0u;
+    }
+  }
+}
+
+}  // namespace camsim

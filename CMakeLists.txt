@@ -95,6 +95,8 @@ add_subdirectory(sensor)
 add_subdirectory(render)
 add_subdirectory(sim)
 
+include(cmake/layers.cmake)
+
 add_subdirectory(examples)
 if(CAMSIM_FUZZ)
   add_subdirectory(fuzz)

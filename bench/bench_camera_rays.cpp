@@ -25,7 +25,7 @@ using namespace camsim;
 namespace {
 
 /// \brief One camera ray as the renderer traces it (float, as Embree sees it).
-struct CameraRay {
+struct TracedRay {
   glm::vec3 origin, direction;
   uint8_t packetStart;  ///< 1 where a new packet of kPacketSize begins
 };
@@ -49,8 +49,8 @@ void forEachCameraPacket(const FrameJob& job, F&& f) {
 }
 
 // The renderer's camera rays, in its order: the input of the raw-Embree variants.
-std::vector<CameraRay> cameraRays(const FrameJob& job) {
-  std::vector<CameraRay> rays;
+std::vector<TracedRay> cameraRays(const FrameJob& job) {
+  std::vector<TracedRay> rays;
   forEachCameraPacket(job, [&](const CameraPacket& cp) {
     for (int i = 0; i < cp.lanes; ++i)
       rays.push_back({{cp.rh.ray.org_x[i], cp.rh.ray.org_y[i], cp.rh.ray.org_z[i]},
@@ -77,7 +77,7 @@ double seconds(const std::chrono::steady_clock::time_point& t0) {
 }
 
 template <int N, class Packet, class Fn>
-uint64_t rawPackets(RTCScene scene, const std::vector<CameraRay>& rays, Fn intersect) {
+uint64_t rawPackets(RTCScene scene, const std::vector<TracedRay>& rays, Fn intersect) {
   uint64_t hits = 0;
   alignas(64) Packet rh;
   alignas(64) int valid[N];
@@ -90,7 +90,7 @@ uint64_t rawPackets(RTCScene scene, const std::vector<CameraRay>& rays, Fn inter
     int lanes = 0;
     for (; lanes < N && i < rays.size(); ++lanes, ++i) {
       if (lanes > 0 && rays[i].packetStart && N <= kPacketSize) break;
-      const CameraRay& r = rays[i];
+      const TracedRay& r = rays[i];
       rh.ray.org_x[lanes] = r.origin.x;
       rh.ray.org_y[lanes] = r.origin.y;
       rh.ray.org_z[lanes] = r.origin.z;
@@ -113,11 +113,11 @@ uint64_t rawPackets(RTCScene scene, const std::vector<CameraRay>& rays, Fn inter
   return hits;
 }
 
-uint64_t rawSingle(RTCScene scene, const std::vector<CameraRay>& rays) {
+uint64_t rawSingle(RTCScene scene, const std::vector<TracedRay>& rays) {
   uint64_t hits = 0;
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
-  for (const CameraRay& r : rays) {
+  for (const TracedRay& r : rays) {
     RTCRayHit rh;
     rh.ray = {r.origin.x, r.origin.y, r.origin.z, 0.0f, r.direction.x, r.direction.y, r.direction.z,
               0.0f, std::numeric_limits<float>::infinity(), 0xFFFFFFFFu, 0, 0};
@@ -145,7 +145,7 @@ int main(int argc, char** argv) {
   FrameJob job = makeFrameJob(cfg);
   job.sampling.spp = spp;
   const Camera& camera = *job.camera;
-  const std::vector<CameraRay> rays = cameraRays(job);
+  const std::vector<TracedRay> rays = cameraRays(job);
   EmbreeScene::setFlushDenormals();
   const RTCScene raw = job.scene->embree().handle();
 

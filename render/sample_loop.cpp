@@ -89,8 +89,7 @@ void TileRenderer::aovs(const Tile& t, uint64_t& aovRays) const {
       valid[i] = i < lanes ? -1 : 0;
       if (i >= lanes) continue;
       const int k = k0 + i;
-      double c;
-      dirs[i] = camera_.direction(t.x0 + k % tw, t.y0 + k / tw, c);
+      dirs[i] = camera_.direction(t.x0 + k % tw, t.y0 + k / tw);
       setLane(rh, i, origin, dirs[i]);
     }
     scene_.embree().intersect8(valid, rh);

@@ -95,3 +95,33 @@ lights: [{type: environment, radiance_W_per_sr_m2: 1}]
 }
 
 }  // namespace camsim
+
+namespace camsim {
+
+TEST(CameraRays, TheChiefRayIsTheRenderersRayThroughTheStopCentre) {
+  // One ray function serves the renderer (single precision, sampled stop) and the projection the
+  // OpenCV tests check (double, the stop's centre): for the pinhole the renderer's ray through a
+  // pixel point is the chief ray to float precision; for the thin lens the aperture sample at
+  // the stop's centre (u = v = 1/2 on the concentric map) is. Both with distortion on.
+  for (const char* model : {"pinhole", "thin_lens"}) {
+    const test::Built b = test::build(fmt::format(R"(
+camera: {{model: {}, position_m: [0.2, -2, 0.7], look_at_m: [0, 0, 0.2], focal_length_mm: 4,
+         distortion: {{model: brown_conrady, k1: -0.2, k2: 0.05}}}}
+sensor: {{resolution_px: [64, 48], pixel_pitch_um: 30}}
+)", model));
+    const Camera& cam = *b.camera;
+    constexpr int N = 16;
+    double x[N], y[N], lu[N], lv[N];
+    for (int i = 0; i < N; ++i) x[i] = -0.5 + 4.2 * i, y[i] = 47.5 - 3.1 * i, lu[i] = lv[i] = 0.5;
+    float ox[N], oy[N], oz[N], dx[N], dy[N], dz[N], w[N];
+    cam.generate<N>(x, y, lu, lv, ox, oy, oz, dx, dy, dz, w);
+    for (int i = 0; i < N; ++i) {
+      const CameraRay r = cam.chiefRay(x[i], y[i]);
+      EXPECT_LT(glm::length(glm::dvec3(dx[i], dy[i], dz[i]) - r.direction), 2e-7) << model << " lane " << i;
+      EXPECT_LT(glm::length(glm::dvec3(ox[i], oy[i], oz[i]) - r.origin), 1e-6) << model << " lane " << i;
+      EXPECT_NEAR(w[i] / r.weight, 1.0, 1e-6) << model << " lane " << i;
+    }
+  }
+}
+
+}  // namespace camsim

@@ -52,8 +52,7 @@ sensor: {resolution_px: [640, 480], pixel_pitch_um: 6}
   std::vector<cv::Point3d> world;
   const std::vector<cv::Point2d> px = pixelGrid(b.camera->intrinsics());
   for (const auto& q : px) {
-    double c;
-    const glm::dvec3 d = b.camera->direction(q.x, q.y, c);
+    const glm::dvec3 d = b.camera->direction(q.x, q.y);
     const glm::dvec3 X = b.camera->position() + d * 3.0;
     world.emplace_back(X.x, X.y, X.z);
   }
@@ -64,8 +63,7 @@ sensor: {resolution_px: [640, 480], pixel_pitch_um: 6}
   EXPECT_LT(worst, 1e-6) << "px";
   // The field really is distorted: the corner ray differs from the undistorted pinhole's.
   const Intrinsics& K = b.camera->intrinsics();
-  double c;
-  const glm::dvec3 corner = b.camera->direction(-0.5, -0.5, c);
+  const glm::dvec3 corner = b.camera->direction(-0.5, -0.5);
   const glm::dvec3 ideal = glm::normalize(b.camera->right() * ((-0.5 - K.cx) / K.fx) +
                                           b.camera->down() * ((-0.5 - K.cy) / K.fy) + b.camera->axis());
   EXPECT_GT(std::acos(std::min(1.0, glm::dot(corner, ideal))), 0.02);
@@ -84,8 +82,7 @@ sensor: {resolution_px: [640, 480], pixel_pitch_um: 6}
   const std::vector<cv::Point2d> px = pixelGrid(b.camera->intrinsics());
   double widest = 0;
   for (const auto& q : px) {
-    double c;
-    const glm::dvec3 d = b.camera->direction(q.x, q.y, c);
+    const glm::dvec3 d = b.camera->direction(q.x, q.y);
     widest = std::max(widest, std::acos(glm::dot(d, b.camera->axis())));
     const glm::dvec3 X = b.camera->position() + d * 2.0;
     world.emplace_back(X.x, X.y, X.z);

@@ -41,8 +41,7 @@ lights: [{{type: directional, direction: [0.3, 0.4, -0.866], irradiance_W_per_m2
       // Skip the sphere's shadow on the floor: the ray from the floor point toward the light
       // passes within the sphere's radius (plus a margin) of its centre.
       const int x = static_cast<int>(p % img.width), y = static_cast<int>(p / img.width);
-      double c;
-      const glm::dvec3 d = b.camera->direction(x, y, c);
+      const glm::dvec3 d = b.camera->direction(x, y);
       const double depth = img.depth_m[p];
       const glm::dvec3 q = b.camera->position() + d * (depth / glm::dot(d, b.camera->axis()));
       const glm::dvec3 v = centre - q;
@@ -51,9 +50,9 @@ lights: [{{type: directional, direction: [0.3, 0.4, -0.866], irradiance_W_per_m2
       if (along > 0 && miss < 0.5 * s * 1.05) continue;
     }
     const int x = static_cast<int>(p % img.width), y = static_cast<int>(p / img.width);
-    double c;
-    b.camera->direction(x, y, c);
-    const double expectedE = b.camera->cameraEquationScalar(c) * 0.5 / kPi * 10.0 * cosL;
+    // The camera equation E = π·L·cos⁴θ/(4N²) with L = (albedo/π)·E_sun·cos θ_L.
+    const double cosT = glm::dot(b.camera->direction(x, y), b.camera->axis()), N = b.camera->fNumber();
+    const double expectedE = kPi * std::pow(cosT, 4) / (4.0 * N * N) * 0.5 / kPi * 10.0 * cosL;
     ++checked;
     if (std::abs(img.E[p] / expectedE - 1.0) > 2e-3) {
       if (bad < 5) ADD_FAILURE() << "pixel " << p << " id " << img.objectId[p] << " got " << img.E[p] << " expected " << expectedE;

@@ -6,6 +6,7 @@ add_library(camsim_render STATIC
   camera_packet.cpp
   error_estimate.cpp
   frame_job.cpp
+  memory_model.cpp
   sample_loop.cpp
 )
 target_link_libraries(camsim_render PUBLIC camsim_scene camsim_optics PRIVATE TBB::tbb)

@@ -2,6 +2,7 @@ add_library(camsim_scene STATIC
   embree.cpp
   integrator.cpp
   light.cpp
+  light_units.cpp
   material.cpp
   mesh_obj.cpp
   scene.cpp

@@ -26,7 +26,7 @@ glm::dvec3 Affine::normal(const glm::dvec3& n) const {
 }
 
 Light::Light(const LightDesc& desc, const WavelengthGrid& grid) : type_(desc.type) {
-  value_ = desc.spectrum.bandFractions(grid) * static_cast<float>(desc.value);
+  value_ = desc.spectrum.bandFractions(grid) * static_cast<float>(radiometricStrength(desc));
   switch (type_) {
     case LightDesc::Type::Point:
       centre_ = desc.position_m;

@@ -79,4 +79,8 @@ bool Material::sample(const BandValues& kd, const glm::dvec3& wo, glm::dvec2 u, 
   return true;
 }
 
+double phongAlbedoBound(const MaterialDesc& m, double minNm, double maxNm) {
+  return maxReflectance(m.albedo, minNm, maxNm) + m.specular.maxOver(minNm, maxNm);
+}
+
 }  // namespace camsim

@@ -52,4 +52,9 @@ class Material {
   float ksMean_ = 0.0f;
 };
 
+/// \brief Energy conservation of normalised Phong: kd + ks, each at its own worst wavelength
+/// over [min, max] nm, bounds the directional albedo at every angle. The material reflects no
+/// more than it receives (exitance ≤ irradiance) when this is ≤ 1.
+double phongAlbedoBound(const MaterialDesc& m, double minNm, double maxNm);
+
 }  // namespace camsim

@@ -55,14 +55,16 @@ struct ShapeDesc {
   int material = 0;                      ///< index into SceneDesc::materials
 };
 
-/// \brief A light; `value` is the radiometric quantity over the grid's wavelength range, after
-/// any photometric conversion: W/sr (point, spot), W/m² (directional), W·sr⁻¹·m⁻² (area, env).
+/// \brief A light. Its strength is the radiometric quantity of its type over the grid's
+/// wavelength range, after any unit or photometric conversion (scene/light_units.h).
 struct LightDesc {
   enum class Type { Point, Spot, Directional, SphereArea, RectArea, Environment };
   std::string name;
   Type type = Type::Point;
   Spectrum spectrum = Spectrum::constant(1.0);  ///< relative spectral shape
-  double value = 1.0;
+  double intensity_W_per_sr = 1.0;     ///< point, spot (on axis)
+  double irradiance_W_per_m2 = 1.0;    ///< directional, on a surface facing it
+  double radiance_W_per_sr_m2 = 1.0;   ///< sphere and rectangle area lights, environment
   glm::dvec3 position_m{0.0, 0.0, 1.0};
   glm::dvec3 direction{0.0, 0.0, -1.0};  ///< spot axis; directional: the way the light travels
   double innerAngle_rad = 20.0 * 3.14159265358979323846 / 180.0;  ///< spot: full intensity inside
@@ -71,6 +73,16 @@ struct LightDesc {
   glm::dvec2 size_m{0.5, 0.5};           ///< rectangle area light (emits along local +z)
   TransformDesc transform;               ///< rectangle area light placement
 };
+
+/// The quantity a light of this type carries: intensity, irradiance or radiance.
+inline double radiometricStrength(const LightDesc& d) {
+  switch (d.type) {
+    case LightDesc::Type::Point:
+    case LightDesc::Type::Spot: return d.intensity_W_per_sr;
+    case LightDesc::Type::Directional: return d.irradiance_W_per_m2;
+    default: return d.radiance_W_per_sr_m2;
+  }
+}
 
 struct SceneDesc {
   std::vector<MaterialDesc> materials;

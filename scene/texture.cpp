@@ -142,4 +142,17 @@ BandValues Texture::eval(const TexCoord& tc) const {
   return a_;
 }
 
+double maxReflectance(const TextureDesc& t, double minNm, double maxNm) {
+  switch (t.kind) {
+    case TextureDesc::Kind::Uniform: return t.value.maxOver(minNm, maxNm);
+    case TextureDesc::Kind::Checker:
+    case TextureDesc::Kind::SlantedEdge:
+    case TextureDesc::Kind::SiemensStar:
+      return std::max(t.a.maxOver(minNm, maxNm), t.b.maxOver(minNm, maxNm));
+    case TextureDesc::Kind::ColourChart: return std::max(0.891, t.a.maxOver(minNm, maxNm));
+    case TextureDesc::Kind::Image: return 1.0;
+  }
+  return 1.0;
+}
+
 }  // namespace camsim

@@ -40,6 +40,11 @@ class Texture {
   float max_ = 0.0f;
 };
 
+/// \brief The largest reflectance a described texture takes over [min, max] nm, before it is
+/// built: of its spectra, the colour chart's white patch (0.891 at its peak, Ohta's data) or
+/// its surround, and 1 for an image (texels are at most 1).
+double maxReflectance(const TextureDesc& t, double minNm, double maxNm);
+
 /// \brief Band averages of a smooth three-function partition of unity over wavelength (blue below
 /// ~490 nm, green to ~585 nm, red above): how camsim lifts an RGB texel to a reflectance spectrum.
 /// White (1,1,1) maps to a flat 1; a grey texel to a flat spectrum.

@@ -11,6 +11,7 @@
 #include "core/noise_budget.h"
 #include "core/pixel_array.h"
 #include "core/spectrum.h"
+#include "sensor/qe_curves.h"
 
 namespace camsim {
 
@@ -24,7 +25,7 @@ struct SensorDesc {
   double exposureTime_s = 3e-3;
   Cfa cfa = Cfa::Mono;
   /// Quantum efficiency per channel: one curve (mono) or R, G, B (colour filter included).
-  std::vector<Spectrum> qe = {Spectrum::constant(0.6)};
+  std::vector<Spectrum> qe = {genericMonoQe()};
   Spectrum irCut = Spectrum::constant(1.0);  ///< IR-cut filter transmittance
   double darkCurrent_e_per_s = 0.0;          ///< at the reference temperature
   double darkReferenceTemperature_C = 25.0;

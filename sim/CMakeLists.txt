@@ -1,5 +1,15 @@
 add_library(camsim_sim STATIC
   config.cpp
+  config/camera_section.cpp
+  config/lights_section.cpp
+  config/materials_section.cpp
+  config/objects_section.cpp
+  config/output_section.cpp
+  config/reader.cpp
+  config/render_section.cpp
+  config/sensor_section.cpp
+  config/sweep_file.cpp
+  config/values.cpp
   cam/camera.cpp
   cam/controls.cpp
   cam/formats.cpp

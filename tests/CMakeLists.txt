@@ -15,6 +15,7 @@ add_executable(camsim_tests
   test_distortion.cpp
   test_frame_interface.cpp
   test_layers.cpp
+  test_light_units.cpp
   test_docs.cpp
   test_furnace.cpp
   test_outputs.cpp

@@ -2,11 +2,15 @@
 // normalisations promise (Lambert ρ/π; normalised Phong ks·(n+2)/(2π)·cosⁿα).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "scene/geometry.h"
 #include "scene/material.h"
+#include "core/colour_chart.h"
 #include "core/sampler.h"
+#include "scene/texture.h"
 
 namespace camsim {
 namespace {
@@ -119,6 +123,42 @@ TEST(Brdf, SampledWeightsEstimateTheSameAlbedo) {
     const double mean = sum / n, se = std::sqrt((sum2 / n - mean * mean) / n);
     EXPECT_NEAR(mean, reference, 4.0 * se + 1e-3) << "theta " << th;
   }
+}
+
+}  // namespace camsim
+
+namespace camsim {
+
+TEST(EnergyCheck, PhongAlbedoBoundHoldsAndIsWhatTheConfigRefuses) {
+  // The bound kd + ks (scene/material.h) is never below the numerically integrated directional
+  // albedo (diffuse + specular lobe) of a normalised Phong material, at any incidence.
+  for (const auto& [kd, ks, n] : {std::tuple{0.6, 0.4, 50.0}, std::tuple{0.2, 0.7, 5.0}, std::tuple{0.9, 0.05, 500.0}}) {
+    const double bound = phongAlbedoBound(phong(kd, ks, n), 380.0, 730.0);
+    EXPECT_NEAR(bound, kd + ks, 1e-12);
+    for (double th : {0.0, 40.0, 80.0}) {
+      const glm::dvec3 wo = incidence(th);
+      const double albedo = directionalAlbedo(Material(lambert(kd), kGrey), wo, {0, 0, 1}) +
+                            directionalAlbedo(Material(phong(0.0, ks, n), kGrey), wo, {-wo.x, -wo.y, wo.z});
+      EXPECT_LE(albedo, bound + 2e-3) << kd << " " << ks << " " << n << " theta " << th;
+    }
+  }
+  // A tabulated specular peaking at 0.5 on top of a 0.6 albedo reaches 1.1: refused.
+  MaterialDesc m = phong(0.6, 0.0, 20.0);
+  m.specular = Spectrum(Spectrum::Tabulated{{400.0, 550.0, 700.0}, {0.1, 0.5, 0.1}});
+  EXPECT_NEAR(phongAlbedoBound(m, 380.0, 730.0), 1.1, 1e-12);
+}
+
+TEST(EnergyCheck, ColourChartBoundIsItsBrightestPatch) {
+  // maxReflectance of the colour chart texture bounds every reflectance of Ohta's data over the
+  // render's range, and is tight: the white patch's peak.
+  double brightest = 0.0;
+  for (const auto& p : chart::kColorCheckerOhta)
+    for (double r : p.reflectance) brightest = std::max(brightest, r);
+  TextureDesc t;
+  t.kind = TextureDesc::Kind::ColourChart;
+  t.a = Spectrum::constant(0.03);
+  EXPECT_GE(maxReflectance(t, 380.0, 730.0), brightest);
+  EXPECT_NEAR(maxReflectance(t, 380.0, 730.0), brightest, 0.01);
 }
 
 }  // namespace camsim

@@ -62,8 +62,8 @@ lights:
   - {type: point, power_W: 5}
 )", {parseOverride("lights.1.power_W=20"), parseOverride("render.spp=3"),
      parseOverride("camera.position_m=[1, 2, 3]")});
-  EXPECT_NEAR(c.scene.lights[0].value, 5.0 / (4.0 * 3.14159265358979), 1e-9);
-  EXPECT_NEAR(c.scene.lights[1].value, 20.0 / (4.0 * 3.14159265358979), 1e-9);
+  EXPECT_NEAR(c.scene.lights[0].intensity_W_per_sr, 5.0 / (4.0 * 3.14159265358979), 1e-9);
+  EXPECT_NEAR(c.scene.lights[1].intensity_W_per_sr, 20.0 / (4.0 * 3.14159265358979), 1e-9);
   EXPECT_EQ(c.render.spp, 3);
   EXPECT_EQ(c.camera.position_m.z, 3.0);
 }

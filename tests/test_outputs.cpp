@@ -15,6 +15,7 @@
 #include "core/photometry.h"
 #include "scene/texture.h"
 #include "sim/exr_io.h"
+#include "render/memory_model.h"
 #include "sim/pipeline.h"
 #include "test_util.h"
 
@@ -102,7 +103,7 @@ TEST(Photometry, AreaLightLuminanceConverts) {
   const Config c = test::configFrom(R"(
 lights: [{type: rectangle, size_m: [1, 1], spectrum: {monochromatic_nm: 555}, luminance_cd_per_m2: 683}]
 )");
-  EXPECT_NEAR(c.scene.lights[0].value, 1.0, 1e-9);
+  EXPECT_NEAR(c.scene.lights[0].radiance_W_per_sr_m2, 1.0, 1e-9);
 }
 
 TEST(Outputs, ExrAndMetadataHoldWhatReadmePromises) {
@@ -250,6 +251,34 @@ TEST(Targets, ColourChartPatchesHaveTheirPublishedColours) {
   const BandValues white = at(0.5 / 6, 1.0 - 3.5 / 4);                // bottom left: white
   EXPECT_NEAR(white[8], 0.887, 0.002);
   EXPECT_NEAR(at(0.5 / 6, 0.999)[8], 0.03, 1e-6);                      // the surround
+}
+
+}  // namespace camsim
+
+namespace camsim {
+
+TEST(MemoryModel, EstimateCoversWhatAFrameAllocates) {
+  // render/memory_model.h against the buffers a 16-band frame really holds: the irradiance
+  // image with its AOVs, the raw frame and the expected electrons, counted here from their
+  // sizes. The model's per-pixel term covers them (it also counts the EXR writer's copy and the
+  // preview) and is within 3× of them.
+  const test::Built b = test::build(R"(
+render: {spp: 1, bands: 16}
+sensor: {resolution_px: [64, 48], pixel_pitch_um: 20, cfa: RGGB}
+lights: [{type: environment, radiance_W_per_sr_m2: 1}]
+)");
+  const RenderedFrame f = renderFrame(b.job, 2);
+  const Sensor s(b.cfg.sensor, b.cfg.pixels, b.grid);
+  const ExposedFrame x = exposeFrame(s, f.image, 1, 2, true);
+  const IrradianceImage& img = f.image;
+  auto bytes = [](const auto& v) { return static_cast<double>(v.size() * sizeof(v[0])); };
+  const double held = bytes(img.E) + bytes(img.variance) + bytes(img.depth_m) + bytes(img.normal) + bytes(img.objectId) +
+                      bytes(img.materialId) + bytes(x.raw.dn) + bytes(x.electrons);
+  const double n = static_cast<double>(img.pixels());
+  const double perPixelModel = (estimatedFrameMemoryBytes(img.pixels(), 16) - 256.0 * 1048576.0) / n;
+  EXPECT_GE(perPixelModel, held / n);
+  EXPECT_LE(perPixelModel, 3.0 * held / n);
+  EXPECT_DOUBLE_EQ(estimatedMemoryBytes(b.cfg), estimatedFrameMemoryBytes(64 * 48, 16));
 }
 
 }  // namespace camsim

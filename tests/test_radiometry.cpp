@@ -59,7 +59,7 @@ TEST(PointLight, LambertPlaneFollowsInverseSquareAndCosineLaws) {
 
 TEST(PointLight, PowerAndPhotometricInputsConvert) {
   // I = P/(4π); I[cd] = I[W/sr]·K; E at d on axis = I/d².
-  auto value = [](const std::string& l) { return test::configFrom(planeWith(l)).scene.lights[0].value; };
+  auto value = [](const std::string& l) { return test::configFrom(planeWith(l)).scene.lights[0].intensity_W_per_sr; };
   EXPECT_NEAR(value("{type: point, power_W: 12.566370614359172}"), 1.0, 1e-12);
   EXPECT_NEAR(value("{type: point, spectrum: {monochromatic_nm: 555}, intensity_cd: 683}"), 1.0, 1e-9);
   EXPECT_NEAR(value("{type: point, spectrum: {monochromatic_nm: 555}, illuminance_lux: 683, distance_m: 2}"), 4.0, 1e-9);
@@ -120,7 +120,7 @@ TEST(AreaLight, SphereIrradianceIsPiLTimesSinSquaredHalfAngle) {
   // Power input: P = π·L·4πR².
   const Config c = test::configFrom(planeWith(fmt::format(
       "{{type: sphere, radius_m: {}, power_W: {}}}", R, kPi * L * 4 * kPi * R * R)));
-  EXPECT_NEAR(c.scene.lights[0].value, L, 1e-9);
+  EXPECT_NEAR(c.scene.lights[0].radiance_W_per_sr_m2, L, 1e-9);
 }
 
 TEST(AreaLight, FarTinySphereKeepsPrecision) {

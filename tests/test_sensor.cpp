@@ -298,3 +298,35 @@ TEST(Sensor, BayerChannelsFollowThePattern) {
 }
 
 }  // namespace camsim
+
+namespace camsim {
+
+TEST(QeCurves, GenericColourCurvesPeakWhereBayerFiltersPassAndStayPhysical) {
+  // The generic R, G, B curves (sensor/qe_curves.h): each peaks in its filter's passband (red
+  // 590–650 nm, green 500–560 nm, blue 430–490 nm, the bands of typical Bayer CMOS datasheets),
+  // every value is a probability, and each channel dominates at its own peak.
+  const std::vector<Spectrum> qe = genericColourQe();
+  ASSERT_EQ(qe.size(), 3u);
+  const double lo[3] = {590, 500, 430}, hi[3] = {650, 560, 490};
+  double peakNm[3];
+  for (int c = 0; c < 3; ++c) {
+    double best = -1;
+    for (double nm = 380; nm <= 730; nm += 1) {
+      const double v = qe[c].eval(nm);
+      EXPECT_GE(v, 0.0);
+      EXPECT_LE(v, 1.0);
+      if (v > best) best = v, peakNm[c] = nm;
+    }
+    EXPECT_GE(peakNm[c], lo[c]) << "channel " << c;
+    EXPECT_LE(peakNm[c], hi[c]) << "channel " << c;
+  }
+  for (int c = 0; c < 3; ++c)
+    for (int o = 0; o < 3; ++o) {
+      if (o == c) continue;
+      EXPECT_GT(qe[c].eval(peakNm[c]), qe[o].eval(peakNm[c])) << c << " at its peak over " << o;
+    }
+  EXPECT_TRUE(genericMonoQe().isFlat());
+  EXPECT_EQ(genericMonoQe().eval(550.0), 0.6);
+}
+
+}  // namespace camsim

@@ -20,7 +20,7 @@ TEST(Photometry, OneLuxAt555nmIsOneOver683WattsPerSquareMetre) {
 lights:
   - {type: directional, direction: [0, 0, -1], spectrum: {monochromatic_nm: 555}, illuminance_lux: 1}
 )");
-  EXPECT_NEAR(cfg.scene.lights[0].value, 1.0 / 683.0, 1e-12);
+  EXPECT_NEAR(cfg.scene.lights[0].irradiance_W_per_m2, 1.0 / 683.0, 1e-12);
 }
 
 TEST(Photometry, EqualEnergyEfficacyMatchesIntegralOfV) {

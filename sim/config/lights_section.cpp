@@ -1,0 +1,90 @@
+// The config's lights: point, spot, directional, sphere and rectangle area lights, the environment; radiometric or photometric.
+#include "sim/config/sections.h"
+
+#include "core/units.h"
+#include "scene/light_units.h"
+#include "sim/config/values.h"
+
+namespace camsim::config {
+
+void parseLightsSection(const CNode& n, json& out, SceneDesc& scene) {
+  out = json::array();
+  if (!n.present() || n.y.IsNull()) return;
+  if (!n.y.IsSequence()) n.fail("expected a list of lights");
+  bool haveEnv = false;
+  for (size_t i = 0; i < n.y.size(); ++i) {
+    const CNode l = childOf(n, std::to_string(i), n.y[i]);
+    json& lj = out.emplace_back(json::object());
+    MapReader r(l, lj);
+    LightDesc d;
+    d.name = r.string("name", fmt::format("light{}", i));
+    const CNode typeNode = r.child("type");
+    const std::string type =
+        r.choice("type", "", {"point", "spot", "directional", "sphere", "rectangle", "environment"});
+    spectrumKey(r.child("spectrum"), lj["spectrum"], SpectrumUse::Emission, d.spectrum);
+    namespace lu = light_units;
+    if (type == "point" || type == "spot") {
+      d.type = type == "point" ? LightDesc::Type::Point : LightDesc::Type::Spot;
+      d.position_m = v3(r.vector<3>("position_m", a3(d.position_m)));
+      double solidAngle = lu::pointSolidAngle_sr();  // flux per unit intensity
+      if (d.type == LightDesc::Type::Spot) {
+        d.direction = unitVector(r, "direction", d.direction);
+        const CNode inner = r.child("inner_angle_deg");
+        const double innerDeg = r.number("inner_angle_deg", d.innerAngle_rad * 180.0 / units::kPi, Range{0.0, 180.0});
+        const double outerDeg =
+            r.number("outer_angle_deg", d.outerAngle_rad * 180.0 / units::kPi, Range{0.0, 180.0, true, false});
+        if (innerDeg >= outerDeg) inner.fail("must be less than outer_angle_deg");
+        d.innerAngle_rad = units::degToRad(innerDeg);
+        d.outerAngle_rad = units::degToRad(outerDeg);
+        solidAngle = lu::spotSolidAngle_sr(d.innerAngle_rad, d.outerAngle_rad);
+      }
+      const CNode dist = r.child("distance_m");
+      const bool byIlluminance = r.child("illuminance_lux").present();
+      double distance_m = 1.0;
+      if (byIlluminance) {
+        if (!dist.present()) dist.fail("illuminance_lux needs distance_m, where it is measured");
+        distance_m = r.number("distance_m", kPositive);
+      } else if (dist.present()) {
+        dist.fail("distance_m goes with illuminance_lux only");
+      }
+      const Quantity q = exactlyOneOf(r, l, {"intensity_W_per_sr", "power_W", "intensity_cd", "power_lm", "illuminance_lux"});
+      const double v = inWatts(q, q.key == "intensity_cd" || q.key == "power_lm" || q.key == "illuminance_lux", d.spectrum);
+      d.intensity_W_per_sr = q.key == "power_W" || q.key == "power_lm" ? lu::intensityFromFlux(v, solidAngle)
+                             : q.key == "illuminance_lux"             ? lu::intensityFromIlluminance(v, distance_m)
+                                                                      : v;
+    } else if (type == "directional") {
+      d.type = LightDesc::Type::Directional;
+      d.direction = unitVector(r, "direction", d.direction);
+      const Quantity q = exactlyOneOf(r, l, {"irradiance_W_per_m2", "illuminance_lux"});
+      d.irradiance_W_per_m2 = inWatts(q, q.key == "illuminance_lux", d.spectrum);
+    } else if (type == "sphere" || type == "rectangle") {
+      double area_m2;
+      if (type == "sphere") {
+        d.type = LightDesc::Type::SphereArea;
+        d.position_m = v3(r.vector<3>("position_m", a3(d.position_m)));
+        d.radius_m = r.number("radius_m", kPositive);
+        area_m2 = lu::sphereArea_m2(d.radius_m);
+      } else {
+        d.type = LightDesc::Type::RectArea;
+        d.size_m = v2(r.vector<2>("size_m", a2(d.size_m), kPositive));
+        d.transform = parseTransform(r.child("transform"), lj["transform"]);
+        const glm::dvec3 s = d.transform.scale;
+        area_m2 = lu::rectangleArea_m2(d.size_m, s);
+        if (s.z != s.x || s.y != s.x) r.child("transform").fail("an area light takes a uniform scale only");
+      }
+      const Quantity q = exactlyOneOf(r, l, {"radiance_W_per_sr_m2", "power_W", "luminance_cd_per_m2", "power_lm"});
+      const double v = inWatts(q, q.key == "luminance_cd_per_m2" || q.key == "power_lm", d.spectrum);
+      d.radiance_W_per_sr_m2 = q.key == "power_W" || q.key == "power_lm" ? lu::radianceFromFlux(v, area_m2) : v;
+    } else {
+      d.type = LightDesc::Type::Environment;
+      if (haveEnv) typeNode.fail("only one environment light is allowed");
+      haveEnv = true;
+      const Quantity q = exactlyOneOf(r, l, {"radiance_W_per_sr_m2", "luminance_cd_per_m2"});
+      d.radiance_W_per_sr_m2 = inWatts(q, q.key == "luminance_cd_per_m2", d.spectrum);
+    }
+    r.finish();
+    scene.lights.push_back(std::move(d));
+  }
+}
+
+}  // namespace camsim::config

@@ -1,0 +1,48 @@
+// The config's objects: spheres, rectangles, boxes and OBJ meshes, each with a material and a transform.
+#include "sim/config/sections.h"
+
+#include "sim/config/values.h"
+
+namespace camsim::config {
+
+void parseObjectsSection(const CNode& n, json& out, SceneDesc& scene, ParseState& st) {
+  out = json::array();
+  if (!n.present() || n.y.IsNull()) return;
+  if (!n.y.IsSequence()) n.fail("expected a list of objects");
+  for (size_t i = 0; i < n.y.size(); ++i) {
+    const CNode o = childOf(n, std::to_string(i), n.y[i]);
+    json& oj = out.emplace_back(json::object());
+    MapReader r(o, oj);
+    ShapeDesc s;
+    s.name = r.string("name", fmt::format("object{}", i));
+    const std::string shape = r.choice("shape", "", {"sphere", "rectangle", "box", "mesh"});
+    const CNode matNode = r.child("material");
+    const std::string mat = r.string("material", "");
+    if (mat.empty()) matNode.fail("required key is missing: the name of a material");
+    const auto mi = st.materialIndex.find(mat);
+    if (mi == st.materialIndex.end()) matNode.fail(fmt::format("no material named '{}'", mat));
+    s.material = mi->second;
+    s.transform = parseTransform(r.child("transform"), oj["transform"]);
+    if (shape == "sphere") {
+      s.type = ShapeDesc::Type::Sphere;
+      s.radius_m = r.number("radius_m", kPositive);
+      if (s.transform.scale.x != s.transform.scale.y || s.transform.scale.x != s.transform.scale.z)
+        r.child("transform").fail("a sphere takes a uniform scale only (an ellipsoid is a mesh)");
+    } else if (shape == "rectangle") {
+      s.type = ShapeDesc::Type::Rectangle;
+      s.size_m = v2(r.vector<2>("size_m", a2(s.size_m), kPositive));
+    } else if (shape == "box") {
+      s.type = ShapeDesc::Type::Box;
+      s.boxSize_m = v3(r.vector<3>("size_m", a3(s.boxSize_m), kPositive));
+    } else {
+      s.type = ShapeDesc::Type::Mesh;
+      const CNode f = r.child("file");
+      if (!f.present()) f.fail("required key is missing: the OBJ file");
+      s.meshPath = resolvePath(f, r.string("file", ""));
+    }
+    r.finish();
+    scene.shapes.push_back(std::move(s));
+  }
+}
+
+}  // namespace camsim::config

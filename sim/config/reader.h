@@ -1,0 +1,302 @@
+// Internal to the config parser: reading YAML with file:line:column errors, unknown-key
+// hints and --set overrides. One reader for every section parser (sim/config/*_section.cpp).
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <array>
+#include <fmt/format.h>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "sim/config.h"
+
+namespace camsim::config {
+
+using nlohmann::json;
+
+struct Context {
+  std::string fileName;
+  std::string baseDir;
+  std::vector<Override> overrides;
+  std::vector<YAML::Node> overrideNodes;
+  std::vector<bool> used;
+  double minNm = 380.0, maxNm = 730.0;
+};
+
+/// A config value with its key path and where it came from (file position or a --set).
+struct CNode {
+  YAML::Node y{YAML::NodeType::Undefined};  // undefined when absent
+  std::string path;
+  int source = -1;       // -1: the file; i ≥ 0: override i
+  YAML::Mark fallback;   // the parent's position, for errors about absent keys
+  const Context* ctx = nullptr;
+  std::string file;      // the file this node is from, when not the config itself (a preset)
+
+  bool present() const { return y.IsDefined(); }
+  YAML::Mark mark() const {
+    if (!present()) return fallback;
+    const YAML::Mark m = y.Mark();
+    return m.is_null() ? fallback : m;
+  }
+  std::string where() const {
+    if (source >= 0) return ctx->overrides[source].text;
+    const YAML::Mark m = mark();
+    return fmt::format("{}:{}:{}", file.empty() ? ctx->fileName : file, m.line + 1, m.column + 1);
+  }
+  [[noreturn]] void fail(const std::string& msg) const {
+    throw ConfigError(fmt::format("{}: {}: {}", where(), path.empty() ? "(top level)" : path, msg));
+  }
+  std::string text() const {
+    if (!present()) return "nothing";
+    if (y.IsScalar()) return "'" + y.Scalar() + "'";
+    if (y.IsSequence()) return "a list";
+    if (y.IsMap()) return "a map";
+    return "null";
+  }
+};
+
+inline std::string joinPath(const std::string& a, const std::string& b) { return a.empty() ? b : a + "." + b; }
+
+/// The child `key` of `parent`: a --set override of its path if there is one, else the file's node.
+CNode childOf(const CNode& parent, const std::string& key, const YAML::Node& fileChild);
+/// A finite number, or a ConfigError naming the node.
+double toNumber(const CNode& n);
+
+struct Range {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool loOpen = false, hiOpen = false;
+  bool contains(double v) const {
+    return (loOpen ? v > lo : v >= lo) && (hiOpen ? v < hi : v <= hi);
+  }
+  std::string text() const {
+    auto num = [](double x) {
+      if (std::isinf(x)) return std::string(x < 0 ? "-inf" : "inf");
+      return fmt::format("{}", x);
+    };
+    return fmt::format("{}{}, {}{}", loOpen ? "(" : "[", num(lo), num(hi), hiOpen ? ")" : "]");
+  }
+};
+constexpr double kInf = std::numeric_limits<double>::infinity();
+const Range kPositive{0.0, kInf, true, false};
+const Range kNonNegative{0.0, kInf, false, false};
+const Range kUnit{0.0, 1.0, false, false};
+
+/// A finite number within r, or a ConfigError naming the node.
+double checkedNumber(const CNode& n, const Range& r);
+
+/// Reads one map section, remembering which keys it knows, so that leftovers are reported.
+class MapReader {
+ public:
+  MapReader(CNode node, json& out) : node_(std::move(node)), out_(out) {
+    if (node_.present() && !node_.y.IsMap() && !node_.y.IsNull())
+      node_.fail("expected a map of keys, got " + node_.text());
+    if (!out_.is_object()) out_ = json::object();
+    if (node_.present() && node_.y.IsMap()) {
+      std::set<std::string> seen;
+      for (auto it = node_.y.begin(); it != node_.y.end(); ++it)
+        if (!seen.insert(it->first.Scalar()).second) {
+          CNode k = node_;
+          k.y.reset(it->first);
+          k.path = joinPath(node_.path, it->first.Scalar());
+          k.fail("duplicate key");
+        }
+    }
+  }
+
+  const CNode& node() const { return node_; }
+  /// Keys absent here are looked up in `base` (a preset) before falling back to defaults. With
+  /// `winsOverFile` (a preset named by --set) the preset's keys also beat this map's own; a --set
+  /// key beats both.
+  void setBase(CNode base, bool winsOverFile = false) {
+    if (!base.y.IsMap()) base.fail("expected a map of keys, got " + base.text());
+    base_ = std::move(base);
+    baseWinsOverFile_ = winsOverFile;
+  }
+  CNode child(const std::string& key) {
+    known_.insert(key);
+    if (base_.present() && (baseWinsOverFile_ || !hasOwn(key)) && !overridden(key))
+      for (auto it = base_.y.begin(); it != base_.y.end(); ++it)
+        if (it->first.Scalar() == key) {
+          CNode c = base_;
+          c.y.reset(it->second);
+          c.path = joinPath(node_.path, key);
+          return c;
+        }
+    // Found by iteration: yaml-cpp's operator[] inserts missing keys (non-const) or returns a
+    // node that cannot be assigned (const).
+    YAML::Node fileChild(YAML::NodeType::Undefined);
+    if (node_.present() && node_.y.IsMap())
+      for (auto it = node_.y.begin(); it != node_.y.end(); ++it)
+        if (it->first.Scalar() == key) fileChild.reset(it->second);
+    return childOf(node_, key, fileChild);
+  }
+  bool has(const std::string& key) { return child(key).present(); }
+
+  double number(const std::string& key, double def, const Range& r) {
+    const CNode c = child(key);
+    const double v = c.present() ? checkedNumber(c, r) : def;
+    out_[key] = v;
+    return v;
+  }
+  /// A required number.
+  double number(const std::string& key, const Range& r) {
+    const CNode c = child(key);
+    if (!c.present()) c.fail("required key is missing");
+    const double v = checkedNumber(c, r);
+    out_[key] = v;
+    return v;
+  }
+  long long integer(const std::string& key, long long def, long long lo, long long hi) {
+    const CNode c = child(key);
+    long long v = def;
+    if (c.present()) v = toInteger(c, lo, hi);
+    out_[key] = v;
+    return v;
+  }
+  bool boolean(const std::string& key, bool def) {
+    const CNode c = child(key);
+    bool v = def;
+    if (c.present()) {
+      if (!c.y.IsScalar()) c.fail("expected true or false, got " + c.text());
+      try {
+        v = c.y.as<bool>();
+      } catch (const YAML::Exception&) {
+        c.fail("expected true or false, got " + c.text());
+      }
+    }
+    out_[key] = v;
+    return v;
+  }
+  std::string choice(const std::string& key, const std::string& def,
+                     const std::vector<std::string>& allowed) {
+    const CNode c = child(key);
+    std::string v = def;
+    if (c.present()) {
+      if (!c.y.IsScalar()) c.fail("expected a string, got " + c.text());
+      v = c.y.Scalar();
+      if (std::find(allowed.begin(), allowed.end(), v) == allowed.end())
+        c.fail(fmt::format("'{}' is not one of: {}", v, fmt::join(allowed, ", ")));
+    } else if (def.empty()) {
+      c.fail(fmt::format("required key is missing (one of: {})", fmt::join(allowed, ", ")));
+    }
+    out_[key] = v;
+    return v;
+  }
+  std::string string(const std::string& key, const std::string& def) {
+    const CNode c = child(key);
+    std::string v = def;
+    if (c.present()) {
+      if (!c.y.IsScalar()) c.fail("expected a string, got " + c.text());
+      v = c.y.Scalar();
+    }
+    out_[key] = v;
+    return v;
+  }
+  template <int N>
+  std::array<double, N> vector(const std::string& key, const std::array<double, N>& def,
+                               const Range& r = Range{}) {
+    const CNode c = child(key);
+    std::array<double, N> v = def;
+    if (c.present()) v = toVector<N>(c, r);
+    out_[key] = v;
+    return v;
+  }
+  json& out() { return out_; }
+
+  /// Reports the first key this section (or its preset) does not know.
+  void finish() {
+    if (base_.present()) checkKnown(base_);
+    checkKnown(node_);
+  }
+
+ private:
+  bool hasOwn(const std::string& key) const {
+    if (!node_.present() || !node_.y.IsMap()) return false;
+    for (auto it = node_.y.begin(); it != node_.y.end(); ++it)
+      if (it->first.Scalar() == key) return true;
+    return false;
+  }
+  bool overridden(const std::string& key) const {
+    const std::string path = joinPath(node_.path, key);
+    for (const auto& o : node_.ctx->overrides)
+      if (o.path == path) return true;
+    return false;
+  }
+  void checkKnown(const CNode& node_) const {
+    if (!node_.present() || !node_.y.IsMap()) return;
+    for (auto it = node_.y.begin(); it != node_.y.end(); ++it) {
+      const std::string key = it->first.Scalar();
+      if (known_.count(key)) continue;
+      CNode k;
+      k.y.reset(it->first);
+      k.path = joinPath(node_.path, key);
+      k.ctx = node_.ctx;
+      k.source = node_.source;
+      k.fallback = node_.mark();
+      k.file = node_.file;
+      k.fail(unknownKeyMessage(key));
+    }
+  }
+
+ public:
+
+  static long long toInteger(const CNode& c, long long lo, long long hi) {
+    if (!c.y.IsScalar()) c.fail("expected an integer, got " + c.text());
+    long long v;
+    try {
+      v = c.y.as<long long>();
+    } catch (const YAML::Exception&) {
+      c.fail("expected an integer, got " + c.text());
+    }
+    if (v < lo || v > hi) c.fail(fmt::format("out of range: {} is not in [{}, {}]", v, lo, hi));
+    return v;
+  }
+  template <int N>
+  static std::array<double, N> toVector(const CNode& c, const Range& r) {
+    if (!c.y.IsSequence() || c.y.size() != N)
+      c.fail(fmt::format("expected a list of {} numbers, got {}", N, c.text()));
+    std::array<double, N> v{};
+    for (int i = 0; i < N; ++i) {
+      CNode e = c;
+      e.y.reset(c.y[i]);
+      e.path = fmt::format("{}[{}]", c.path, i);
+      v[i] = checkedNumber(e, r);
+    }
+    return v;
+  }
+
+ private:
+  std::string unknownKeyMessage(const std::string& key) const {
+    // A key that differs from known ones only in its unit suffix gets a pointed message.
+    std::vector<std::string> sameStem;
+    size_t best = 0;
+    for (const auto& k : known_) {
+      size_t common = 0;
+      for (size_t i = 0; i < std::min(k.size(), key.size()) && k[i] == key[i]; ++i)
+        if (k[i] == '_') common = i;
+      if (common == 0) continue;
+      if (common > best) {
+        best = common;
+        sameStem.clear();
+      }
+      if (common == best) sameStem.push_back(k);
+    }
+    if (!sameStem.empty())
+      return fmt::format("unknown key '{}': wrong unit suffix? '{}' takes: {}", key,
+                         key.substr(0, best), fmt::join(sameStem, ", "));
+    return fmt::format("unknown key '{}' (known here: {})", key, fmt::join(known_, ", "));
+  }
+
+  CNode node_, base_;
+  bool baseWinsOverFile_ = false;
+  json& out_;
+  std::set<std::string> known_;
+};
+
+}  // namespace camsim::config

@@ -1,0 +1,31 @@
+// Internal to the config parser: one parser per section of the config, each in its own file
+// (render_section.cpp, camera_section.cpp, ...), and what they hand on to the checks that
+// span sections (sim/config.cpp).
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+
+#include "sim/config.h"
+#include "sim/config/reader.h"
+
+namespace camsim::config {
+
+/// \brief Shared between the section parsers: the context, the materials by name (objects
+/// refer to them), and the nodes that cross-section checks name in their errors.
+struct ParseState {
+  Context& ctx;
+  std::map<std::string, int> materialIndex;
+  std::optional<CNode> principalPoint, distortion, roi, noiseBudget, resolution;
+};
+
+void parseRenderSection(const CNode& n, json& out, RenderDesc& d, ParseState& st);
+void parseMaterialsSection(const CNode& n, json& out, SceneDesc& scene, ParseState& st);
+void parseObjectsSection(const CNode& n, json& out, SceneDesc& scene, ParseState& st);
+void parseLightsSection(const CNode& n, json& out, SceneDesc& scene);
+void parseCameraSection(const CNode& n, json& out, CameraDesc& c, ParseState& st);
+void parseSensorSection(const CNode& n, json& out, PixelArray& pixels, SensorDesc& sd, bool& enabled, ParseState& st);
+void parseOutputSection(const CNode& n, json& out, OutputDesc& o);
+
+}  // namespace camsim::config

@@ -1,0 +1,194 @@
+// The config's sensor section: the pixel array, a preset, the EMVA 1288 model's parameters, the noise switches.
+#include "sim/config/sections.h"
+
+#include <filesystem>
+
+#include "core/units.h"
+#include "sensor/qe_curves.h"
+#include "sim/config/values.h"
+
+namespace camsim::config {
+
+namespace {
+
+// qe: a spectrum for a mono sensor; {r, g, b} spectra (colour filter included) for a Bayer one.
+void parseQe(const CNode& n, json& out, SensorDesc& sd) {
+  const bool colour = sd.cfa != Cfa::Mono;
+  if (!n.present()) {
+    if (colour && sd.qe.size() != 3) sd.qe = genericColourQe();
+    if (!colour && sd.qe.size() != 1) sd.qe = {genericMonoQe()};
+    if (colour) out = {{"r", spectrumJson(sd.qe[0])}, {"g", spectrumJson(sd.qe[1])}, {"b", spectrumJson(sd.qe[2])}};
+    else out = spectrumJson(sd.qe[0]);
+    return;
+  }
+  if (!colour) {
+    sd.qe = {parseSpectrum(n, out, SpectrumUse::Reflectance)};
+    return;
+  }
+  if (!n.y.IsMap() || !n.y["r"].IsDefined())
+    n.fail("a Bayer sensor takes one QE curve per channel: {r: ..., g: ..., b: ...}");
+  MapReader r(n, out);
+  sd.qe.clear();
+  for (const char* c : {"r", "g", "b"}) {
+    const CNode ch = r.child(c);
+    if (!ch.present()) ch.fail("required key is missing");
+    sd.qe.push_back(parseSpectrum(ch, out[c], SpectrumUse::Reflectance));
+  }
+  r.finish();
+}
+
+std::string findPreset(const CNode& c, const std::string& file, const Context& ctx) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::path p(file);
+  if (p.is_relative()) {
+    const fs::path local = fs::path(ctx.baseDir) / p;
+    const fs::path shipped = fs::path(CAMSIM_CONFIG_DIR) / p;
+    if (fs::is_regular_file(local, ec)) p = local;
+    else if (fs::is_regular_file(shipped, ec)) p = shipped;
+    else c.fail(fmt::format("cannot open sensor preset '{}' (looked in '{}' and '{}')", file,
+                            ctx.baseDir, CAMSIM_CONFIG_DIR));
+  } else if (!fs::is_regular_file(p, ec)) {
+    c.fail(fmt::format("cannot open sensor preset '{}'", file));
+  }
+  return p.string();
+}
+
+}  // namespace
+
+void parseSensorSection(const CNode& n, json& out, PixelArray& f, SensorDesc& sd, bool& enabled, ParseState& st) {
+  MapReader r(n, out);
+  const CNode preset = r.child("preset");
+  if (preset.present()) {
+    const std::string file = findPreset(preset, r.string("preset", ""), st.ctx);
+    YAML::Node doc;
+    try {
+      doc = YAML::LoadFile(file);
+    } catch (const YAML::Exception& e) {
+      throw ConfigError(fmt::format("{}:{}:{}: YAML syntax error: {}", file, e.mark.line + 1, e.mark.column + 1, e.msg));
+    }
+    CNode top;
+    top.y.reset(doc);
+    top.ctx = &st.ctx;
+    top.file = file;
+    top.path = "sensor";
+    top.fallback.line = top.fallback.column = 0;
+    if (!doc.IsMap() || !doc["sensor"].IsDefined()) top.fail("a sensor preset holds one map, `sensor:`");
+    for (auto it = doc.begin(); it != doc.end(); ++it)
+      if (it->first.Scalar() != "sensor") {
+        CNode k = top;
+        k.y.reset(it->first);
+        k.path = it->first.Scalar();
+        k.fail("unknown key: a sensor preset holds only `sensor:`");
+      }
+    CNode base = top;
+    for (auto it = doc.begin(); it != doc.end(); ++it) base.y.reset(it->second);
+    // A preset chosen on the command line (--set sensor.preset=…) replaces the keys the
+    // config's sensor section shares with it: `camsim render --set sensor.preset=X` gives
+    // sensor X, not the config's sensor with X's leftovers. A preset written in the config
+    // is a base that the keys beside it override.
+    r.setBase(base, preset.source >= 0);
+  }
+  enabled = r.boolean("enabled", enabled);
+  const CNode res = r.child("resolution_px");
+  if (res.present()) st.resolution = res;
+  std::array<double, 2> wh = {static_cast<double>(f.width), static_cast<double>(f.height)};
+  if (res.present()) {
+    if (!res.y.IsSequence() || res.y.size() != 2) res.fail("expected [width, height]");
+    for (int i = 0; i < 2; ++i) {
+      CNode e = res;
+      e.y.reset(res.y[i]);
+      e.path = fmt::format("{}[{}]", res.path, i);
+      wh[i] = static_cast<double>(MapReader::toInteger(e, 1, 65536));
+    }
+  }
+  f.width = static_cast<int>(wh[0]);
+  f.height = static_cast<int>(wh[1]);
+  out["resolution_px"] = {f.width, f.height};
+  const CNode pitch = r.child("pixel_pitch_um");
+  const CNode size = r.child("sensor_size_mm");
+  if (pitch.present() && size.present()) size.fail("give pixel_pitch_um or sensor_size_mm, not both");
+  if (size.present()) {
+    const auto s = r.vector<2>("sensor_size_mm", {0, 0}, kPositive);
+    f.pitchX_m = units::mmToM(s[0]) / f.width;
+    f.pitchY_m = units::mmToM(s[1]) / f.height;
+  } else {
+    const double p = r.number("pixel_pitch_um", f.pitchX_m * 1e6, Range{1e-3, 1e5, true, false});
+    f.pitchX_m = f.pitchY_m = units::umToM(p);
+  }
+  f.fillFactor = r.number("fill_factor", f.fillFactor, Range{0.0, 1.0, true, false});
+  const CNode roi = r.child("roi_px");
+  if (roi.present()) {
+    if (!roi.y.IsSequence() || roi.y.size() != 4) roi.fail("expected [x0, y0, width, height] in pixels");
+    long long v[4];
+    for (int i = 0; i < 4; ++i) {
+      CNode e = roi;
+      e.y.reset(roi.y[i]);
+      e.path = fmt::format("{}[{}]", roi.path, i);
+      v[i] = MapReader::toInteger(e, i < 2 ? 0 : 1, 65536);
+    }
+    if (v[0] + v[2] > f.width || v[1] + v[3] > f.height)
+      roi.fail(fmt::format("[{}, {}, {}, {}] does not fit the {}×{} sensor", v[0], v[1], v[2], v[3], f.width, f.height));
+    f.roiX0 = static_cast<int>(v[0]);
+    f.roiY0 = static_cast<int>(v[1]);
+    f.roiWidth = static_cast<int>(v[2]);
+    f.roiHeight = static_cast<int>(v[3]);
+    out["roi_px"] = {v[0], v[1], v[2], v[3]};
+    st.roi = roi;
+  } else {
+    out["roi_px"] = "full";
+  }
+
+  // The sensor model (EMVA 1288 linear camera).
+  sd.exposureTime_s = 1e-3 * r.number("exposure_time_ms", sd.exposureTime_s * 1e3, Range{0.0, 1e6, true, false});
+  const CNode cfaNode = r.child("cfa");
+  const std::string cfa = r.choice("cfa", cfaName(sd.cfa), {"mono", "RGGB", "BGGR", "GRBG", "GBRG"});
+  sd.cfa = cfa == "mono" ? Cfa::Mono : cfa == "RGGB" ? Cfa::RGGB : cfa == "BGGR" ? Cfa::BGGR
+           : cfa == "GRBG" ? Cfa::GRBG : Cfa::GBRG;
+  if (sd.cfa != Cfa::Mono && (f.width % 2 || f.height % 2))
+    cfaNode.fail(fmt::format("a 2×2 {} pattern does not tile a {}×{} sensor: both sides must be even", cfa, f.width, f.height));
+  if (sd.cfa != Cfa::Mono && st.roi && (f.roiWidth % 2 || f.roiHeight % 2))
+    st.roi->fail(fmt::format("a {} sensor's region of interest needs an even width and height", cfa));
+  parseQe(r.child("qe"), out["qe"], sd);
+  spectrumKey(r.child("ir_cut"), out["ir_cut"], SpectrumUse::Reflectance, sd.irCut);
+  sd.darkCurrent_e_per_s = r.number("dark_current_e_per_s", sd.darkCurrent_e_per_s, kNonNegative);
+  sd.darkReferenceTemperature_C = r.number("dark_reference_temperature_C", sd.darkReferenceTemperature_C, Range{-273.15, 500.0});
+  sd.darkDoublingTemperature_C = r.number("dark_doubling_temperature_K", sd.darkDoublingTemperature_C, Range{0.1, 100.0});
+  sd.temperature_C = r.number("temperature_C", sd.temperature_C, Range{-273.15, 500.0});
+  sd.readNoise_e = r.number("read_noise_e", sd.readNoise_e, kNonNegative);
+  sd.readNoiseTukey = r.choice("read_noise_shape", sd.readNoiseTukey ? "tukey_lambda" : "gaussian",
+                               {"gaussian", "tukey_lambda"}) == "tukey_lambda";
+  sd.tukeyLambda = r.number("tukey_lambda", sd.tukeyLambda, Range{-0.45, 10.0});
+  sd.rowNoise_e = r.number("row_noise_e", sd.rowNoise_e, kNonNegative);
+  sd.columnNoise_e = r.number("column_noise_e", sd.columnNoise_e, kNonNegative);
+  sd.dsnu_e = r.number("dsnu_e", sd.dsnu_e, kNonNegative);
+  sd.prnu = 0.01 * r.number("prnu_percent", sd.prnu * 100.0, Range{0.0, 100.0});
+  sd.fullWell_e = r.number("full_well_e", sd.fullWell_e, Range{0.0, 1e12, true, false});
+  sd.systemGain_DN_per_e = r.number("system_gain_DN_per_e", sd.systemGain_DN_per_e, Range{0.0, 1e6, true, false});
+  sd.analogueGain = r.number("analogue_gain", sd.analogueGain, Range{1.0, 1e4});
+  sd.adcBits = static_cast<int>(r.integer("adc_bits", sd.adcBits, 1, 16));
+  const CNode blackNode = r.child("black_level_DN");
+  sd.blackLevel_DN = r.number("black_level_DN", sd.blackLevel_DN, kNonNegative);
+  if (sd.blackLevel_DN > std::ldexp(1.0, sd.adcBits) - 1.0)
+    blackNode.fail(fmt::format("above the largest code of a {}-bit ADC", sd.adcBits));
+  sd.seed = static_cast<uint64_t>(r.integer("seed", static_cast<long long>(sd.seed), 0, std::numeric_limits<long long>::max()));
+  if (r.child("frame_seed").present())
+    sd.frameSeed = static_cast<uint64_t>(r.integer("frame_seed", 0, 0, std::numeric_limits<long long>::max()));
+  else
+    out["frame_seed"] = "render.seed";
+  {
+    MapReader nr(r.child("noise"), out["noise"]);
+    auto& sw = sd.noise;
+    sw.shot = nr.boolean("shot", sw.shot);
+    sw.dark = nr.boolean("dark_current", sw.dark);
+    sw.read = nr.boolean("read", sw.read);
+    sw.rowColumn = nr.boolean("row_column", sw.rowColumn);
+    sw.dsnu = nr.boolean("dsnu", sw.dsnu);
+    sw.prnu = nr.boolean("prnu", sw.prnu);
+    sw.fullWell = nr.boolean("full_well", sw.fullWell);
+    nr.finish();
+  }
+  r.finish();
+}
+
+}  // namespace camsim::config

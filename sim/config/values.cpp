@@ -1,0 +1,166 @@
+#include "sim/config/values.h"
+
+#include <filesystem>
+#include <fstream>
+#include <glm/geometric.hpp>
+
+#include "core/photometry.h"
+#include "core/units.h"
+
+namespace camsim::config {
+
+json spectrumJson(const Spectrum& s) {
+  struct V {
+    json operator()(const Spectrum::Constant& c) const { return c.value; }
+    json operator()(const Spectrum::Tabulated& t) const {
+      json a = json::array();
+      for (size_t i = 0; i < t.nm.size(); ++i) a.push_back({t.nm[i], t.value[i]});
+      return {{"tabulated", a}};
+    }
+    json operator()(const Spectrum::Blackbody& b) const { return {{"blackbody_K", b.temperature_K}}; }
+    json operator()(const Spectrum::CieD65&) const { return {{"cie", "D65"}}; }
+    json operator()(const Spectrum::CieA&) const { return {{"cie", "A"}}; }
+    json operator()(const Spectrum::Monochromatic& m) const { return {{"monochromatic_nm", m.wavelength_nm}}; }
+  };
+  return std::visit(V{}, s.kind());
+}
+
+Spectrum parseSpectrum(const CNode& n, json& out, SpectrumUse use) {
+  const Context& ctx = *n.ctx;
+  const Range valueRange = use == SpectrumUse::Reflectance ? kUnit : kNonNegative;
+  if (n.y.IsScalar()) {
+    const double v = checkedNumber(n, valueRange);
+    out = v;
+    return Spectrum::constant(v);
+  }
+  if (!n.y.IsMap())
+    n.fail("expected a spectrum: a number or a map with one of constant, blackbody_K, cie, "
+           "tabulated, monochromatic_nm");
+  MapReader r(n, out);
+  const std::vector<std::string> kinds = {"constant", "blackbody_K", "cie", "tabulated",
+                                          "monochromatic_nm"};
+  std::vector<std::string> given;
+  for (const auto& k : kinds)
+    if (r.has(k)) given.push_back(k);
+  r.finish();
+  if (given.size() != 1)
+    n.fail(fmt::format("a spectrum needs exactly one of: {}", fmt::join(kinds, ", ")));
+  const std::string kind = given[0];
+  Spectrum s;
+  if (kind == "constant") {
+    s = Spectrum::constant(r.number("constant", valueRange));
+  } else if (kind == "blackbody_K") {
+    if (use == SpectrumUse::Reflectance) r.child(kind).fail("a blackbody is an emission spectrum");
+    s = Spectrum(Spectrum::Blackbody{r.number("blackbody_K", Range{1.0, 1e6})});
+  } else if (kind == "cie") {
+    if (use == SpectrumUse::Reflectance) r.child(kind).fail("a CIE illuminant is an emission spectrum");
+    const std::string which = r.choice("cie", "", {"D65", "A"});
+    s = which == "D65" ? Spectrum(Spectrum::CieD65{}) : Spectrum(Spectrum::CieA{});
+  } else if (kind == "monochromatic_nm") {
+    if (use == SpectrumUse::Reflectance) r.child(kind).fail("a spectral line is an emission spectrum");
+    const CNode c = r.child(kind);
+    const double nm = r.number(kind, Range{ctx.minNm, ctx.maxNm, false, true});
+    (void)c;
+    s = Spectrum(Spectrum::Monochromatic{nm});
+  } else {
+    const CNode t = r.child("tabulated");
+    if (!t.y.IsSequence() || t.y.size() < 2)
+      t.fail("expected a list of at least two [wavelength_nm, value] pairs");
+    Spectrum::Tabulated tab;
+    json arr = json::array();
+    for (size_t i = 0; i < t.y.size(); ++i) {
+      CNode e = t;
+      e.y.reset(t.y[i]);
+      e.path = fmt::format("{}[{}]", t.path, i);
+      const auto pair = MapReader::toVector<2>(e, Range{});
+      if (pair[0] <= 0.0) e.fail("wavelength must be positive");
+      if (!valueRange.contains(pair[1]))
+        e.fail(fmt::format("out of range: value {} is not in {}", pair[1], valueRange.text()));
+      if (!tab.nm.empty() && pair[0] <= tab.nm.back()) e.fail("wavelengths must increase");
+      tab.nm.push_back(pair[0]);
+      tab.value.push_back(pair[1]);
+      arr.push_back(pair);
+    }
+    out["tabulated"] = arr;
+    s = Spectrum(tab);
+  }
+  if (use == SpectrumUse::Emission && !s.isMonochromatic() && !(s.integral(ctx.minNm, ctx.maxNm) > 0.0))
+    n.fail(fmt::format("the spectrum has no power between {} and {} nm", ctx.minNm, ctx.maxNm));
+  return s;
+}
+
+void spectrumKey(const CNode& n, json& out, SpectrumUse use, Spectrum& value) {
+  if (n.present()) value = parseSpectrum(n, out, use);
+  else out = spectrumJson(value);
+}
+
+std::string resolvePath(const CNode& c, const std::string& file) {
+  namespace fs = std::filesystem;
+  fs::path p(file);
+  if (p.is_relative()) p = fs::path(c.ctx->baseDir) / p;
+  std::error_code ec;
+  if (!fs::is_regular_file(p, ec)) c.fail(fmt::format("cannot open file '{}'", p.string()));
+  std::ifstream probe(p);
+  if (!probe) c.fail(fmt::format("cannot read file '{}'", p.string()));
+  return p.string();
+}
+
+TransformDesc parseTransform(const CNode& n, json& out) {
+  TransformDesc t;
+  MapReader r(n, out);
+  t.translate_m = v3(r.vector<3>("translate_m", a3(t.translate_m)));
+  t.rotate_deg = v3(r.vector<3>("rotate_deg", a3(t.rotate_deg)));
+  const CNode s = r.child("scale");
+  if (s.present()) {
+    if (s.y.IsScalar()) {
+      const double k = checkedNumber(s, kPositive);
+      t.scale = {k, k, k};
+      out["scale"] = k;
+    } else {
+      t.scale = v3(MapReader::toVector<3>(s, kPositive));
+      out["scale"] = a3(t.scale);
+    }
+  } else {
+    out["scale"] = 1.0;
+  }
+  r.finish();
+  return t;
+}
+
+glm::dvec3 unitVector(MapReader& r, const std::string& key, const glm::dvec3& def) {
+  const CNode c = r.child(key);
+  const glm::dvec3 v = v3(r.vector<3>(key, a3(def)));
+  const double len = glm::length(v);
+  if (!(len > 0.0)) c.fail("a direction must not be the zero vector");
+  return v / len;
+}
+
+Quantity exactlyOneOf(MapReader& r, const CNode& parent, const std::vector<std::string>& keys) {
+  std::vector<std::string> names;
+  const std::string* chosen = nullptr;
+  CNode chosenNode;
+  for (const auto& k : keys) {
+    names.push_back(k);
+    const CNode c = r.child(k);
+    if (!c.present()) continue;
+    if (chosen) c.fail(fmt::format("give only one of: {}", fmt::join(names, ", ")));
+    chosen = &k;
+    chosenNode = c;
+  }
+  if (!chosen) parent.fail(fmt::format("needs one of: {}", fmt::join(keys, ", ")));
+  Quantity q;
+  q.key = *chosen;
+  q.node = chosenNode;
+  q.value = r.number(*chosen, kNonNegative);
+  return q;
+}
+
+double inWatts(const Quantity& q, bool photometric, const Spectrum& shape) {
+  if (!photometric) return q.value;
+  const Context& ctx = *q.node.ctx;
+  const double K = luminousEfficacy_lmPerW(shape, ctx.minNm, ctx.maxNm);
+  if (!(K > 0.0)) q.node.fail("the spectrum has no visible power, so a photometric quantity cannot set it");
+  return q.value / K;
+}
+
+}  // namespace camsim::config

@@ -7,6 +7,7 @@ add_library(camsim_render STATIC
   error_estimate.cpp
   frame_job.cpp
   memory_model.cpp
+  render_metadata.cpp
   sample_loop.cpp
 )
-target_link_libraries(camsim_render PUBLIC camsim_scene camsim_optics PRIVATE TBB::tbb)
+target_link_libraries(camsim_render PUBLIC camsim_scene camsim_optics nlohmann_json::nlohmann_json PRIVATE TBB::tbb)

@@ -1,6 +1,7 @@
 #include "sim/pipeline.h"
 
 #include <chrono>
+#include <cmath>
 #include <fmt/format.h>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -8,8 +9,11 @@
 
 #include "generated/version.h"
 #include "core/photometry.h"
+#include "optics/camera_metadata.h"
 #include "render/frame_job.h"
+#include "render/render_metadata.h"
 #include "sensor/sensor.h"
+#include "sensor/sensor_metadata.h"
 #include "sim/exr_io.h"
 #include "sim/frame.h"
 #include "sim/output_dir.h"
@@ -52,6 +56,17 @@ void finishRun(json& meta, StageClock& clock, OutputDir& out, const RunOptions& 
   commitOutput(out, opts.outDir);
 }
 
+// The sensor's state under libcamera's control names and units (SensorBlackLevels on a 16-bit
+// scale, ColourGains red and blue).
+json libcameraControls(const SensorDesc& d, const ColourRendering& cr) {
+  const int black16 = static_cast<int>(std::lround(d.blackLevel_DN * std::ldexp(1.0, 16 - d.adcBits)));
+  return {{"ExposureTime", static_cast<int64_t>(std::llround(d.exposureTime_s * 1e6))},
+          {"AnalogueGain", d.analogueGain},
+          {"SensorBlackLevels", {black16, black16, black16, black16}},
+          {"ColourGains", {cr.whiteBalance[0], cr.whiteBalance[2]}},
+          {"SensorTemperature", d.temperature_C}};
+}
+
 // The sensor stage on band irradiance E: raw.png, preview.png, electrons.exr, metadata.
 void runSensorStage(const Config& cfg, const IrradianceImage& image, const WavelengthGrid& grid, int threads,
                     OutputDir& out, StageClock& clock, json& meta, json& outputs,
@@ -83,47 +98,10 @@ void runSensorStage(const Config& cfg, const IrradianceImage& image, const Wavel
     });
     outputs.push_back("electrons.exr");
   }
-  const SensorDesc& d = cfg.sensor;
-  double sum = 0.0;
-  for (uint16_t v : raw.dn) sum += v;
-  const size_t saturated = raw.saturated;
-  const double scale16 = std::ldexp(1.0, 16 - d.adcBits);
-  const int black16 = static_cast<int>(std::lround(d.blackLevel_DN * scale16));
-  meta["sensor"] = {
-      {"model", "EMVA 1288 linear camera: mu_y = K(eta mu_p + mu_d) + black"},
-      {"exposure_time_s", d.exposureTime_s},
-      {"cfa", cfaName(d.cfa)},
-      {"system_gain_DN_per_e", d.systemGain_DN_per_e},
-      {"analogue_gain", d.analogueGain},
-      {"K_DN_per_e", d.K()},
-      {"black_level_DN", d.blackLevel_DN},
-      {"adc_bits", d.adcBits},
-      {"full_well_e", d.fullWell_e},
-      {"read_noise_e", d.readNoise_e},
-      {"read_noise_shape", d.readNoiseTukey ? "tukey_lambda" : "gaussian"},
-      {"row_noise_e", d.rowNoise_e},
-      {"column_noise_e", d.columnNoise_e},
-      {"dsnu_e", d.dsnu_e},
-      {"prnu_percent", d.prnu * 100.0},
-      {"dark_current_e_per_s", d.darkCurrentAtTemperature_e_per_s()},
-      {"temperature_C", d.temperature_C},
-      {"mean_dark_electrons", sensor->meanDarkElectrons()},
-      {"frame_seed", frameSeed},
-      {"sensor_seed", d.seed},
-      {"stages", sensor->stages()},
-      {"white_balance_gains", cr.whiteBalance},
-      {"colour_matrix_camera_to_srgb", cr.cameraToSrgb},
-      {"raw_convention", "raw.png: 16-bit greyscale PNG, DN in the low adc_bits bits (not shifted), rows top to bottom"},
-      {"mean_DN", raw.dn.empty() ? 0.0 : sum / raw.dn.size()},
-      {"saturated_fraction", raw.dn.empty() ? 0.0 : static_cast<double>(saturated) / raw.dn.size()},
-      {"saturated_means", "clipped at the full well or at the ADC's top code"}};
-  // The same state under libcamera's control names and units.
-  meta["libcamera_controls"] = {
-      {"ExposureTime", static_cast<int64_t>(std::llround(d.exposureTime_s * 1e6))},
-      {"AnalogueGain", d.analogueGain},
-      {"SensorBlackLevels", {black16, black16, black16, black16}},
-      {"ColourGains", {cr.whiteBalance[0], cr.whiteBalance[2]}},
-      {"SensorTemperature", d.temperature_C}};
+  json& sm = meta["sensor"] = sensorMetadata(*sensor, frameSeed, raw);
+  sm["white_balance_gains"] = cr.whiteBalance;
+  sm["colour_matrix_camera_to_srgb"] = cr.cameraToSrgb;
+  meta["libcamera_controls"] = libcameraControls(cfg.sensor, cr);
 }
 
 }  // namespace
@@ -168,125 +146,17 @@ RunSummary runRender(const Config& cfg, const RunOptions& opts) {
   }
   outputs.push_back("metadata.json");
 
-  // Summary of the image itself.
-  double sumE = 0.0, maxE = 0.0, sumY = 0.0;
-  for (size_t p = 0; p < img.pixels(); ++p) {
-    const double e = img.totalIrradiance(p);
-    sumE += e;
-    maxE = std::max(maxE, e);
-    for (int b = 0; b < img.bands; ++b) sumY += photopic[b] * img.E[p * img.bands + b];
-  }
-  const double npx = static_cast<double>(img.pixels());
-
-  const Intrinsics& K = camera.intrinsics();
+  // Each stage describes itself.
   meta["resolved_config"] = *cfg.resolved;
-  meta["intrinsics"] = {
-      {"convention", "OpenCV: pixel centres at integer coordinates, x right, y down, z forward"},
-      {"width", K.width}, {"height", K.height}, {"fx", K.fx}, {"fy", K.fy}, {"cx", K.cx}, {"cy", K.cy},
-      {"roi_px", cfg.pixels.hasRoi() ? json{cfg.pixels.roiX0, cfg.pixels.roiY0, cfg.pixels.roiWidth,
-                                                cfg.pixels.roiHeight}
-                                          : json{0, 0, cfg.pixels.width, cfg.pixels.height}},
-      {"camera_matrix", {{K.fx, 0.0, K.cx}, {0.0, K.fy, K.cy}, {0.0, 0.0, 1.0}}},
-      {"distortion_model", [&] {
-         switch (cfg.camera.distortion.model) {
-           case DistortionDesc::Model::BrownConrady: return "brown_conrady (cv::projectPoints)";
-           case DistortionDesc::Model::KannalaBrandt: return "kannala_brandt (cv::fisheye::projectPoints)";
-           default: return "none";
-         }
-       }()},
-      {"distortion", cfg.camera.distortion.model == DistortionDesc::Model::KannalaBrandt
-                         ? json{cfg.camera.distortion.k1, cfg.camera.distortion.k2, cfg.camera.distortion.k3, cfg.camera.distortion.k4}
-                         : json{cfg.camera.distortion.k1, cfg.camera.distortion.k2, cfg.camera.distortion.p1,
-                                cfg.camera.distortion.p2, cfg.camera.distortion.k3}}};
-  meta["camera"] = {{"model", camera.samplesAperture() ? "thin_lens" : "pinhole"},
-                    {"focal_length_m", cfg.camera.focalLength_m},
-                    {"f_number", camera.fNumber()},
-                    {"pixel_pitch_m", {cfg.pixels.pitchX_m, cfg.pixels.pitchY_m}},
-                    {"fill_factor", cfg.pixels.fillFactor},
-                    {"image_distance_m", camera.imageDistance_m()}};
-  if (camera.samplesAperture()) {
-    // Depth of field for a circle of confusion of two pixel pitches.
-    const double coc = 2.0 * std::max(cfg.pixels.pitchX_m, cfg.pixels.pitchY_m);
-    json& c = meta["camera"];
-    c["focus_distance_m"] = std::isinf(camera.focusDistance_m()) ? json("infinity") : json(camera.focusDistance_m());
-    c["magnification"] = camera.magnification();
-    c["working_f_number"] = camera.workingFNumber();
-    c["aperture_diameter_m"] = camera.apertureDiameter_m();
-    c["aperture_shape"] = cfg.camera.aperture == CameraDesc::Aperture::Polygon ? fmt::format("{}-blade polygon", cfg.camera.blades) : "circle";
-    c["circle_of_confusion_m"] = coc;
-    c["hyperfocal_distance_m"] = camera.hyperfocal_m(coc);
-    c["irradiance"] = "E = integral over the stop of L*T*cos^4(theta)/v^2 dA (Monte Carlo); the stop follows the sine condition, sin(alpha) = 1/(2N(1+m))";
-  } else {
-    meta["camera"]["camera_equation"] = "E = pi*L*T*cos^4(theta)/(4*N^2)";
-  }
-  meta["camera"]["diffraction"] = cfg.camera.diffraction
-                                      ? json("Airy PSF of a circular stop at the working f-number, per band centre, FFT convolution")
-                                      : json(false);
-  json lower = json::array(), upper = json::array();
-  for (int b = 0; b < grid.bands(); ++b) {
-    lower.push_back(grid.lower_nm(b));
-    upper.push_back(grid.upper_nm(b));
-  }
-  meta["wavelength_grid"] = {{"bands", grid.bands()},
-                             {"reason", cfg.render.bands ? "render.bands" : (grid.bands() == 1 ? "every spectrum is flat" : "the scene has non-flat spectra")},
-                             {"lower_nm", lower},
-                             {"upper_nm", upper}};
-  meta["sampling"] = {{"spp", rs.spp},
-                      {"seed", rs.seed},
-                      {"threads", opts.threads},
-                      {"max_bounces", rs.integrator.maxBounces},
-                      {"max_bounces_source", cfg.render.maxBounces < 0 ? "auto" : "render.max_bounces"},
-                      {"mis", job.scene->hasSampledEmitters()},
-                      {"indirect", rs.integrator.maxBounces > 0}};
-  if (!img.spp.empty()) {
-    uint32_t lo = ~0u, hi = 0;
-    double mean = 0.0;
-    for (uint32_t k : img.spp) {
-      lo = std::min(lo, k);
-      hi = std::max(hi, k);
-      mean += k;
-    }
-    mean /= std::max<size_t>(1, img.spp.size());
-    size_t reached = 0;
-    for (size_t p = 0; p < img.pixels(); ++p) {
-      const double m = img.totalIrradiance(p);
-      if (m == 0.0 || std::sqrt(img.variance[p]) <= rs.targetRelativeError * m) ++reached;
-    }
-    const double renderSeconds = stats.seconds;
-    meta["sampling"]["adaptive"] = {{"criterion", job.noiseBudget.enabled() ? "noise budget" : "target relative error"},
-                                    {"noise_budget", cfg.render.noiseBudget},
-                                    {"target_relative_error", rs.targetRelativeError},
-                                    {"estimated_seconds_at_fixed_spp_max", mean > 0 ? renderSeconds * hi / mean : 0.0},
-                                    {"estimated_seconds_saved", mean > 0 ? renderSeconds * (hi / mean - 1.0) : 0.0},
-                                    {"time_saved_basis", "a fixed-spp render needs spp_max in every pixel to meet the same criterion everywhere"},
-                                    {"max_spp", rs.maxSpp},
-                                    {"max_seconds", rs.maxSeconds},
-                                    {"stopped_by", stats.adaptiveStop},
-                                    {"spp_min", lo}, {"spp_mean", mean}, {"spp_max", hi},
-                                    {"fraction_of_pixels_at_target", job.noiseBudget.enabled() || !img.pixels() ? json(nullptr) : json(static_cast<double>(reached) / img.pixels())},
-                                    {"spp_map", "irradiance.exr channel spp"}};
-  }
-  meta["rays"] = {{"camera", stats.rays.camera},
-                  {"shadow", stats.rays.shadow},
-                  {"bounce", stats.rays.bounce},
-                  {"aov", stats.aovRays},
-                  {"total", stats.rays.total() + stats.aovRays},
-                  {"per_second", stats.seconds > 0 ? (stats.rays.total() + stats.aovRays) / stats.seconds : 0.0}};
-  json err = {{"quantity", "total focal-plane irradiance per pixel"},
-              {"estimator", "sample variance of the pixel mean (conservative for stratified samples)"},
-              {"pixels_with_signal", stats.pixelsWithSignal}};
-  if (rs.spp > 1) {
-    err["mean_relative_std_error"] = stats.meanRelativeStdError;
-    err["p95_relative_std_error"] = stats.p95RelativeStdError;
-    err["frame_relative_std_error"] = stats.frameRelativeStdError;
-  } else {
-    err["mean_relative_std_error"] = nullptr;
-    err["note"] = "not estimated: one sample per pixel has no sample variance";
-  }
-  meta["error"] = err;
-  meta["irradiance"] = {{"mean_W_per_m2", npx > 0 ? sumE / npx : 0.0},
-                        {"max_W_per_m2", maxE},
-                        {"mean_illuminance_lux", npx > 0 ? sumY / npx : 0.0}};
+  meta["intrinsics"] = intrinsicsMetadata(camera);
+  meta["camera"] = cameraMetadata(camera);
+  meta["wavelength_grid"] = wavelengthGridMetadata(
+      grid, cfg.render.bands ? "render.bands" : (grid.bands() == 1 ? "every spectrum is flat" : "the scene has non-flat spectra"));
+  meta["sampling"] = samplingMetadata(job, frame, opts.threads);
+  meta["sampling"]["max_bounces_source"] = cfg.render.maxBounces < 0 ? "auto" : "render.max_bounces";
+  meta["rays"] = raysMetadata(stats);
+  meta["error"] = errorMetadata(job, stats);
+  meta["irradiance"] = irradianceMetadata(img, photopic);
   meta["outputs"] = outputs;
 
   finishRun(meta, clock, out, opts, t0);

@@ -171,6 +171,370 @@ void writeSweepPlots(OutputDir& top, const Sweep& sw, const std::vector<json>& r
   }
 }
 
+// The dry run: the points, which render each shares and which shard runs it.
+std::string dryRunListing(const Sweep& sw, const std::vector<std::string>& order,
+                          const std::map<std::string, std::vector<size_t>>& groups, int shardCount) {
+  std::string s = fmt::format("{} points, {} renders (points in a render group share one render)\n", sw.points.size(), order.size());
+  for (size_t g = 0; g < order.size(); ++g) {
+    s += fmt::format("render {}: {}\n", g, order[g].empty() ? "(base)" : order[g]);
+    for (size_t i : groups.at(order[g])) {
+      const Point& p = sw.points[i];
+      std::string params;
+      for (const auto& [k, v] : p.params) params += k + "=" + v + " ";
+      s += fmt::format("  point {} id {} seed {} shard {}: {}\n", p.index, p.id, p.seed,
+                       p.index % static_cast<size_t>(shardCount), params);
+    }
+  }
+  return s;
+}
+
+// Staging folders left by a killed run (".<id>.camsim-<pid>" of a process that is gone) are
+// removed; those of live processes (other shards) are theirs.
+void removeStaleStaging(const fs::path& outDir) {
+  std::error_code ec;
+  for (fs::directory_iterator it(outDir / "points", ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    const auto tag = name.rfind(".camsim-");
+    if (name.empty() || name[0] != '.' || tag == std::string::npos) continue;
+    const long pid = std::strtol(name.c_str() + tag + 8, nullptr, 10);
+    if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove_all(it->path(), ec);
+  }
+}
+
+// A point's row: its id, seed and parameters.
+json rowOf(const Sweep& sw, const Point& pt) {
+  json row = {{"point", pt.index}, {"id", pt.id}, {"seed", pt.seed}};
+  for (const auto& [k, v] : sw.fixed) row["params"][k] = v;
+  for (const auto& [k, v] : pt.params) row["params"][k] = v;
+  return row;
+}
+
+// Per channel of a frame pair: mean DN, temporal noise (EMVA: σ² = var(A − B)/2, which cancels
+// fixed-pattern noise), SNR, saturated fraction.
+json channelStats(const Sensor& sensor, const RawFrame& a, const RawFrame& b) {
+  const SensorDesc& d = sensor.desc();
+  const double maxDn = std::ldexp(1.0, d.adcBits) - 1.0;
+  json channels;
+  for (int c = 0; c < d.channels(); ++c) {
+    double sum = 0, sd = 0, sd2 = 0;
+    size_t n = 0, sat = 0;
+    for (int y = 0; y < a.height; ++y)
+      for (int x = 0; x < a.width; ++x) {
+        if (sensor.channelAt(x, y) != c) continue;
+        const size_t p = static_cast<size_t>(y) * a.width + x;
+        sum += a.dn[p];
+        const double diff = static_cast<double>(a.dn[p]) - b.dn[p];
+        sd += diff;
+        sd2 += diff * diff;
+        sat += a.dn[p] >= maxDn;
+        ++n;
+      }
+    const double mean = sum / n, dm = sd / n;
+    const double temporal = std::sqrt(std::max(0.0, (sd2 / n - dm * dm) / 2.0));
+    const double signal = mean - d.blackLevel_DN;
+    channels[channelName(d.cfa, c)] = {
+        {"mean_DN", mean},
+        {"temporal_noise_DN", temporal},
+        {"snr_dB", temporal > 0 && signal > 0 ? json(20.0 * std::log10(signal / temporal)) : json(nullptr)},
+        {"saturated_fraction", static_cast<double>(sat) / n}};
+  }
+  return channels;
+}
+
+// The points of one render group that are left to run.
+struct GroupWork {
+  std::string key;
+  std::vector<size_t> pending;
+};
+
+struct Rendered {
+  FrameJob job;
+  RenderedFrame frame;
+};
+
+// One invocation's share of the points: validated, resumed, rendered once per group and
+// exposed per point, in parallel jobs.
+class SweepRun {
+ public:
+  SweepRun(const Sweep& sw, const std::string& sweepPath, const SweepOptions& opts, SweepReport& rep)
+      : sw_(sw), sweepPath_(sweepPath), opts_(opts), outDir_(opts.outDir), rep_(rep) {}
+
+  /// Every point's config is built and validated first. A point that fails (an invalid
+  /// combination, say) is recorded with its error (failed.json) and does not stop the others.
+  void validate() {
+    std::map<size_t, std::string> failures;
+    for (const auto& p : sw_.points) {
+      if (static_cast<int>(p.index % static_cast<size_t>(opts_.shardCount)) != opts_.shardIndex) continue;
+      try {
+        const Config c = pointConfig(sw_, p, fnv1a(p.groupKey) & 0x7FFFFFFFFFFFFFFFull);
+        configHash_[p.index] = fmt::format("{:016x}", fnv1a(c.resolved->dump()));
+      } catch (const ConfigError& e) {
+        failures[p.index] = e.what();
+      }
+    }
+    if (opts_.mergeOnly) {
+      configHash_.clear();
+      failures.clear();
+    }
+    for (const auto& [i, err] : failures) {
+      const Point& pt = sw_.points[i];
+      json row = rowOf(sw_, pt);
+      row["error"] = err;
+      OutputDir pdir((outDir_ / "points" / pt.id).string());
+      std::ofstream(pdir.stage("failed.json")) << json{{"sweep", sweepPath_}, {"row", row}}.dump(2) << "\n";
+      pdir.commit();
+      ++rep_.pointsFailed;
+    }
+  }
+
+  /// What is left to run, per render group: points done by an earlier (killed or sharded) run
+  /// with the same resolved config are skipped.
+  std::vector<GroupWork> pending(const std::vector<std::string>& order, const std::map<std::string, std::vector<size_t>>& groups) {
+    std::vector<GroupWork> work;
+    for (const std::string& g : order) {
+      if (opts_.mergeOnly) break;
+      GroupWork gw{g, {}};
+      for (size_t i : groups.at(g)) {
+        if (!configHash_.count(i)) continue;  // another shard's point, or a failed one
+        const fs::path m = outDir_ / "points" / sw_.points[i].id / "metadata.json";
+        if (fs::exists(m)) {
+          std::ifstream f(m);
+          const json meta = json::parse(f, nullptr, false);
+          if (!meta.is_discarded() && meta["row"].value("config_hash", std::string()) == configHash_[i]) {
+            ++rep_.pointsSkipped;
+            continue;
+          }
+        }
+        gw.pending.push_back(i);
+      }
+      if (!gw.pending.empty()) work.push_back(std::move(gw));
+    }
+    return work;
+  }
+
+  /// Parallel jobs: across render groups when there are at least as many as jobs, else across
+  /// the points of each group after its one render. Threads are shared out between the jobs.
+  void execute(const std::vector<GroupWork>& work) {
+    size_t toRun = 0;
+    for (const auto& gw : work) toRun += gw.pending.size();
+    SweepProgress progress(toRun, rep_.pointsSkipped, Progress::stderrIsTty());
+    progress_ = &progress;
+    jobs_ = std::max(1, std::min<int>(opts_.jobs, static_cast<int>(std::max<size_t>(toRun, 1))));
+    const int perJob = std::max(1, opts_.threads / jobs_);
+    if (jobs_ > 1 && work.size() >= static_cast<size_t>(jobs_)) {
+      parallel(work.size(), [&](size_t g) { runGroup(work[g], perJob, perJob, false); });
+    } else {
+      for (const GroupWork& gw : work) runGroup(gw, opts_.threads, jobs_ > 1 ? perJob : opts_.threads, true);
+    }
+    progress.finish();
+    progress_ = nullptr;
+  }
+
+ private:
+  // One group: its shared render (unless a noise budget ties each point's render to its own
+  // sensor), the render saved when asked, then its points, in parallel when `parallelPoints`.
+  void runGroup(const GroupWork& gw, int renderThreads, int pointThreads, bool parallelPoints) {
+    const uint64_t renderSeed = fnv1a(gw.key) & 0x7FFFFFFFFFFFFFFFull;
+    const Config first = pointConfig(sw_, sw_.points[gw.pending.front()], renderSeed);
+    std::shared_ptr<const Rendered> rd;
+    if (first.render.noiseBudget == 0.0) rd = render(first, renderThreads);
+    saveRender(gw, rd, renderThreads);
+    if (parallelPoints)
+      parallel(gw.pending.size(), [&](size_t k) { runPoint(gw.pending[k], renderSeed, rd, pointThreads); });
+    else
+      for (size_t i : gw.pending) runPoint(i, renderSeed, rd, pointThreads);
+  }
+
+  std::shared_ptr<const Rendered> render(const Config& cfg, int threads) {
+    auto r = std::make_shared<Rendered>();
+    r->job = makeFrameJob(cfg);
+    r->frame = renderFrame(r->job, threads);
+    std::lock_guard<std::mutex> lock(mu_);
+    ++rep_.renders;
+    return r;
+  }
+
+  // The shared render's irradiance, once per render group, for `camsim expose` later.
+  void saveRender(const GroupWork& gw, const std::shared_ptr<const Rendered>& rd, int threads) {
+    if (!sw_.irradianceExr || !rd) return;
+    OutputDir rdir((outDir_ / "renders" / fmt::format("{:016x}", fnv1a(gw.key))).string());
+    writeIrradianceExr(rdir.stage("irradiance.exr"), rd->frame.image, rd->job.grid(), photopicWeights(rd->job.grid()),
+                       threads);
+    rdir.commit();
+  }
+
+  // One point: two sensor passes on the group's render (or its own, under a noise budget).
+  void runPoint(size_t i, uint64_t renderSeed, std::shared_ptr<const Rendered> shared, int threads) {
+    const Point& pt = sw_.points[i];
+    const Config cfg = pointConfig(sw_, pt, renderSeed);
+    std::shared_ptr<const Rendered> rd = shared ? shared : render(cfg, threads);
+    const auto t0 = std::chrono::steady_clock::now();
+    const Sensor sensor(cfg.sensor, cfg.pixels, rd->job.grid());
+    const ExposedFrame a = exposeFrame(sensor, rd->frame.image, pt.seed, threads, sw_.electronsExr);
+    const ExposedFrame b = exposeFrame(sensor, rd->frame.image, pt.seed + 1, threads);  // for temporal noise
+    const double exposeSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    json row = rowOf(sw_, pt);
+    row["channels"] = channelStats(sensor, a.raw, b.raw);
+    row["render_relative_std_error"] = rd->frame.stats.meanRelativeStdError;
+    row["render_shared"] = shared != nullptr;
+    row["config_hash"] = configHash_.at(i);
+    // Wall times differ from run to run: they stay out of the row (so a summary is the same
+    // however the points were run) and go to metadata.json's timing and timings.csv.
+    const json timing = {{"render_seconds", rd->frame.stats.seconds}, {"expose_seconds", exposeSeconds}};
+    OutputDir pdir((outDir_ / "points" / pt.id).string());
+    if (sw_.rawPng) writeRawPng(pdir.stage("raw.png"), a.raw);
+    if (sw_.previewPng) writeRawPreview(pdir.stage("preview.png"), a.raw, sensor, colourRendering(sensor, rd->job.grid()));
+    if (sw_.electronsExr)
+      writeScalarExr(pdir.stage("electrons.exr"), a.raw.width, a.raw.height, a.electrons, "electrons",
+                     "expected electrons per pixel before noise (photo + dark), e-");
+    {
+      std::ofstream f(pdir.stage("metadata.json"));
+      json meta = {{"sweep", sweepPath_}, {"row", row}, {"timing", timing}, {"resolved_config", *cfg.resolved}};
+      f << meta.dump(2) << "\n";
+    }
+    pdir.commit();
+    std::error_code ec;
+    fs::remove(outDir_ / "points" / pt.id / "failed.json", ec);  // an earlier failure, now fixed
+    std::lock_guard<std::mutex> lock(mu_);
+    rep_.sensorPasses += 2;
+    ++rep_.pointsRun;
+    progress_->pointDone(rep_.renders);
+  }
+
+  // body(0..count-1) on this thread and jobs − 1 more; the first exception stops the others.
+  void parallel(size_t count, const std::function<void(size_t)>& body) {
+    std::atomic<size_t> next{0};
+    std::exception_ptr error;
+    auto worker = [&] {
+      for (size_t k; (k = next++) < count;) {
+        try {
+          body(k);
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(mu_);
+          if (!error) error = std::current_exception();
+          next = count;
+        }
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int j = 1; j < jobs_; ++j) pool.emplace_back(worker);
+    worker();
+    for (auto& t : pool) t.join();
+    if (error) std::rethrow_exception(error);
+  }
+
+  const Sweep& sw_;
+  const std::string& sweepPath_;
+  const SweepOptions& opts_;
+  const fs::path outDir_;
+  SweepReport& rep_;
+  std::map<size_t, std::string> configHash_;
+  std::mutex mu_;  // guards rep_ and the progress line
+  SweepProgress* progress_ = nullptr;
+  int jobs_ = 1;
+};
+
+std::string csvQuoted(const std::string& v) {
+  std::string q = "\"";
+  for (char ch : v) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return q + "\"";
+}
+
+// summary.csv: one line per point, the parameters, four numbers per channel, the render's error.
+void writeSummaryCsv(const std::string& path, const std::vector<json>& rows) {
+  std::ofstream csv(path);
+  std::vector<std::string> params, chans;
+  for (const auto& r : rows) {
+    if (params.empty())
+      for (auto it = r["params"].begin(); it != r["params"].end(); ++it) params.push_back(it.key());
+    if (chans.empty() && r.contains("channels"))
+      for (auto it = r["channels"].begin(); it != r["channels"].end(); ++it) chans.push_back(it.key());
+  }
+  csv << "point,id";
+  for (const auto& k : params) csv << "," << k;
+  for (const auto& c : chans) csv << fmt::format(",{0}_mean_DN,{0}_temporal_noise_DN,{0}_snr_dB,{0}_saturated_fraction", c);
+  csv << ",render_relative_std_error,render_shared,error\n";
+  for (const auto& r : rows) {
+    csv << r["point"].get<size_t>() << "," << r["id"].get<std::string>();
+    for (const auto& k : params) {
+      const std::string v = r["params"].value(k, std::string());
+      csv << "," << (v.find_first_of(",\"") != std::string::npos ? csvQuoted(v) : v);  // RFC 4180 quoting
+    }
+    if (r.contains("error")) {
+      for (size_t k = 0; k < chans.size() * 4 + 2; ++k) csv << ",";
+      csv << "," << csvQuoted(r["error"].get<std::string>()) << "\n";
+      continue;
+    }
+    for (const auto& c : chans) {
+      const json& ch = r["channels"][c];
+      csv << fmt::format(",{:.6g},{:.6g},{},{:.6g}", ch["mean_DN"].get<double>(), ch["temporal_noise_DN"].get<double>(),
+                         ch["snr_dB"].is_null() ? std::string("") : fmt::format("{:.6g}", ch["snr_dB"].get<double>()),
+                         ch["saturated_fraction"].get<double>());
+    }
+    csv << fmt::format(",{:.6g},{},\n", r["render_relative_std_error"].get<double>(),
+                       r.value("render_shared", true) ? "true" : "false");
+  }
+}
+
+// The summary from every finished point in the folder (this run's, earlier runs', other
+// shards'), in point order, so that a resumed or sharded sweep ends with the same table:
+// summary.jsonl, summary.csv, timings.csv (wall times, which differ from run to run) and plots.
+void writeSummary(const Sweep& sw, const std::string& outDir) {
+  std::vector<json> rows, timings;
+  for (const auto& p : sw.points) {
+    const fs::path m = fs::path(outDir) / "points" / p.id / "metadata.json";
+    const fs::path fl = fs::path(outDir) / "points" / p.id / "failed.json";
+    if (fs::exists(m)) {
+      std::ifstream f(m);
+      const json meta = json::parse(f);
+      rows.push_back(meta["row"]);
+      json t = meta.value("timing", json::object());
+      t["point"] = p.index;
+      t["id"] = p.id;
+      timings.push_back(t);
+    } else if (fs::exists(fl)) {
+      std::ifstream f(fl);
+      rows.push_back(json::parse(f)["row"]);
+    }
+  }
+  OutputDir top(outDir);
+  {
+    std::ofstream jl(top.stage("summary.jsonl"));
+    for (const auto& r : rows) jl << r.dump() << "\n";
+  }
+  writeSummaryCsv(top.stage("summary.csv"), rows);
+  {
+    std::ofstream tc(top.stage("timings.csv"));
+    tc << "point,id,render_seconds,expose_seconds\n";
+    for (const auto& t : timings)
+      tc << fmt::format("{},{},{:.6g},{:.6g}\n", t["point"].get<size_t>(), t["id"].get<std::string>(),
+                        t.value("render_seconds", 0.0), t.value("expose_seconds", 0.0));
+  }
+  writeSweepPlots(top, sw, rows);
+  top.commit();
+}
+
+// What this invocation did, appended to runs.jsonl as one line (a single append: shards may
+// share the folder).
+void appendRunLog(const SweepOptions& opts, const SweepReport& rep, std::chrono::steady_clock::time_point started) {
+  const auto now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  char when[32];
+  std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  const json line = {{"finished_utc", when},
+                     {"shard", fmt::format("{}/{}", opts.shardIndex, opts.shardCount)},
+                     {"merge_only", opts.mergeOnly},
+                     {"jobs", opts.jobs},
+                     {"threads", opts.threads},
+                     {"points", rep.points},
+                     {"points_run", rep.pointsRun},
+                     {"points_skipped", rep.pointsSkipped},
+                     {"points_failed", rep.pointsFailed},
+                     {"renders", rep.renders},
+                     {"sensor_passes", rep.sensorPasses},
+                     {"wall_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()}};
+  std::ofstream(fs::path(opts.outDir) / "runs.jsonl", std::ios::app) << line.dump() + "\n" << std::flush;
+}
+
 }  // namespace
 
 SweepReport runSweep(const std::string& sweepPath, const SweepOptions& opts) {
@@ -186,318 +550,15 @@ SweepReport runSweep(const std::string& sweepPath, const SweepOptions& opts) {
     groups[p.groupKey].push_back(p.index);
   }
   if (opts.dryRun) {
-    std::string s = fmt::format("{} points, {} renders (points in a render group share one render)\n", rep.points, order.size());
-    for (size_t g = 0; g < order.size(); ++g) {
-      s += fmt::format("render {}: {}\n", g, order[g].empty() ? "(base)" : order[g]);
-      for (size_t i : groups[order[g]]) {
-        const Point& p = sw.points[i];
-        std::string params;
-        for (const auto& [k, v] : p.params) params += k + "=" + v + " ";
-        s += fmt::format("  point {} id {} seed {} shard {}: {}\n", p.index, p.id, p.seed,
-                         p.index % static_cast<size_t>(opts.shardCount), params);
-      }
-    }
-    rep.listing = s;
+    rep.listing = dryRunListing(sw, order, groups, opts.shardCount);
     return rep;
   }
-  // Every point's config is built and validated first. A point that fails (an invalid
-  // combination, say) is recorded with its error and does not stop the others.
-  const fs::path outDir(opts.outDir);
-  // Staging folders left by a killed run (".<id>.camsim-<pid>" of a process that is gone) are
-  // removed; those of live processes (other shards) are theirs.
-  if (!opts.dryRun) {
-    std::error_code ec;
-    for (fs::directory_iterator it(outDir / "points", ec), end; !ec && it != end; it.increment(ec)) {
-      const std::string name = it->path().filename().string();
-      const auto tag = name.rfind(".camsim-");
-      if (name.empty() || name[0] != '.' || tag == std::string::npos) continue;
-      const long pid = std::strtol(name.c_str() + tag + 8, nullptr, 10);
-      if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove_all(it->path(), ec);
-    }
-  }
-  std::map<size_t, std::string> configHash, failures;
-  for (const auto& p : sw.points) {
-    if (static_cast<int>(p.index % static_cast<size_t>(opts.shardCount)) != opts.shardIndex) continue;
-    try {
-      const Config c = pointConfig(sw, p, fnv1a(p.groupKey) & 0x7FFFFFFFFFFFFFFFull);
-      configHash[p.index] = fmt::format("{:016x}", fnv1a(c.resolved->dump()));
-    } catch (const ConfigError& e) {
-      failures[p.index] = e.what();
-    }
-  }
-  if (opts.mergeOnly) {
-    configHash.clear();
-    failures.clear();
-  }
-  for (const auto& [i, err] : failures) {
-    const Point& pt = sw.points[i];
-    json row = {{"point", pt.index}, {"id", pt.id}, {"seed", pt.seed}, {"error", err}};
-    for (const auto& [k, v] : sw.fixed) row["params"][k] = v;
-    for (const auto& [k, v] : pt.params) row["params"][k] = v;
-    OutputDir pdir((outDir / "points" / pt.id).string());
-    std::ofstream(pdir.stage("failed.json")) << json{{"sweep", sweepPath}, {"row", row}}.dump(2) << "\n";
-    pdir.commit();
-    ++rep.pointsFailed;
-  }
-  // What is left to run, per render group: points done by an earlier (killed or sharded) run
-  // with the same resolved config are skipped.
-  struct GroupWork {
-    std::string key;
-    std::vector<size_t> pending;
-  };
-  std::vector<GroupWork> work;
-  for (const std::string& g : order) {
-    if (opts.mergeOnly) break;
-    GroupWork gw{g, {}};
-    for (size_t i : groups[g]) {
-      if (!configHash.count(i)) continue;  // another shard's point, or a failed one
-      const fs::path m = outDir / "points" / sw.points[i].id / "metadata.json";
-      if (fs::exists(m)) {
-        std::ifstream f(m);
-        const json meta = json::parse(f, nullptr, false);
-        if (!meta.is_discarded() && meta["row"].value("config_hash", std::string()) == configHash[i]) {
-          ++rep.pointsSkipped;
-          continue;
-        }
-      }
-      gw.pending.push_back(i);
-    }
-    if (!gw.pending.empty()) work.push_back(std::move(gw));
-  }
-  size_t toRun = 0;
-  for (const auto& gw : work) toRun += gw.pending.size();
-
-  std::mutex mu;  // guards rep and the progress line
-  SweepProgress progress(toRun, rep.pointsSkipped, Progress::stderrIsTty());
-  struct Rendered {
-    FrameJob job;
-    RenderedFrame frame;
-  };
-  auto render = [&](const Config& cfg, int threads) {
-    auto r = std::make_shared<Rendered>();
-    r->job = makeFrameJob(cfg);
-    r->frame = renderFrame(r->job, threads);
-    std::lock_guard<std::mutex> lock(mu);
-    ++rep.renders;
-    return std::shared_ptr<const Rendered>(r);
-  };
-  // One point: its sensor passes on the group's render (or its own, under a noise budget).
-  auto runPoint = [&](size_t i, uint64_t renderSeed, std::shared_ptr<const Rendered> shared, int threads) {
-    const Point& pt = sw.points[i];
-    const Config cfg = pointConfig(sw, pt, renderSeed);
-    std::shared_ptr<const Rendered> rd = shared ? shared : render(cfg, threads);
-    const auto t0 = std::chrono::steady_clock::now();
-    const Sensor sensor(cfg.sensor, cfg.pixels, rd->job.grid());
-    const uint64_t frameSeed = pt.seed;
-    const ExposedFrame exposedA = exposeFrame(sensor, rd->frame.image, frameSeed, threads, sw.electronsExr);
-    const ExposedFrame exposedB = exposeFrame(sensor, rd->frame.image, frameSeed + 1, threads);  // for temporal noise
-    const RawFrame& a = exposedA.raw;
-    const RawFrame& b = exposedB.raw;
-    const std::vector<float>& meanE = exposedA.electrons;
-    const double exposeSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    // Per channel: mean DN, temporal noise from the frame pair (EMVA: σ² = var(A − B)/2,
-    // which cancels fixed-pattern noise), SNR, saturated fraction.
-    const SensorDesc& d = cfg.sensor;
-    const double maxDn = std::ldexp(1.0, d.adcBits) - 1.0;
-    json row;
-    row["point"] = pt.index;
-    row["id"] = pt.id;
-    row["seed"] = pt.seed;
-    for (const auto& [k, v] : sw.fixed) row["params"][k] = v;
-    for (const auto& [k, v] : pt.params) row["params"][k] = v;
-    const int channels = d.channels();
-    for (int c = 0; c < channels; ++c) {
-      double sum = 0, sd = 0, sd2 = 0;
-      size_t n = 0, sat = 0;
-      for (int y = 0; y < a.height; ++y)
-        for (int x = 0; x < a.width; ++x) {
-          if (sensor.channelAt(x, y) != c) continue;
-          const size_t p = static_cast<size_t>(y) * a.width + x;
-          sum += a.dn[p];
-          const double diff = static_cast<double>(a.dn[p]) - b.dn[p];
-          sd += diff;
-          sd2 += diff * diff;
-          sat += a.dn[p] >= maxDn;
-          ++n;
-        }
-      const double mean = sum / n, dm = sd / n;
-      const double temporal = std::sqrt(std::max(0.0, (sd2 / n - dm * dm) / 2.0));
-      const double signal = mean - d.blackLevel_DN;
-      json ch = {{"mean_DN", mean}, {"temporal_noise_DN", temporal},
-                 {"snr_dB", temporal > 0 && signal > 0 ? json(20.0 * std::log10(signal / temporal)) : json(nullptr)},
-                 {"saturated_fraction", static_cast<double>(sat) / n}};
-      row["channels"][channelName(d.cfa, c)] = ch;
-    }
-    row["render_relative_std_error"] = rd->frame.stats.meanRelativeStdError;
-    row["render_shared"] = shared != nullptr;
-    row["config_hash"] = configHash.at(i);
-    // Wall times differ from run to run: they stay out of the row (so a summary is the same
-    // however the points were run) and go to metadata.json's timing and timings.csv.
-    const json timing = {{"render_seconds", rd->frame.stats.seconds}, {"expose_seconds", exposeSeconds}};
-    OutputDir pdir((outDir / "points" / pt.id).string());
-    if (sw.rawPng) writeRawPng(pdir.stage("raw.png"), a);
-    if (sw.previewPng) writeRawPreview(pdir.stage("preview.png"), a, sensor, colourRendering(sensor, rd->job.grid()));
-    if (sw.electronsExr)
-      writeScalarExr(pdir.stage("electrons.exr"), a.width, a.height, meanE, "electrons",
-                     "expected electrons per pixel before noise (photo + dark), e-");
-    {
-      std::ofstream f(pdir.stage("metadata.json"));
-      json meta = {{"sweep", sweepPath}, {"row", row}, {"timing", timing}, {"resolved_config", *cfg.resolved}};
-      f << meta.dump(2) << "\n";
-    }
-    pdir.commit();
-    std::error_code ec;
-    fs::remove(outDir / "points" / pt.id / "failed.json", ec);  // an earlier failure, now fixed
-    std::lock_guard<std::mutex> lock(mu);
-    rep.sensorPasses += 2;
-    ++rep.pointsRun;
-    progress.pointDone(rep.renders);
-  };
-  // The shared render's irradiance, once per render group, for `camsim expose` later.
-  auto saveRender = [&](const GroupWork& gw, const std::shared_ptr<const Rendered>& rd, int threads) {
-    if (!sw.irradianceExr || !rd) return;
-    OutputDir rdir((outDir / "renders" / fmt::format("{:016x}", fnv1a(gw.key))).string());
-    writeIrradianceExr(rdir.stage("irradiance.exr"), rd->frame.image, rd->job.grid(), photopicWeights(rd->job.grid()), threads);
-    rdir.commit();
-  };
-  auto groupSetup = [&](const GroupWork& gw) {
-    const uint64_t renderSeed = fnv1a(gw.key) & 0x7FFFFFFFFFFFFFFFull;
-    const Config first = pointConfig(sw, sw.points[gw.pending.front()], renderSeed);
-    return std::make_pair(renderSeed, first.render.noiseBudget == 0.0);  // a noise budget depends on the sensor
-  };
-  // Parallel jobs: across render groups when there are at least as many as jobs, else across
-  // the points of each group after its one render. Threads are shared out between the jobs.
-  const int jobs = std::max(1, std::min<int>(opts.jobs, static_cast<int>(std::max<size_t>(toRun, 1))));
-  const int perJob = std::max(1, opts.threads / jobs);
-  auto parallel = [&](size_t count, const std::function<void(size_t)>& body) {
-    std::atomic<size_t> next{0};
-    std::exception_ptr error;
-    auto worker = [&] {
-      for (size_t k; (k = next++) < count;) {
-        try {
-          body(k);
-        } catch (...) {
-          std::lock_guard<std::mutex> lock(mu);
-          if (!error) error = std::current_exception();
-          next = count;
-        }
-      }
-    };
-    std::vector<std::thread> pool;
-    for (int j = 1; j < jobs; ++j) pool.emplace_back(worker);
-    worker();
-    for (auto& t : pool) t.join();
-    if (error) std::rethrow_exception(error);
-  };
-  if (jobs > 1 && work.size() >= static_cast<size_t>(jobs)) {
-    parallel(work.size(), [&](size_t g) {
-      const auto [renderSeed, share] = groupSetup(work[g]);
-      std::shared_ptr<const Rendered> rd;
-      if (share) rd = render(pointConfig(sw, sw.points[work[g].pending.front()], renderSeed), perJob);
-      saveRender(work[g], rd, perJob);
-      for (size_t i : work[g].pending) runPoint(i, renderSeed, rd, perJob);
-    });
-  } else {
-    for (const GroupWork& gw : work) {
-      const auto setup = groupSetup(gw);  // not a structured binding: clang 14 cannot capture one
-      const uint64_t renderSeed = setup.first;
-      std::shared_ptr<const Rendered> rd;
-      if (setup.second) rd = render(pointConfig(sw, sw.points[gw.pending.front()], renderSeed), opts.threads);
-      saveRender(gw, rd, opts.threads);
-      parallel(gw.pending.size(), [&](size_t k) { runPoint(gw.pending[k], renderSeed, rd, jobs > 1 ? perJob : opts.threads); });
-    }
-  }
-  progress.finish();
-  // The summary from every finished point in the folder (this run's, earlier runs', other
-  // shards'), in point order: so a resumed or sharded sweep ends with the same table.
-  std::vector<json> rows, timings;
-  for (const auto& p : sw.points) {
-    const fs::path m = outDir / "points" / p.id / "metadata.json", fl = outDir / "points" / p.id / "failed.json";
-    if (fs::exists(m)) {
-      std::ifstream f(m);
-      const json meta = json::parse(f);
-      rows.push_back(meta["row"]);
-      json t = meta.value("timing", json::object());
-      t["point"] = p.index;
-      t["id"] = p.id;
-      timings.push_back(t);
-    } else if (fs::exists(fl)) {
-      std::ifstream f(fl);
-      rows.push_back(json::parse(f)["row"]);
-    }
-  }
-  OutputDir top(opts.outDir);
-  {
-    std::ofstream jl(top.stage("summary.jsonl"));
-    for (const auto& r : rows) jl << r.dump() << "\n";
-    std::ofstream csv(top.stage("summary.csv"));
-    std::vector<std::string> params, chans;
-    for (const auto& r : rows) {
-      if (params.empty())
-        for (auto it = r["params"].begin(); it != r["params"].end(); ++it) params.push_back(it.key());
-      if (chans.empty() && r.contains("channels"))
-        for (auto it = r["channels"].begin(); it != r["channels"].end(); ++it) chans.push_back(it.key());
-    }
-    csv << "point,id";
-    for (const auto& k : params) csv << "," << k;
-    for (const auto& c : chans)
-      csv << fmt::format(",{0}_mean_DN,{0}_temporal_noise_DN,{0}_snr_dB,{0}_saturated_fraction", c);
-    csv << ",render_relative_std_error,render_shared,error\n";
-    for (const auto& r : rows) {
-      csv << r["point"].get<size_t>() << "," << r["id"].get<std::string>();
-      for (const auto& k : params) {
-        std::string v = r["params"].value(k, std::string());
-        if (v.find_first_of(",\"") != std::string::npos) {  // RFC 4180 quoting
-          std::string q = "\"";
-          for (char ch : v) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-          v = q + "\"";
-        }
-        csv << "," << v;
-      }
-      if (r.contains("error")) {
-        for (size_t k = 0; k < chans.size() * 4 + 2; ++k) csv << ",";
-        std::string e = r["error"].get<std::string>(), q = "\"";
-        for (char ch : e) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-        csv << "," << q << "\"\n";
-        continue;
-      }
-      for (const auto& c : chans) {
-        const json& ch = r["channels"][c];
-        csv << fmt::format(",{:.6g},{:.6g},{},{:.6g}", ch["mean_DN"].get<double>(), ch["temporal_noise_DN"].get<double>(),
-                           ch["snr_dB"].is_null() ? std::string("") : fmt::format("{:.6g}", ch["snr_dB"].get<double>()),
-                           ch["saturated_fraction"].get<double>());
-      }
-      csv << fmt::format(",{:.6g},{},\n", r["render_relative_std_error"].get<double>(),
-                         r.value("render_shared", true) ? "true" : "false");
-    }
-    // Wall times, which differ from run to run, beside the summary rather than in it.
-    std::ofstream tc(top.stage("timings.csv"));
-    tc << "point,id,render_seconds,expose_seconds\n";
-    for (const auto& t : timings)
-      tc << fmt::format("{},{},{:.6g},{:.6g}\n", t["point"].get<size_t>(), t["id"].get<std::string>(),
-                        t.value("render_seconds", 0.0), t.value("expose_seconds", 0.0));
-  }
-  writeSweepPlots(top, sw, rows);
-  top.commit();
-  // What this invocation did, appended as one line (a single append: shards may share DIR).
-  {
-    const auto now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-    char when[32];
-    std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-    const json line = {{"finished_utc", when},
-                       {"shard", fmt::format("{}/{}", opts.shardIndex, opts.shardCount)},
-                       {"merge_only", opts.mergeOnly},
-                       {"jobs", opts.jobs},
-                       {"threads", opts.threads},
-                       {"points", rep.points},
-                       {"points_run", rep.pointsRun},
-                       {"points_skipped", rep.pointsSkipped},
-                       {"points_failed", rep.pointsFailed},
-                       {"renders", rep.renders},
-                       {"sensor_passes", rep.sensorPasses},
-                       {"wall_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()}};
-    std::ofstream(outDir / "runs.jsonl", std::ios::app) << line.dump() + "\n" << std::flush;
-  }
+  removeStaleStaging(opts.outDir);
+  SweepRun run(sw, sweepPath, opts, rep);
+  run.validate();
+  run.execute(run.pending(order, groups));
+  writeSummary(sw, opts.outDir);
+  appendRunLog(opts, rep, started);
   return rep;
 }
 

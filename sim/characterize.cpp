@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -182,28 +183,17 @@ std::string readFile(const std::string& path) {
 
 double dB(double ratio) { return 20.0 * std::log10(ratio); }
 
-}  // namespace
-
-EmvaResult runCharacterize(const Config& cfg, const CharacterizeOptions& o) {
+void checkOptions(const CharacterizeOptions& o) {
   if (o.steps < 50 || o.steps > 10000) throw ConfigError(fmt::format("--steps {}: EMVA 1288 asks for at least 50 (at most 10000)", o.steps));
   if (o.stack < 2 || o.stack > 10000) throw ConfigError(fmt::format("--stack {}: must be in [2, 10000]", o.stack));
   if (!(o.wavelength_nm >= 200 && o.wavelength_nm <= 2000))
     throw ConfigError(fmt::format("--wavelength-nm {}: must be in [200, 2000]", o.wavelength_nm));
   if (o.size_px < 0 || o.size_px == 1) throw ConfigError(fmt::format("--size {}: must be 0 (whole sensor) or ≥ 2", o.size_px));
-  std::unique_ptr<OutputDir> out;
-  try {
-    out = std::make_unique<OutputDir>(o.outDir);
-  } catch (const std::runtime_error& e) {
-    throw ConfigError(fmt::format("--out {}: {}", o.outDir, e.what()));
-  }
-  const auto t0 = std::chrono::steady_clock::now();
-  Rig rig(cfg, o);
-  EmvaResult r;
-  const double tHalf = findSaturation(rig, o.irradiance_W_per_m2 > 0 ? o.irradiance_W_per_m2 : 0.01);
-  const double tMax = 1.2 * tHalf;
+}
 
-  // Acquisition: n steps of exposure time at constant irradiance; two light, two dark frames.
-  const int n = o.steps;
+// Acquisition: n steps of exposure time up to tMax at constant irradiance; two light and two
+// dark frames per step.
+void acquire(Rig& rig, int n, double tMax, EmvaResult& r) {
   bool darkClipsAtZero = false;
   for (int i = 0; i < n; ++i) {
     EmvaStep s;
@@ -223,16 +213,20 @@ EmvaResult runCharacterize(const Config& cfg, const CharacterizeOptions& o) {
   if (darkClipsAtZero)
     r.warnings.push_back("dark frames reach code 0 in more than 0.1 % of the pixels: raise sensor.black_level_DN, or "
                          "the dark mean and variance (and so σd, DSNU and the sensitivity threshold) are biased");
+}
 
-  // Saturation: the step where the temporal variance peaks (§6.5).
+// The photon transfer analysis: saturation where the temporal variance peaks (§6.5); K from the
+// photon transfer curve and R from the sensitivity curve, both fitted from the first step up to
+// 70 % of saturation (§6.6); σd, the saturation capacity, SNRmax, the absolute sensitivity
+// threshold and the dynamic range (§4.2, §4.3); the dark current (§7.1). Returns the signal's
+// rate in DN/s, for the stacks.
+double analysePhotonTransfer(EmvaResult& r) {
+  const int n = static_cast<int>(r.steps.size());
   for (int i = 1; i < n; ++i)
     if (r.steps[i].var_DN2 > r.steps[r.saturationStep].var_DN2) r.saturationStep = i;
   const EmvaStep& sat = r.steps[r.saturationStep];
   const double dSat = sat.mean_DN - sat.darkMean_DN;
   if (r.saturationStep < 10) r.warnings.push_back("saturation came within the first 10 steps: the fits have few points");
-
-  // K from the photon transfer curve and R from the sensitivity curve, both fitted from the
-  // first step up to 70 % of saturation (§6.6).
   r.ptcFitMaxSignal_DN = 0.7 * dSat;
   std::vector<double> sig, var, ph, tt;
   for (int i = 0; i <= r.saturationStep; ++i) {
@@ -248,9 +242,8 @@ EmvaResult runCharacterize(const Config& cfg, const CharacterizeOptions& o) {
   r.responsivity = fitLine(ph, sig).slope;
   r.eta = r.responsivity / r.K;
   const double dnPerSecond = fitLine(tt, sig).slope;
-
-  // Temporal dark noise at the shortest exposure (§6.6): σd = √(σ²y.dark − σ²q)/K, with
-  // σ²q = 1/12 DN²; below 0.24 DN² only an upper limit can be given.
+  // σd = √(σ²y.dark − σ²q)/K at the shortest exposure, σ²q = 1/12 DN²; below 0.24 DN² only an
+  // upper limit can be given.
   r.darkVar_DN2 = r.steps[0].darkVar_DN2;
   if (r.darkVar_DN2 < 0.24) {
     r.sigmaDUpperLimit = true;
@@ -259,56 +252,66 @@ EmvaResult runCharacterize(const Config& cfg, const CharacterizeOptions& o) {
   } else {
     r.sigmaD_e = std::sqrt(r.darkVar_DN2 - 1.0 / 12.0) / r.K;
   }
-  // Saturation capacity, SNRmax, the absolute sensitivity threshold and the dynamic range
-  // (§4.2, §4.3): μp.min = (σy.dark/K + 1/2)/η.
+  // μp.min = (σy.dark/K + 1/2)/η.
   r.muPSat = sat.photons;
   r.muESat = r.eta * r.muPSat;
   r.snrMax = std::sqrt(r.muESat);
   r.muPMin = (std::sqrt(r.darkVar_DN2) / r.K + 0.5) / r.eta;
   r.muEMin = r.eta * r.muPMin;
   r.dynamicRange = r.muPSat / r.muPMin;
+  // Dark current from the dark mean against exposure time.
+  std::vector<double> t, m;
+  for (const auto& s : r.steps) t.push_back(s.exposure_s), m.push_back(s.darkMean_DN);
+  r.darkCurrent_DN_per_s = fitLine(t, m).slope;
+  r.darkCurrent_e_per_s = r.darkCurrent_DN_per_s / r.K;
+  return dnPerSecond;
+}
 
-  // Dark current from the dark mean against exposure time (§7.1).
-  {
-    std::vector<double> t, m;
-    for (const auto& s : r.steps) t.push_back(s.exposure_s), m.push_back(s.darkMean_DN);
-    r.darkCurrent_DN_per_s = fitLine(t, m).slope;
-    r.darkCurrent_e_per_s = r.darkCurrent_DN_per_s / r.K;
-  }
-  // Linearity (§6.7): a line fitted between 5 % and 95 % of saturation, minimising the relative
-  // deviations; LE = (max δ − min δ)/2 of the percent deviations from it.
-  std::vector<double> linX, linY, linW;
+struct LinearityFit {
+  std::vector<double> x, y, deviation;  ///< photons, signal (DN), percent deviation from the fit
+  Line line;
+};
+
+// Linearity (§6.7): a line fitted between 5 % and 95 % of saturation, minimising the relative
+// deviations; LE = (max δ − min δ)/2 of the percent deviations from it.
+LinearityFit fitLinearity(EmvaResult& r) {
+  const EmvaStep& sat = r.steps[r.saturationStep];
+  const double dSat = sat.mean_DN - sat.darkMean_DN;
+  LinearityFit lin;
+  std::vector<double> w;
   for (int i = 0; i <= r.saturationStep; ++i) {
     const EmvaStep& s = r.steps[i];
     const double d = s.mean_DN - s.darkMean_DN;
     if (d < 0.05 * dSat || d > 0.95 * dSat) continue;
-    linX.push_back(s.photons), linY.push_back(d), linW.push_back(1.0 / (d * d));
+    lin.x.push_back(s.photons), lin.y.push_back(d), w.push_back(1.0 / (d * d));
   }
-  Line lin;
-  std::vector<double> deviation;
-  if (linX.size() >= 2) {
-    lin = fitLine(linX, linY, linW);
+  if (lin.x.size() >= 2) {
+    lin.line = fitLine(lin.x, lin.y, w);
     double lo = 1e300, hi = -1e300;
-    for (size_t i = 0; i < linX.size(); ++i) {
-      const double fit = lin.intercept + lin.slope * linX[i];
-      deviation.push_back(100.0 * (linY[i] - fit) / fit);
-      lo = std::min(lo, deviation.back()), hi = std::max(hi, deviation.back());
+    for (size_t i = 0; i < lin.x.size(); ++i) {
+      const double fit = lin.line.intercept + lin.line.slope * lin.x[i];
+      lin.deviation.push_back(100.0 * (lin.y[i] - fit) / fit);
+      lo = std::min(lo, lin.deviation.back()), hi = std::max(hi, lin.deviation.back());
     }
     r.linearityError_percent = 0.5 * (hi - lo);
   }
+  return lin;
+}
 
-  // Nonuniformity (§8): L-frame stacks at dark and at 50 % saturation; the spatial variance of
-  // the averaged image less the residual temporal variance σ²/L.
-  r.stackExposure_s = std::min(tMax, 0.5 * dSat / dnPerSecond);
+// Nonuniformity (§8): L-frame stacks at dark and at 50 % saturation; the spatial variance of
+// the averaged image less the residual temporal variance σ²/L.
+void measureNonuniformity(Rig& rig, int stack, double tMax, double dnPerSecond, EmvaResult& r) {
+  const EmvaStep& sat = r.steps[r.saturationStep];
+  r.stackExposure_s = std::min(tMax, 0.5 * (sat.mean_DN - sat.darkMean_DN) / dnPerSecond);
   const Sensor stackSensor = rig.sensorAt(r.stackExposure_s);
   const size_t npx = static_cast<size_t>(rig.w_) * rig.h_;
   auto stackStats = [&](bool lit, std::vector<float>* meanImage) {
     std::vector<double> sum(npx, 0.0), sum2(npx, 0.0);
-    for (int k = 0; k < o.stack; ++k) {
+    for (int k = 0; k < stack; ++k) {
       const RawFrame f = rig.shoot(stackSensor, lit);
       for (size_t p : rig.mask_) sum[p] += f.dn[p], sum2[p] += static_cast<double>(f.dn[p]) * f.dn[p];
     }
-    const double L = o.stack;
+    const double L = stack;
     double m = 0, m2 = 0, temporal = 0;
     for (size_t p : rig.mask_) {
       const double mp = sum[p] / L;
@@ -325,21 +328,36 @@ EmvaResult runCharacterize(const Config& cfg, const CharacterizeOptions& o) {
   const auto lt = stackStats(true, nullptr);
   r.dsnu_e = std::sqrt(std::max(0.0, dk[1])) / r.K;
   r.prnu_percent = 100.0 * std::sqrt(std::max(0.0, lt[1] - dk[1])) / (lt[0] - dk[0]);
+}
 
-  // What the configuration says these should be.
-  const SensorDesc& sd = cfg.sensor;
+// What the configuration says the results should be: the saturation capacity is the full well
+// (or the ADC's top code, if lower); SNRmax and the dynamic range are the closed forms √μe.sat
+// and μe.sat / (√(σd² + σq²/K²) + 1/2).
+json configuredValues(const SensorDesc& sd, double eta, double shortestExposure_s) {
   const double Kc = sd.K();
   const double maxCode = std::ldexp(1.0, sd.adcBits) - 1.0;
   const double adcSat_e = (maxCode - sd.blackLevel_DN) / Kc;
   const double satC = sd.noise.fullWell ? std::min(sd.fullWell_e, adcSat_e) : adcSat_e;
-  const double darkE0 = sd.noise.dark ? sd.darkCurrentAtTemperature_e_per_s() * r.steps[0].exposure_s : 0.0;
+  const double darkE0 = sd.noise.dark ? sd.darkCurrentAtTemperature_e_per_s() * shortestExposure_s : 0.0;
   const double read = sd.noise.read ? sd.readNoise_e : 0.0;
   const double rowCol = sd.noise.rowColumn ? sd.rowNoise_e * sd.rowNoise_e + sd.columnNoise_e * sd.columnNoise_e : 0.0;
   const double sigmaDc = std::sqrt(read * read + rowCol + darkE0);
-  const double etaC = rig.eta();
   const double sigmaYDarkC_e = std::sqrt(sigmaDc * sigmaDc + 1.0 / 12.0 / (Kc * Kc));
   const double drC = satC / (sigmaYDarkC_e + 0.5);
+  return {{"K_DN_per_e", Kc},
+          {"quantum_efficiency", eta},
+          {"temporal_dark_noise_e", sigmaDc},
+          {"saturation_capacity_e", satC},
+          {"snr_max_dB", dB(std::sqrt(satC))},
+          {"dynamic_range_dB", dB(drC)},
+          {"dark_current_e_per_s", sd.noise.dark ? sd.darkCurrentAtTemperature_e_per_s() : 0.0},
+          {"dsnu_e", sd.noise.dsnu ? sd.dsnu_e : 0.0},
+          {"prnu_percent", sd.noise.prnu ? 100.0 * sd.prnu : 0.0}};
+}
 
+// emva.json without its wall time: the operating point, the results, the configured values
+// and the photon transfer table.
+json emvaJson(const SensorDesc& sd, const CharacterizeOptions& o, const Rig& rig, const EmvaResult& r) {
   json j;
   j["standard"] = kRelease;
   j["method"] = "photon transfer: exposure time varied at constant monochromatic irradiance; K and R fitted from the "
@@ -349,7 +367,7 @@ EmvaResult runCharacterize(const Config& cfg, const CharacterizeOptions& o) {
   j["operating_point"] = {{"wavelength_nm", o.wavelength_nm},
                           {"irradiance_W_per_m2", rig.E_},
                           {"exposure_s", {r.steps.front().exposure_s, r.steps.back().exposure_s}},
-                          {"steps", n},
+                          {"steps", static_cast<int>(r.steps.size())},
                           {"frames_per_step", {{"light", 2}, {"dark", 2}}},
                           {"stack_frames", o.stack},
                           {"stack_exposure_s", r.stackExposure_s},
@@ -383,15 +401,7 @@ EmvaResult runCharacterize(const Config& cfg, const CharacterizeOptions& o) {
                   {"dsnu_e", r.dsnu_e},
                   {"prnu_percent", r.prnu_percent},
                   {"linearity_error_percent", r.linearityError_percent}};
-  j["configured"] = {{"K_DN_per_e", Kc},
-                     {"quantum_efficiency", etaC},
-                     {"temporal_dark_noise_e", sigmaDc},
-                     {"saturation_capacity_e", satC},
-                     {"snr_max_dB", dB(std::sqrt(satC))},
-                     {"dynamic_range_dB", dB(drC)},
-                     {"dark_current_e_per_s", sd.noise.dark ? sd.darkCurrentAtTemperature_e_per_s() : 0.0},
-                     {"dsnu_e", sd.noise.dsnu ? sd.dsnu_e : 0.0},
-                     {"prnu_percent", sd.noise.prnu ? 100.0 * sd.prnu : 0.0}};
+  j["configured"] = configuredValues(sd, rig.eta(), r.steps[0].exposure_s);
   json steps = json::array();
   for (const auto& s : r.steps)
     steps.push_back({{"exposure_s", s.exposure_s}, {"photons", s.photons}, {"mean_DN", s.mean_DN}, {"var_DN2", s.var_DN2},
@@ -400,6 +410,172 @@ EmvaResult runCharacterize(const Config& cfg, const CharacterizeOptions& o) {
   j["steps"] = steps;
   j["saturation_step"] = r.saturationStep;
   j["warnings"] = r.warnings;
+  return j;
+}
+
+// The photon transfer, SNR and linearity curves.
+void writeCurvePlots(const std::function<std::string(const std::string&)>& path, const EmvaResult& r,
+                     const LinearityFit& lin) {
+  PlotSpec ptc{"Photon transfer", "mu_y - mu_y.dark (DN)", "sigma2_y - sigma2_y.dark (DN^2)", false, false, {}};
+  PlotSeries used, rest, fit;
+  used.rgb = 0x1f77b4, rest.rgb = 0xb0b0b0, fit.rgb = 0xd62728;
+  used.label = "fitted (to 70 % of saturation)", rest.label = "measured";
+  fit.style = PlotSeries::Style::Line;
+  fit.label = fmt::format("K = {:.5g} DN/e-", r.K);
+  for (const auto& s : r.steps) {
+    PlotSeries& dst = (s.mean_DN - s.darkMean_DN <= r.ptcFitMaxSignal_DN && &s - &r.steps[0] <= r.saturationStep) ? used : rest;
+    dst.x.push_back(s.mean_DN - s.darkMean_DN), dst.y.push_back(s.var_DN2 - s.darkVar_DN2);
+  }
+  fit.x = {0.0, r.ptcFitMaxSignal_DN}, fit.y = {0.0, r.K * r.ptcFitMaxSignal_DN};
+  ptc.series = {rest, used, fit};
+  writePlotPng(path("ptc.png"), ptc);
+
+  PlotSpec snr{"SNR", "mu_p (photons per pixel)", "SNR", true, true, {}};
+  PlotSeries meas, model, ideal;
+  meas.rgb = 0x1f77b4, meas.label = "measured";
+  model.style = ideal.style = PlotSeries::Style::Line;
+  model.rgb = 0xd62728, model.label = "EMVA model from the fitted values";
+  ideal.rgb = 0x2ca02c, ideal.label = "ideal sensor (sqrt mu_p)";
+  for (int i = 0; i <= r.saturationStep; ++i) {
+    const EmvaStep& s = r.steps[i];
+    if (s.photons <= 0 || s.var_DN2 <= 0) continue;
+    meas.x.push_back(s.photons), meas.y.push_back((s.mean_DN - s.darkMean_DN) / std::sqrt(s.var_DN2));
+  }
+  const double pLo = std::max(1e-2, 0.3 * r.muPMin);
+  for (int k = 0; k <= 100; ++k) {
+    const double p = pLo * std::pow(r.muPSat / pLo, k / 100.0);
+    const double e = r.eta * p;
+    model.x.push_back(p), model.y.push_back(e / std::sqrt(r.darkVar_DN2 / (r.K * r.K) + e));
+    ideal.x.push_back(p), ideal.y.push_back(std::sqrt(p));
+  }
+  snr.series = {ideal, model, meas};
+  writePlotPng(path("snr.png"), snr);
+
+  PlotSpec linp{"Linearity", "mu_p (photons per pixel)", "mu_y - mu_y.dark (DN)", false, false, {}};
+  PlotSeries lm, lf;
+  lm.rgb = 0x1f77b4, lm.label = "measured";
+  lf.style = PlotSeries::Style::Line, lf.rgb = 0xd62728;
+  lf.label = fmt::format("fit 5-95 %: R = {:.5g} DN/photon", lin.line.slope);
+  for (const auto& s : r.steps) lm.x.push_back(s.photons), lm.y.push_back(s.mean_DN - s.darkMean_DN);
+  if (!lin.x.empty()) lf.x = {0.0, r.muPSat}, lf.y = {lin.line.intercept, lin.line.intercept + lin.line.slope * r.muPSat};
+  linp.series = {lm, lf};
+  writePlotPng(path("linearity.png"), linp);
+}
+
+// The deviation from linearity and the histogram of the averaged dark image.
+void writeResidualPlots(const std::function<std::string(const std::string&)>& path, const EmvaResult& r,
+                        const LinearityFit& lin, int stack) {
+  PlotSpec dev{fmt::format("Deviation from linearity (LE = {:.3g} %)", r.linearityError_percent), "mu_p (photons per pixel)",
+               "deviation (%)", false, false, {}};
+  PlotSeries dv;
+  dv.rgb = 0x1f77b4, dv.x = lin.x, dv.y = lin.deviation;
+  dev.series = {dv};
+  writePlotPng(path("linearity_deviation.png"), dev);
+
+  PlotSpec hist{"Dark signal (L-frame average)", "mean dark signal (DN)", "pixels", false, true, {}};
+  PlotSeries hb;
+  hb.style = PlotSeries::Style::Bars, hb.rgb = 0x555555;
+  if (!r.darkStackMean.empty()) {
+    const auto [mn, mx] = std::minmax_element(r.darkStackMean.begin(), r.darkStackMean.end());
+    const int bins = 96;
+    // Averages of L integer codes fall on multiples of 1/L DN: bins are whole multiples of it.
+    const double q = 1.0 / stack;
+    const double width = std::max(1.0, std::ceil(static_cast<double>(*mx - *mn) / bins / q)) * q;
+    const double lo = *mn - 0.5 * q;
+    std::vector<double> count(bins, 0.0);
+    for (float v : r.darkStackMean) count[std::clamp(static_cast<int>((v - lo) / width), 0, bins - 1)] += 1;
+    for (int b = 0; b < bins; ++b) hb.x.push_back(lo + (b + 0.5) * width), hb.y.push_back(count[b]);
+  }
+  hist.series = {hb};
+  writePlotPng(path("dark_histogram.png"), hist);
+}
+
+// report.html: self-contained (plots inlined as data URIs), so it opens with no network.
+std::string reportHtml(const json& j, const EmvaResult& r, const Rig& rig, const CharacterizeOptions& o,
+                       const SensorDesc& sd, const std::function<std::string(const std::string&)>& path) {
+  struct Row {
+    const char* name;
+    const char* key;
+    const char* unit;
+  };
+  const Row rows[] = {{"System gain K", "K_DN_per_e", "DN/e⁻"},
+                      {"Quantum efficiency η", "quantum_efficiency", ""},
+                      {"Temporal dark noise σd", "temporal_dark_noise_e", "e⁻"},
+                      {"Saturation capacity μe.sat", "saturation_capacity_e", "e⁻"},
+                      {"SNRmax", "snr_max_dB", "dB"},
+                      {"Dynamic range", "dynamic_range_dB", "dB"},
+                      {"Dark current", "dark_current_e_per_s", "e⁻/s"},
+                      {"DSNU", "dsnu_e", "e⁻"},
+                      {"PRNU", "prnu_percent", "%"}};
+  std::ostringstream h;
+  h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>camsim EMVA 1288 report</title>\n"
+       "<style>body{font-family:sans-serif;max-width:960px;margin:2em auto;color:#222}"
+       "table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:4px 10px;text-align:right}"
+       "th{background:#eee}td:first-child{text-align:left}img{max-width:100%}</style></head><body>\n";
+  h << "<h1>EMVA 1288 characterization of the simulated camera</h1>\n";
+  h << fmt::format("<p>Method: {}. Equations of {}.</p>\n", j["method"].get<std::string>(), kRelease);
+  h << fmt::format("<p>Operating point: {:g} nm, {:.4g} W/m², exposure {:.4g} s to {:.4g} s in {} steps; region {}×{} px "
+                   "at ({}, {}), {} pixels of channel {}; {:g} °C; analogue gain {:g}; {} bits; black level {:g} DN; "
+                   "stacks of {} frames at {:.4g} s. camsim {}.</p>\n",
+                   o.wavelength_nm, rig.E_, r.steps.front().exposure_s, r.steps.back().exposure_s, r.steps.size(), rig.w_,
+                   rig.h_, rig.x0_, rig.y0_, rig.mask_.size(), j["operating_point"]["channel"].get<std::string>(),
+                   sd.temperature_C, sd.analogueGain, sd.adcBits, sd.blackLevel_DN, o.stack, r.stackExposure_s,
+                   CAMSIM_VERSION);
+  h << "<table><tr><th>quantity</th><th>measured</th><th>configured</th><th>difference</th><th>unit</th></tr>\n";
+  for (const Row& row : rows) {
+    const double m = j["results"][row.key].get<double>(), c = j["configured"][row.key].get<double>();
+    const bool isDb = std::string(row.unit) == "dB";
+    const std::string diff = isDb ? fmt::format("{:+.3f} dB", m - c)
+                             : c != 0 ? fmt::format("{:+.2f} %", 100.0 * (m - c) / c)
+                                      : fmt::format("{:+.3g}", m - c);
+    h << fmt::format("<tr><td>{}</td><td>{:.5g}</td><td>{:.5g}</td><td>{}</td><td>{}</td></tr>\n", row.name, m, c, diff,
+                     row.unit);
+  }
+  h << fmt::format("<tr><td>Absolute sensitivity threshold</td><td>{:.4g} photons ({:.4g} e⁻)</td><td></td><td></td><td></td></tr>\n",
+                   r.muPMin, r.muEMin);
+  h << fmt::format("<tr><td>Linearity error LE</td><td>{:.3g}</td><td></td><td></td><td>%</td></tr>\n",
+                   r.linearityError_percent);
+  h << "</table>\n";
+  if (!r.warnings.empty()) {
+    h << "<h2>Warnings</h2><ul>\n";
+    for (const auto& w : r.warnings) h << "<li>" << w << "</li>\n";
+    h << "</ul>\n";
+  }
+  for (const char* png : {"ptc.png", "snr.png", "linearity.png", "linearity_deviation.png", "dark_histogram.png"})
+    h << "<h2>" << png << "</h2><img alt=\"" << png << "\" src=\"data:image/png;base64," << base64(readFile(path(png)))
+      << "\">\n";
+  h << "<p>Configured values are those of the sensor section; the configured saturation capacity is the full well (or "
+       "the ADC's top code, if lower), and the configured SNRmax and dynamic range are the closed forms √μe.sat and "
+       "μe.sat / (√(σd² + σq²/K²) + 1/2).</p>\n</body></html>\n";
+  return h.str();
+}
+
+void writeText(const std::string& path, const std::string& text, const char* name) {
+  std::ofstream f(path);
+  f << text;
+  if (!f) throw std::runtime_error(std::string("cannot write ") + name);
+}
+
+}  // namespace
+
+EmvaResult runCharacterize(const Config& cfg, const CharacterizeOptions& o) {
+  checkOptions(o);
+  std::unique_ptr<OutputDir> out;
+  try {
+    out = std::make_unique<OutputDir>(o.outDir);
+  } catch (const std::runtime_error& e) {
+    throw ConfigError(fmt::format("--out {}: {}", o.outDir, e.what()));
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  Rig rig(cfg, o);
+  EmvaResult r;
+  const double tHalf = findSaturation(rig, o.irradiance_W_per_m2 > 0 ? o.irradiance_W_per_m2 : 0.01);
+  const double tMax = 1.2 * tHalf;
+  acquire(rig, o.steps, tMax, r);
+  const double dnPerSecond = analysePhotonTransfer(r);
+  const LinearityFit lin = fitLinearity(r);
+  measureNonuniformity(rig, o.stack, tMax, dnPerSecond, r);
+  json j = emvaJson(cfg.sensor, o, rig, r);
 
   std::map<std::string, std::string> staged;
   auto path = [&](const std::string& name) {
@@ -408,143 +584,11 @@ EmvaResult runCharacterize(const Config& cfg, const CharacterizeOptions& o) {
     return it->second;
   };
   try {
-    // Plots.
-    PlotSpec ptc{"Photon transfer", "mu_y - mu_y.dark (DN)", "sigma2_y - sigma2_y.dark (DN^2)", false, false, {}};
-    PlotSeries used, rest, fit;
-    used.rgb = 0x1f77b4, rest.rgb = 0xb0b0b0, fit.rgb = 0xd62728;
-    used.label = "fitted (to 70 % of saturation)", rest.label = "measured";
-    fit.style = PlotSeries::Style::Line;
-    fit.label = fmt::format("K = {:.5g} DN/e-", r.K);
-    for (const auto& s : r.steps) {
-      PlotSeries& dst = (s.mean_DN - s.darkMean_DN <= r.ptcFitMaxSignal_DN && &s - &r.steps[0] <= r.saturationStep) ? used : rest;
-      dst.x.push_back(s.mean_DN - s.darkMean_DN), dst.y.push_back(s.var_DN2 - s.darkVar_DN2);
-    }
-    fit.x = {0.0, r.ptcFitMaxSignal_DN}, fit.y = {0.0, r.K * r.ptcFitMaxSignal_DN};
-    ptc.series = {rest, used, fit};
-    writePlotPng(path("ptc.png"), ptc);
-
-    PlotSpec snr{"SNR", "mu_p (photons per pixel)", "SNR", true, true, {}};
-    PlotSeries meas, model, ideal;
-    meas.rgb = 0x1f77b4, meas.label = "measured";
-    model.style = ideal.style = PlotSeries::Style::Line;
-    model.rgb = 0xd62728, model.label = "EMVA model from the fitted values";
-    ideal.rgb = 0x2ca02c, ideal.label = "ideal sensor (sqrt mu_p)";
-    for (int i = 0; i <= r.saturationStep; ++i) {
-      const EmvaStep& s = r.steps[i];
-      if (s.photons <= 0 || s.var_DN2 <= 0) continue;
-      meas.x.push_back(s.photons), meas.y.push_back((s.mean_DN - s.darkMean_DN) / std::sqrt(s.var_DN2));
-    }
-    const double pLo = std::max(1e-2, 0.3 * r.muPMin);
-    for (int k = 0; k <= 100; ++k) {
-      const double p = pLo * std::pow(r.muPSat / pLo, k / 100.0);
-      const double e = r.eta * p;
-      model.x.push_back(p), model.y.push_back(e / std::sqrt(r.darkVar_DN2 / (r.K * r.K) + e));
-      ideal.x.push_back(p), ideal.y.push_back(std::sqrt(p));
-    }
-    snr.series = {ideal, model, meas};
-    writePlotPng(path("snr.png"), snr);
-
-    PlotSpec linp{"Linearity", "mu_p (photons per pixel)", "mu_y - mu_y.dark (DN)", false, false, {}};
-    PlotSeries lm, lf;
-    lm.rgb = 0x1f77b4, lm.label = "measured";
-    lf.style = PlotSeries::Style::Line, lf.rgb = 0xd62728;
-    lf.label = fmt::format("fit 5-95 %: R = {:.5g} DN/photon", lin.slope);
-    for (const auto& s : r.steps) lm.x.push_back(s.photons), lm.y.push_back(s.mean_DN - s.darkMean_DN);
-    if (!linX.empty()) lf.x = {0.0, r.muPSat}, lf.y = {lin.intercept, lin.intercept + lin.slope * r.muPSat};
-    linp.series = {lm, lf};
-    writePlotPng(path("linearity.png"), linp);
-
-    PlotSpec dev{fmt::format("Deviation from linearity (LE = {:.3g} %)", r.linearityError_percent), "mu_p (photons per pixel)",
-                 "deviation (%)", false, false, {}};
-    PlotSeries dv;
-    dv.rgb = 0x1f77b4, dv.x = linX, dv.y = deviation;
-    dev.series = {dv};
-    writePlotPng(path("linearity_deviation.png"), dev);
-
-    PlotSpec hist{"Dark signal (L-frame average)", "mean dark signal (DN)", "pixels", false, true, {}};
-    PlotSeries hb;
-    hb.style = PlotSeries::Style::Bars, hb.rgb = 0x555555;
-    if (!r.darkStackMean.empty()) {
-      const auto [mn, mx] = std::minmax_element(r.darkStackMean.begin(), r.darkStackMean.end());
-      const int bins = 96;
-      // Averages of L integer codes fall on multiples of 1/L DN: bins are whole multiples of it.
-      const double q = 1.0 / o.stack;
-      const double width = std::max(1.0, std::ceil(static_cast<double>(*mx - *mn) / bins / q)) * q;
-      const double lo = *mn - 0.5 * q;
-      std::vector<double> count(bins, 0.0);
-      for (float v : r.darkStackMean) count[std::clamp(static_cast<int>((v - lo) / width), 0, bins - 1)] += 1;
-      for (int b = 0; b < bins; ++b) hb.x.push_back(lo + (b + 0.5) * width), hb.y.push_back(count[b]);
-    }
-    hist.series = {hb};
-    writePlotPng(path("dark_histogram.png"), hist);
-
+    writeCurvePlots(path, r, lin);
+    writeResidualPlots(path, r, lin, o.stack);
     j["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    {
-      std::ofstream f(path("emva.json"));
-      f << j.dump(2) << "\n";
-      if (!f) throw std::runtime_error("cannot write emva.json");
-    }
-
-    // report.html: self-contained (plots inlined as data URIs), so it opens with no network.
-    struct Row {
-      const char* name;
-      const char* key;
-      const char* unit;
-    };
-    const Row rows[] = {{"System gain K", "K_DN_per_e", "DN/e⁻"},
-                        {"Quantum efficiency η", "quantum_efficiency", ""},
-                        {"Temporal dark noise σd", "temporal_dark_noise_e", "e⁻"},
-                        {"Saturation capacity μe.sat", "saturation_capacity_e", "e⁻"},
-                        {"SNRmax", "snr_max_dB", "dB"},
-                        {"Dynamic range", "dynamic_range_dB", "dB"},
-                        {"Dark current", "dark_current_e_per_s", "e⁻/s"},
-                        {"DSNU", "dsnu_e", "e⁻"},
-                        {"PRNU", "prnu_percent", "%"}};
-    std::ostringstream h;
-    h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>camsim EMVA 1288 report</title>\n"
-         "<style>body{font-family:sans-serif;max-width:960px;margin:2em auto;color:#222}"
-         "table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:4px 10px;text-align:right}"
-         "th{background:#eee}td:first-child{text-align:left}img{max-width:100%}</style></head><body>\n";
-    h << "<h1>EMVA 1288 characterization of the simulated camera</h1>\n";
-    h << fmt::format("<p>Method: {}. Equations of {}.</p>\n", j["method"].get<std::string>(), kRelease);
-    h << fmt::format("<p>Operating point: {:g} nm, {:.4g} W/m², exposure {:.4g} s to {:.4g} s in {} steps; region {}×{} px "
-                     "at ({}, {}), {} pixels of channel {}; {:g} °C; analogue gain {:g}; {} bits; black level {:g} DN; "
-                     "stacks of {} frames at {:.4g} s. camsim {}.</p>\n",
-                     o.wavelength_nm, rig.E_, r.steps.front().exposure_s, r.steps.back().exposure_s, n, rig.w_, rig.h_,
-                     rig.x0_, rig.y0_, rig.mask_.size(), j["operating_point"]["channel"].get<std::string>(),
-                     sd.temperature_C, sd.analogueGain, sd.adcBits, sd.blackLevel_DN, o.stack, r.stackExposure_s,
-                     CAMSIM_VERSION);
-    h << "<table><tr><th>quantity</th><th>measured</th><th>configured</th><th>difference</th><th>unit</th></tr>\n";
-    for (const Row& row : rows) {
-      const double m = j["results"][row.key].get<double>(), c = j["configured"][row.key].get<double>();
-      const bool isDb = std::string(row.unit) == "dB";
-      const std::string diff = isDb ? fmt::format("{:+.3f} dB", m - c)
-                               : c != 0 ? fmt::format("{:+.2f} %", 100.0 * (m - c) / c)
-                                        : fmt::format("{:+.3g}", m - c);
-      h << fmt::format("<tr><td>{}</td><td>{:.5g}</td><td>{:.5g}</td><td>{}</td><td>{}</td></tr>\n", row.name, m, c, diff,
-                       row.unit);
-    }
-    h << fmt::format("<tr><td>Absolute sensitivity threshold</td><td>{:.4g} photons ({:.4g} e⁻)</td><td></td><td></td><td></td></tr>\n",
-                     r.muPMin, r.muEMin);
-    h << fmt::format("<tr><td>Linearity error LE</td><td>{:.3g}</td><td></td><td></td><td>%</td></tr>\n",
-                     r.linearityError_percent);
-    h << "</table>\n";
-    if (!r.warnings.empty()) {
-      h << "<h2>Warnings</h2><ul>\n";
-      for (const auto& w : r.warnings) h << "<li>" << w << "</li>\n";
-      h << "</ul>\n";
-    }
-    for (const char* png : {"ptc.png", "snr.png", "linearity.png", "linearity_deviation.png", "dark_histogram.png"})
-      h << "<h2>" << png << "</h2><img alt=\"" << png << "\" src=\"data:image/png;base64," << base64(readFile(path(png)))
-        << "\">\n";
-    h << "<p>Configured values are those of the sensor section; the configured saturation capacity is the full well (or "
-         "the ADC's top code, if lower), and the configured SNRmax and dynamic range are the closed forms √μe.sat and "
-         "μe.sat / (√(σd² + σq²/K²) + 1/2).</p>\n</body></html>\n";
-    {
-      std::ofstream f(path("report.html"));
-      f << h.str();
-      if (!f) throw std::runtime_error("cannot write report.html");
-    }
+    writeText(path("emva.json"), j.dump(2) + "\n", "emva.json");
+    writeText(path("report.html"), reportHtml(j, r, rig, o, cfg.sensor, path), "report.html");
     out->commit();
   } catch (const std::runtime_error& e) {
     throw ConfigError(fmt::format("--out {}: {}", o.outDir, e.what()));

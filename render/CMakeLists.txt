@@ -11,3 +11,5 @@ add_library(camsim_render STATIC
   sample_loop.cpp
 )
 target_link_libraries(camsim_render PUBLIC camsim_scene camsim_optics nlohmann_json::nlohmann_json PRIVATE TBB::tbb)
+# The stage's files compile as one translation unit (they share Embree's and the scene's headers).
+set_target_properties(camsim_render PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)

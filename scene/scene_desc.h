@@ -1,5 +1,5 @@
 // The scene as the config describes it: shapes, materials, textures and lights, in SI units.
-// Defaults live here, in the member initialisers; sim/config.cpp fills these from YAML.
+// Defaults live here, in the member initialisers; the parsers in sim/config/ fill these from YAML.
 #pragma once
 
 #include <glm/vec2.hpp>

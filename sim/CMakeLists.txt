@@ -27,6 +27,11 @@ add_library(camsim_sim STATIC
   sweep.cpp
   ${CMAKE_BINARY_DIR}/generated/default_config.cpp
 )
+# The config's section parsers compile as one translation unit: each includes the YAML reader
+# with yaml-cpp and nlohmann::json, which cost more to compile than the parsers themselves.
+set_target_properties(camsim_sim PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+file(GLOB CAMSIM_CONFIG_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/config/*.cpp)
+set_source_files_properties(${CAMSIM_CONFIG_SOURCES} config.cpp PROPERTIES UNITY_GROUP config)
 target_include_directories(camsim_sim PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 # Sensor presets given by a relative path are also looked up in the shipped configs/.
 target_compile_definitions(camsim_sim PRIVATE CAMSIM_CONFIG_DIR="${CMAKE_SOURCE_DIR}/configs")

@@ -8,7 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "optics/camera.h"
+#include "core/pixel_array.h"
+#include "optics/camera_desc.h"
 #include "scene/scene_desc.h"
 #include "sensor/sensor.h"
 

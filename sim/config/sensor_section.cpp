@@ -54,10 +54,9 @@ std::string findPreset(const CNode& c, const std::string& file, const Context& c
   return p.string();
 }
 
-}  // namespace
-
-void parseSensorSection(const CNode& n, json& out, PixelArray& f, SensorDesc& sd, bool& enabled, ParseState& st) {
-  MapReader r(n, out);
+// sensor.preset: a file of sensor keys (looked up beside the config, then in the shipped
+// configs/) under this section.
+void applyPreset(MapReader& r, ParseState& st) {
   const CNode preset = r.child("preset");
   if (preset.present()) {
     const std::string file = findPreset(preset, r.string("preset", ""), st.ctx);
@@ -89,7 +88,10 @@ void parseSensorSection(const CNode& n, json& out, PixelArray& f, SensorDesc& sd
     // is a base that the keys beside it override.
     r.setBase(base, preset.source >= 0);
   }
-  enabled = r.boolean("enabled", enabled);
+}
+
+// The pixel array: resolution, pitch (or the sensor's size), fill factor, region of interest.
+void parsePixelArray(MapReader& r, json& out, PixelArray& f, ParseState& st) {
   const CNode res = r.child("resolution_px");
   if (res.present()) st.resolution = res;
   std::array<double, 2> wh = {static_cast<double>(f.width), static_cast<double>(f.height)};
@@ -138,6 +140,15 @@ void parseSensorSection(const CNode& n, json& out, PixelArray& f, SensorDesc& sd
   } else {
     out["roi_px"] = "full";
   }
+}
+
+}  // namespace
+
+void parseSensorSection(const CNode& n, json& out, PixelArray& f, SensorDesc& sd, bool& enabled, ParseState& st) {
+  MapReader r(n, out);
+  applyPreset(r, st);
+  enabled = r.boolean("enabled", enabled);
+  parsePixelArray(r, out, f, st);
 
   // The sensor model (EMVA 1288 linear camera).
   sd.exposureTime_s = 1e-3 * r.number("exposure_time_ms", sd.exposureTime_s * 1e3, Range{0.0, 1e6, true, false});

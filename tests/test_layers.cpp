@@ -7,7 +7,6 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <regex>
 #include <set>
 #include <string>
 
@@ -25,15 +24,21 @@ const std::map<std::string, std::set<std::string>> kAllowed = {
     {"sim", {"sim", "render", "scene", "optics", "sensor", "core", "generated"}},
 };
 
-// Each project header a file includes, as "folder/name.h", and system headers it names.
+// What a file includes: project headers as "folder/name.h", system headers as "<name>".
 std::vector<std::string> includes(const fs::path& file) {
   std::ifstream in(file);
   std::vector<std::string> out;
-  const std::regex quoted(R"re(^\s*#\s*include\s*"([^"]+)")re"), angled(R"re(^\s*#\s*include\s*<([^>]+)>)re");
-  std::smatch m;
   for (std::string line; std::getline(in, line);) {
-    if (std::regex_search(line, m, quoted)) out.push_back(m[1]);
-    else if (std::regex_search(line, m, angled)) out.push_back("<" + std::string(m[1]) + ">");
+    const size_t hash = line.find_first_not_of(" \t");
+    if (hash == std::string::npos || line[hash] != '#') continue;
+    const size_t kw = line.find_first_not_of(" \t", hash + 1);
+    if (kw == std::string::npos || line.compare(kw, 7, "include") != 0) continue;
+    const size_t open = line.find_first_of("\"<", kw + 7);
+    if (open == std::string::npos) continue;
+    const size_t close = line.find(line[open] == '"' ? '"' : '>', open + 1);
+    if (close == std::string::npos) continue;
+    const std::string name = line.substr(open + 1, close - open - 1);
+    out.push_back(line[open] == '"' ? name : "<" + name + ">");
   }
   return out;
 }

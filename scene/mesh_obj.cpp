@@ -4,6 +4,7 @@
 #include <glm/geometric.hpp>
 #include <stdexcept>
 
+#include "core/input_file.h"
 #include "scene/light.h"
 #include "scene/scene.h"
 
@@ -15,7 +16,10 @@ MeshData loadObjMesh(const std::string& path, const TransformDesc& transform) {
   cfg.vertex_color = false;
   cfg.mtl_search_path = "";
   tinyobj::ObjReader reader;
-  if (!reader.ParseFromFile(path, cfg)) {
+  // Read here, bounded; parsed from memory with no material text, so an `mtllib` line opens no
+  // file (camsim's materials come from the config).
+  const std::string text = readInputFile(path, kMaxMeshFileBytes, "mesh");
+  if (!reader.ParseFromString(text, "", cfg)) {
     std::string why = reader.Error();
     while (!why.empty() && (why.back() == '\n' || why.back() == '\r')) why.pop_back();
     throw std::runtime_error("cannot load mesh '" + path + "': " + (why.empty() ? "unreadable" : why));

@@ -1,6 +1,7 @@
 #include "scene/texture.h"
 
 #include "core/colour_chart.h"
+#include "core/input_file.h"
 
 #include <algorithm>
 #include <cmath>
@@ -70,11 +71,16 @@ Texture::Texture(const TextureDesc& desc, const WavelengthGrid& grid) : kind_(de
       break;
     }
     case TextureDesc::Kind::Image: {
+      checkInputFile(desc.imagePath, kMaxImageFileBytes, "image texture");
       cv::Mat img = cv::imread(desc.imagePath, cv::IMREAD_COLOR | cv::IMREAD_ANYDEPTH);
       if (img.empty()) throw std::runtime_error("cannot read image texture '" + desc.imagePath + "'");
       const double scale = img.depth() == CV_16U ? 1.0 / 65535.0 : img.depth() == CV_8U ? 1.0 / 255.0 : 1.0;
       cv::Mat f;
       img.convertTo(f, CV_32FC3, scale);
+      cv::Point bad;
+      if (!cv::checkRange(f, true, &bad))
+        throw std::runtime_error("image texture '" + desc.imagePath + "' has a NaN or infinite texel (first at x " +
+                                 std::to_string(bad.x) + ", y " + std::to_string(bad.y) + ")");
       width_ = f.cols;
       height_ = f.rows;
       rgb_.resize(static_cast<size_t>(width_) * height_ * 3);

@@ -17,6 +17,7 @@
 #include "sensor/sensor.h"
 #include "sim/output_dir.h"
 #include "sim/plot.h"
+#include "sim/errors.h"
 
 namespace camsim {
 
@@ -553,7 +554,7 @@ std::string reportHtml(const json& j, const EmvaResult& r, const Rig& rig, const
 void writeText(const std::string& path, const std::string& text, const char* name) {
   std::ofstream f(path);
   f << text;
-  if (!f) throw std::runtime_error(std::string("cannot write ") + name);
+  if (!f) throw RunError(std::string("cannot write ") + name);
 }
 
 }  // namespace
@@ -561,11 +562,7 @@ void writeText(const std::string& path, const std::string& text, const char* nam
 EmvaResult runCharacterize(const Config& cfg, const CharacterizeOptions& o) {
   checkOptions(o);
   std::unique_ptr<OutputDir> out;
-  try {
-    out = std::make_unique<OutputDir>(o.outDir);
-  } catch (const std::runtime_error& e) {
-    throw ConfigError(fmt::format("--out {}: {}", o.outDir, e.what()));
-  }
+  out = openOutputFolder(o.outDir);
   const auto t0 = std::chrono::steady_clock::now();
   Rig rig(cfg, o);
   EmvaResult r;
@@ -589,7 +586,7 @@ EmvaResult runCharacterize(const Config& cfg, const CharacterizeOptions& o) {
     j["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     writeText(path("emva.json"), j.dump(2) + "\n", "emva.json");
     writeText(path("report.html"), reportHtml(j, r, rig, o, cfg.sensor, path), "report.html");
-    out->commit();
+    commitOutputFolder(*out, o.outDir);
   } catch (const std::runtime_error& e) {
     throw ConfigError(fmt::format("--out {}: {}", o.outDir, e.what()));
   }

@@ -129,26 +129,14 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
     if (!ctx.overrideNodes.back().IsDefined() || ctx.overrideNodes.back().IsNull())
       throw ConfigError(fmt::format("{}: {}: the value is empty", o.text, o.path));
   }
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(fmt::format("{}:{}:{}: YAML syntax error: {}", name, e.mark.line + 1,
-                                  e.mark.column + 1, e.msg));
-  }
+  YAML::Node root = config::loadYamlDocument(text, name);
   return config::parseRoot(root, ctx);
 }
 
 Config loadConfigFile(const std::string& path, const std::vector<Override>& overrides) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw ConfigError(fmt::format("{}:1:1: cannot open config file", path));
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(fmt::format("{}:1:1: cannot read config file", path));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string base = fs::path(path).parent_path().string();
-  return parseConfig(ss.str(), path, base.empty() ? "." : base, overrides);
+  const std::string text = config::readConfigText(path, "config file");
+  const std::string base = std::filesystem::path(path).parent_path().string();
+  return parseConfig(text, path, base.empty() ? "." : base, overrides);
 }
 
 int resolveMaxBounces(const Config& cfg) {

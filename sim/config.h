@@ -12,15 +12,9 @@
 #include "optics/camera_desc.h"
 #include "scene/scene_desc.h"
 #include "sensor/sensor.h"
+#include "sim/errors.h"
 
 namespace camsim {
-
-/// \brief A user error in the config or the command line: the message is one line that names
-/// file:line:column and the key path. main() prints it and exits with code 2.
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 struct RenderDesc {
   int spp = 16;                 ///< samples per pixel

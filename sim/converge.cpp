@@ -15,6 +15,7 @@
 #include "sim/exr_io.h"
 #include "sim/frame.h"
 #include "sim/output_dir.h"
+#include "sim/errors.h"
 
 namespace camsim {
 
@@ -84,7 +85,7 @@ void plotConvergence(const std::string& path, const std::vector<ConvergeRow>& ro
   rotated.copyTo(img(cv::Rect(5, std::max(0, H / 2 - 130), rotated.cols, rotated.rows)));
   cv::putText(img, "camsim converge: error against time (green: ideal slope -1/2)", cv::Point(left, 25),
               cv::FONT_HERSHEY_SIMPLEX, 0.55, ink, 1, cv::LINE_AA);
-  if (!cv::imwrite(path, img)) throw std::runtime_error("cannot write '" + path + "'");
+  if (!cv::imwrite(path, img)) throw RunError("cannot write '" + path + "'");
 }
 
 }  // namespace
@@ -103,15 +104,11 @@ ConvergeResult runConverge(const Config& cfg, const ConvergeOptions& opts) {
   // standard error the renderer estimates (var.E).
   std::vector<double> ref, refVar;
   std::unique_ptr<OutputDir> out;
-  try {
-    out = std::make_unique<OutputDir>(opts.outDir);
-  } catch (const std::runtime_error& e) {
-    throw ConfigError(fmt::format("--out {}: {}", opts.outDir, e.what()));
-  }
+  out = openOutputFolder(opts.outDir);
   if (opts.referencePath) {
     ExrChannels exr;
     try {
-      exr = readExr(*opts.referencePath);
+      exr = readExr(*opts.referencePath, cfg.render.memoryLimit_MiB);
     } catch (const std::exception& e) {
       throw ConfigError(fmt::format("{}: cannot read the reference: {}", *opts.referencePath, e.what()));
     }
@@ -196,7 +193,7 @@ ConvergeResult runConverge(const Config& cfg, const ConvergeOptions& opts) {
     csv << "spp,wall_seconds,rays,rmse_W_per_m2,relative_rmse,estimated_std_error_W_per_m2\n";
     for (const auto& r : result.rows)
       csv << fmt::format("{},{:.6g},{},{:.6g},{:.6g},{:.6g}\n", r.spp, r.seconds, r.rays, r.rmse, r.relativeRmse, r.meanStdError);
-    if (!csv) throw std::runtime_error("cannot write convergence.csv");
+    if (!csv) throw RunError("cannot write convergence.csv");
   }
   plotConvergence(out->stage("convergence.png"), result.rows);
   json meta;
@@ -219,7 +216,7 @@ ConvergeResult runConverge(const Config& cfg, const ConvergeOptions& opts) {
     f << meta.dump(2) << "\n";
   }
   try {
-    out->commit();
+    commitOutputFolder(*out, opts.outDir);
   } catch (const std::runtime_error& e) {
     throw ConfigError(fmt::format("--out {}: {}", opts.outDir, e.what()));
   }

@@ -7,9 +7,16 @@
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfIntAttribute.h>
 #include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfStdIO.h>
 #include <OpenEXR/ImfStringAttribute.h>
+#include <OpenEXR/ImfVersion.h>
 #include <OpenEXR/ImfThreading.h>
 #include <fmt/format.h>
+
+#include <algorithm>
+#include <cstring>
+
+#include "core/input_file.h"
 
 namespace camsim {
 
@@ -73,7 +80,37 @@ void writeIrradianceExr(const std::string& path, const IrradianceImage& img,
   file.writePixels(H);
 }
 
-ExrChannels readExr(const std::string& path) {
+namespace {
+
+// The header alone, read before the library opens the file (which reads the line offset table
+// the header's size implies): a small file can claim a huge image.
+void checkExrHeader(const std::string& path, double memoryLimit_MiB) {
+  Imf::StdIFStream is(path.c_str());
+  char magicAndVersion[8];
+  is.read(magicAndVersion, 8);
+  if (!Imf::isImfMagic(magicAndVersion)) throw InputFileError("not an OpenEXR file (no magic number)");
+  int version = 0;
+  std::memcpy(&version, magicAndVersion + 4, sizeof version);  // little-endian, as the format is
+  Imf::Header header;
+  header.readFrom(is, version);
+  const Imath::Box2i dw = header.dataWindow();
+  const double w = static_cast<double>(dw.max.x) - dw.min.x + 1, h = static_cast<double>(dw.max.y) - dw.min.y + 1;
+  if (!(w >= 1 && h >= 1 && w <= (1 << 20) && h <= (1 << 20)))
+    throw InputFileError(fmt::format("the data window is {}x{} px, not an image size camsim reads", w, h));
+  size_t channels = 0;
+  for (auto it = header.channels().begin(); it != header.channels().end(); ++it) ++channels;
+  const double mib = w * h * static_cast<double>(std::max<size_t>(channels, 1)) * sizeof(float) / (1024.0 * 1024.0);
+  if (mib > memoryLimit_MiB)
+    throw InputFileError(fmt::format("the header claims {}x{} px × {} channels, {:.0f} MiB as float, more than "
+                                     "render.memory_limit_MiB = {:g}",
+                                     w, h, channels, mib, memoryLimit_MiB));
+}
+
+}  // namespace
+
+ExrChannels readExr(const std::string& path, double memoryLimit_MiB) {
+  checkInputFile(path, kMaxImageFileBytes, "EXR file");
+  checkExrHeader(path, memoryLimit_MiB);
   Imf::InputFile file(path.c_str());
   const Imath::Box2i dw = file.header().dataWindow();
   ExrChannels out;

@@ -24,7 +24,7 @@ struct ExrChannels {
   std::map<std::string, std::vector<float>> floatVectorAttributes;
   std::map<std::string, int> intAttributes;
 };
-ExrChannels readExr(const std::string& path);
+ExrChannels readExr(const std::string& path, double memoryLimit_MiB = 8192.0);
 
 /// Writes one float32 channel `name` (e.g. mean electrons) as an EXR.
 void writeScalarExr(const std::string& path, int width, int height, const std::vector<float>& data,

@@ -17,12 +17,14 @@
 #include "sim/config.h"
 #include "sim/converge.h"
 #include "sim/default_config.h"
+#include "sim/output_dir.h"
 #include "sim/pipeline.h"
 #include "sim/sweep.h"
 
 namespace {
 
-constexpr int kUserError = 2;
+constexpr int kUserError = 2;   // the input is wrong
+constexpr int kRunFailure = 1;  // the run failed (a full disk); or a bug
 
 struct CommonOptions {
   std::string configPath, outDir, seed;
@@ -87,26 +89,28 @@ int runConvergeCommand(const CommonOptions& o, const std::string& reference, dou
   return 0;
 }
 
-int runSweepCommand(const std::string& sweep, const std::string& out, bool dryRun, bool merge, const std::string& shard,
-                    int threads, int jobs) {
+int runSweepCommand(const std::string& sweep, const std::string& out, bool dryRun, bool merge, bool allowPartial,
+                    const std::string& shard, int threads, int jobs) {
   using namespace camsim;
   SweepOptions so;
   so.outDir = out;
   so.dryRun = dryRun;
   so.mergeOnly = merge;
+  so.allowPartial = allowPartial;
   so.threads = threads > 0 ? threads : std::max(1u, std::thread::hardware_concurrency());
   so.jobs = jobs;
   if (!shard.empty()) {
+    // Exactly I/N in decimal digits: "0/1/2", "1/2x", "-0/2" and "1e3/4" are refused.
     const auto slash = shard.find('/');
-    try {
-      if (slash == std::string::npos) throw std::invalid_argument("no slash");
-      so.shardIndex = std::stoi(shard.substr(0, slash));
-      so.shardCount = std::stoi(shard.substr(slash + 1));
-    } catch (const std::exception&) {
-      throw ConfigError(fmt::format("--shard {}: expected I/N, e.g. 0/4", shard));
-    }
-    if (so.shardCount < 1 || so.shardIndex < 0 || so.shardIndex >= so.shardCount)
-      throw ConfigError(fmt::format("--shard {}: I must be in [0, N)", shard));
+    const auto digits = [](const std::string& t) {
+      return !t.empty() && t.size() <= 6 && t.find_first_not_of("0123456789") == std::string::npos;
+    };
+    if (slash == std::string::npos || !digits(shard.substr(0, slash)) || !digits(shard.substr(slash + 1)))
+      throw ConfigError(fmt::format("--shard {}: expected I/N in decimal digits, e.g. 0/4", shard));
+    so.shardIndex = std::stoi(shard.substr(0, slash));
+    so.shardCount = std::stoi(shard.substr(slash + 1));
+    if (so.shardCount < 1 || so.shardIndex >= so.shardCount)
+      throw ConfigError(fmt::format("--shard {}: I must be in [0, N) and N at least 1", shard));
   }
   if (!dryRun && out.empty()) throw ConfigError("camsim sweep: --out is required (or --dry-run)");
   const SweepReport r = runSweep(sweep, so);
@@ -117,6 +121,10 @@ int runSweepCommand(const std::string& sweep, const std::string& out, bool dryRu
   fmt::print("camsim: sweep of {} points: {} run, {} already done, {} failed; {} render{}, {} sensor passes; wrote {}\n",
              r.points, r.pointsRun, r.pointsSkipped, r.pointsFailed, r.renders, r.renders == 1 ? "" : "s",
              r.sensorPasses, out);
+  if (r.pointsMissing > 0)
+    std::fprintf(stderr, "camsim: warning: the summary holds %zu of %zu points; %zu have no result yet%s\n",
+                 r.points - r.pointsMissing, r.points, r.pointsMissing,
+                 merge ? " (--allow-partial)" : " (other shards' points)");
   if (r.pointsFailed > 0) {
     std::fprintf(stderr, "camsim: error: %zu sweep point%s failed; their errors are in %s/summary.csv\n", r.pointsFailed,
                  r.pointsFailed == 1 ? "" : "s", out.c_str());
@@ -185,6 +193,7 @@ int runRenderCommand(const CommonOptions& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  camsim::removeStagingOnSignals();  // first: the threads started later inherit the blocked signals
   auto logger = spdlog::stderr_color_mt("camsim");
   spdlog::set_default_logger(logger);
   spdlog::set_pattern("camsim: %l: %v");
@@ -217,6 +226,8 @@ int main(int argc, char** argv) {
   sweep->add_flag("--dry-run", dryRun, "List the points and which renders they share; write nothing");
   bool merge = false;
   sweep->add_flag("--merge", merge, "Run nothing: rebuild DIR/summary.* from the points the shards finished");
+  bool allowPartial = false;
+  sweep->add_flag("--allow-partial", allowPartial, "With --merge: write the summary even if some points have no result");
   sweep->add_option("--shard", shard, "Run the deterministic share I/N of the points (i mod N = I)");
   sweep->add_option("--threads", sweepThreads, "Worker threads (default: all cores), shared out between the jobs")->check(CLI::Range(1, 1024));
   int sweepJobs = 1;
@@ -256,13 +267,16 @@ int main(int argc, char** argv) {
     if (converge->parsed()) return runConvergeCommand(co, reference, maxSeconds, maxSpp);
     if (camerasCmd->parsed()) return runCamerasCommand(cameraConfigs);
     if (characterize->parsed()) return runCharacterizeCommand(cho, chOpts);
-    if (sweep->parsed()) return runSweepCommand(sweepFile, sweepOut, dryRun, merge, shard, sweepThreads, sweepJobs);
+    if (sweep->parsed()) return runSweepCommand(sweepFile, sweepOut, dryRun, merge, allowPartial, shard, sweepThreads, sweepJobs);
   } catch (const camsim::ConfigError& e) {
     std::fprintf(stderr, "camsim: error: %s\n", e.what());
     return kUserError;
+  } catch (const camsim::RunError& e) {
+    std::fprintf(stderr, "camsim: error: %s\n", e.what());
+    return kRunFailure;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "camsim: internal error: %s\n", e.what());
-    return 1;
+    return kRunFailure;
   }
   return 0;
 }

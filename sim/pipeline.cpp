@@ -28,22 +28,6 @@ using nlohmann::json;
 
 namespace {
 
-std::unique_ptr<OutputDir> openOutput(const std::string& dir) {
-  try {
-    return std::make_unique<OutputDir>(dir);
-  } catch (const std::runtime_error& e) {
-    throw ConfigError(fmt::format("--out {}: {}", dir, e.what()));
-  }
-}
-
-void commitOutput(OutputDir& out, const std::string& dir) {
-  try {
-    out.commit();
-  } catch (const std::runtime_error& e) {
-    throw ConfigError(fmt::format("--out {}: {}", dir, e.what()));
-  }
-}
-
 // Writes metadata.json (timed, with the run's wall time) and moves every output into place.
 void finishRun(json& meta, StageClock& clock, OutputDir& out, const RunOptions& opts,
                std::chrono::steady_clock::time_point t0) {
@@ -51,9 +35,9 @@ void finishRun(json& meta, StageClock& clock, OutputDir& out, const RunOptions& 
     meta["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() + opts.configSeconds;
     std::ofstream f(out.stage("metadata.json"));
     f << meta.dump(2) << "\n";
-    if (!f) throw std::runtime_error("cannot write metadata.json");
+    if (!f) throw OutputWriteError("cannot write metadata.json");
   });
-  commitOutput(out, opts.outDir);
+  commitOutputFolder(out, opts.outDir);
 }
 
 // The sensor's state under libcamera's control names and units (SensorBlackLevels on a 16-bit
@@ -122,7 +106,7 @@ RunSummary runRender(const Config& cfg, const RunOptions& opts) {
   const Camera& camera = *job.camera;
   const SamplingSettings& rs = job.sampling;
 
-  std::unique_ptr<OutputDir> outPtr = openOutput(opts.outDir);
+  std::unique_ptr<OutputDir> outPtr = openOutputFolder(opts.outDir);
   OutputDir& out = *outPtr;
   Progress progress("render", static_cast<uint64_t>(job.tileCount()), Progress::stderrIsTty());
   const RenderedFrame frame = renderFrame(job, opts.threads, [&](uint64_t tiles, uint64_t samples) {
@@ -190,7 +174,7 @@ RunSummary runExpose(const Config& cfg, const std::string& exrPath, const RunOpt
   ExrChannels exr;
   clock.run("read_exr", [&] {
     try {
-      exr = readExr(exrPath);
+      exr = readExr(exrPath, cfg.render.memoryLimit_MiB);
     } catch (const std::exception& e) {
       throw ConfigError(fmt::format("{}: cannot read the irradiance EXR: {}", exrPath, e.what()));
     }
@@ -233,7 +217,7 @@ RunSummary runExpose(const Config& cfg, const std::string& exrPath, const RunOpt
       E[p * bands + b] = ch[p];
     }
   }
-  std::unique_ptr<OutputDir> outPtr = openOutput(opts.outDir);
+  std::unique_ptr<OutputDir> outPtr = openOutputFolder(opts.outDir);
   OutputDir& out = *outPtr;
   json outputs = json::array();
   Config sensorCfg = cfg;

@@ -1,4 +1,5 @@
 #include "sim/plot.h"
+#include "sim/errors.h"
 
 #include <fmt/format.h>
 
@@ -153,7 +154,7 @@ void writePlotPng(const std::string& path, const PlotSpec& spec) {
     cv::putText(img, s.label, {kLeft + 44, ly}, font, 0.5, ink, 1, cv::LINE_AA);
     ly += 22;
   }
-  if (!cv::imwrite(path, img)) throw std::runtime_error("cannot write " + path);
+  if (!cv::imwrite(path, img)) throw RunError("cannot write " + path);
 }
 
 }  // namespace camsim

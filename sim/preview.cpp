@@ -1,4 +1,5 @@
 #include "sim/preview.h"
+#include "sim/errors.h"
 
 #include <algorithm>
 #include <cmath>
@@ -80,7 +81,7 @@ void writePreviewPng(const std::string& path, const IrradianceImage& img, const 
       cv::Vec3b& o = out.at<cv::Vec3b>(y, x);
       for (int k = 0; k < 3; ++k) o[2 - k] = encodeSrgb(rgb[p * 3 + k] * s);
     }
-  if (!cv::imwrite(path, out)) throw std::runtime_error("cannot write '" + path + "'");
+  if (!cv::imwrite(path, out)) throw RunError("cannot write '" + path + "'");
 }
 
 }  // namespace camsim

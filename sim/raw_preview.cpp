@@ -1,4 +1,5 @@
 #include "sim/raw_preview.h"
+#include "sim/errors.h"
 
 #include <algorithm>
 #include <cmath>
@@ -12,7 +13,7 @@ namespace camsim {
 
 void writeRawPng(const std::string& path, const RawFrame& raw) {
   const cv::Mat m(raw.height, raw.width, CV_16UC1, const_cast<uint16_t*>(raw.dn.data()));
-  if (!cv::imwrite(path, m)) throw std::runtime_error("cannot write '" + path + "'");
+  if (!cv::imwrite(path, m)) throw RunError("cannot write '" + path + "'");
 }
 
 namespace {
@@ -136,7 +137,7 @@ void writeRawPreview(const std::string& path, const RawFrame& raw, const Sensor&
         }
       }
   }
-  if (!cv::imwrite(path, out)) throw std::runtime_error("cannot write '" + path + "'");
+  if (!cv::imwrite(path, out)) throw RunError("cannot write '" + path + "'");
 }
 
 }  // namespace camsim

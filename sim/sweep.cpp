@@ -1,9 +1,6 @@
 #include "sim/sweep.h"
 
-#include <signal.h>
 #include <yaml-cpp/yaml.h>
-
-#include <cerrno>
 
 #include <algorithm>
 #include <atomic>
@@ -20,6 +17,7 @@
 #include <fmt/format.h>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -188,17 +186,18 @@ std::string dryRunListing(const Sweep& sw, const std::vector<std::string>& order
   return s;
 }
 
-// Staging folders left by a killed run (".<id>.camsim-<pid>" of a process that is gone) are
-// removed; those of live processes (other shards) are theirs.
-void removeStaleStaging(const fs::path& outDir) {
+// A point's stored result, if it is whole: a JSON object whose "row" is an object with the
+// point's config hash. Anything else (truncated, edited, from another program) counts as no
+// result, so the point is run again.
+std::optional<json> readPointResult(const fs::path& file, bool needsHash) {
   std::error_code ec;
-  for (fs::directory_iterator it(outDir / "points", ec), end; !ec && it != end; it.increment(ec)) {
-    const std::string name = it->path().filename().string();
-    const auto tag = name.rfind(".camsim-");
-    if (name.empty() || name[0] != '.' || tag == std::string::npos) continue;
-    const long pid = std::strtol(name.c_str() + tag + 8, nullptr, 10);
-    if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove_all(it->path(), ec);
-  }
+  if (!fs::is_regular_file(file, ec) || fs::file_size(file, ec) > (64u << 20)) return std::nullopt;
+  std::ifstream f(file);
+  json j = json::parse(f, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("row") || !j["row"].is_object()) return std::nullopt;
+  if (needsHash && !(j["row"].contains("config_hash") && j["row"]["config_hash"].is_string())) return std::nullopt;
+  if (j.contains("timing") && !j["timing"].is_object()) j.erase("timing");
+  return j;
 }
 
 // A point's row: its id, seed and parameters.
@@ -298,9 +297,8 @@ class SweepRun {
         if (!configHash_.count(i)) continue;  // another shard's point, or a failed one
         const fs::path m = outDir_ / "points" / sw_.points[i].id / "metadata.json";
         if (fs::exists(m)) {
-          std::ifstream f(m);
-          const json meta = json::parse(f, nullptr, false);
-          if (!meta.is_discarded() && meta["row"].value("config_hash", std::string()) == configHash_[i]) {
+          const auto meta = readPointResult(m, true);
+          if (meta && (*meta)["row"]["config_hash"] == configHash_[i]) {
             ++rep_.pointsSkipped;
             continue;
           }
@@ -393,8 +391,6 @@ class SweepRun {
       f << meta.dump(2) << "\n";
     }
     pdir.commit();
-    std::error_code ec;
-    fs::remove(outDir_ / "points" / pt.id / "failed.json", ec);  // an earlier failure, now fixed
     std::lock_guard<std::mutex> lock(mu_);
     rep_.sensorPasses += 2;
     ++rep_.pointsRun;
@@ -479,25 +475,36 @@ void writeSummaryCsv(const std::string& path, const std::vector<json>& rows) {
 // The summary from every finished point in the folder (this run's, earlier runs', other
 // shards'), in point order, so that a resumed or sharded sweep ends with the same table:
 // summary.jsonl, summary.csv, timings.csv (wall times, which differ from run to run) and plots.
-void writeSummary(const Sweep& sw, const std::string& outDir) {
+// A merge without every point fails, naming them, unless a partial summary is allowed.
+void writeSummary(const Sweep& sw, const SweepOptions& opts, SweepReport& rep) {
+  const std::string& outDir = opts.outDir;
   std::vector<json> rows, timings;
+  std::vector<std::string> missing;
   for (const auto& p : sw.points) {
     const fs::path m = fs::path(outDir) / "points" / p.id / "metadata.json";
     const fs::path fl = fs::path(outDir) / "points" / p.id / "failed.json";
-    if (fs::exists(m)) {
-      std::ifstream f(m);
-      const json meta = json::parse(f);
-      rows.push_back(meta["row"]);
-      json t = meta.value("timing", json::object());
+    if (const auto meta = readPointResult(m, true)) {
+      rows.push_back((*meta)["row"]);
+      json t = meta->value("timing", json::object());
       t["point"] = p.index;
       t["id"] = p.id;
       timings.push_back(t);
-    } else if (fs::exists(fl)) {
-      std::ifstream f(fl);
-      rows.push_back(json::parse(f)["row"]);
+    } else if (const auto failed = readPointResult(fl, false)) {
+      rows.push_back((*failed)["row"]);
+    } else {
+      missing.push_back(fmt::format("{} ({})", p.index, p.id));
     }
   }
-  OutputDir top(outDir);
+  rep.pointsMissing = missing.size();
+  if (opts.mergeOnly && !missing.empty() && !opts.allowPartial) {
+    const size_t shown = std::min<size_t>(missing.size(), 5);
+    throw RunError(fmt::format("--merge {}: {} of {} points have no result (points {}{}); run their shards, or pass "
+                               "--allow-partial for a summary without them; wrote nothing",
+                               outDir, missing.size(), sw.points.size(),
+                               fmt::join(missing.begin(), missing.begin() + static_cast<long>(shown), ", "),
+                               missing.size() > shown ? ", ..." : ""));
+  }
+  OutputDir top(outDir, OutputDir::Mode::AddFiles);  // beside points/ and renders/
   {
     std::ofstream jl(top.stage("summary.jsonl"));
     for (const auto& r : rows) jl << r.dump() << "\n";
@@ -529,6 +536,7 @@ void appendRunLog(const SweepOptions& opts, const SweepReport& rep, std::chrono:
                      {"points_run", rep.pointsRun},
                      {"points_skipped", rep.pointsSkipped},
                      {"points_failed", rep.pointsFailed},
+                     {"points_missing", rep.pointsMissing},
                      {"renders", rep.renders},
                      {"sensor_passes", rep.sensorPasses},
                      {"wall_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()}};
@@ -553,11 +561,10 @@ SweepReport runSweep(const std::string& sweepPath, const SweepOptions& opts) {
     rep.listing = dryRunListing(sw, order, groups, opts.shardCount);
     return rep;
   }
-  removeStaleStaging(opts.outDir);
   SweepRun run(sw, sweepPath, opts, rep);
   run.validate();
   run.execute(run.pending(order, groups));
-  writeSummary(sw, opts.outDir);
+  writeSummary(sw, opts, rep);
   appendRunLog(opts, rep, started);
   return rep;
 }

@@ -12,6 +12,7 @@ struct SweepOptions {
   std::string outDir;
   bool dryRun = false;
   bool mergeOnly = false;  ///< run nothing; rebuild the summary from the finished points
+  bool allowPartial = false;  ///< a merge may write a summary without some points (else it fails naming them)
   int shardIndex = 0, shardCount = 1;
   int threads = 1;
   int jobs = 1;  ///< points (or render groups) run in parallel; threads are shared out between them
@@ -21,6 +22,7 @@ struct SweepReport {
   size_t points = 0, pointsRun = 0, pointsSkipped = 0;  ///< skipped: done by an earlier run
   size_t renders = 0, sensorPasses = 0;
   size_t pointsFailed = 0;  ///< recorded in the summary with their error
+  size_t pointsMissing = 0;  ///< without a result (other shards' points, or a partial merge)
   std::string listing;  ///< the dry-run listing
 };
 

@@ -88,7 +88,7 @@ TEST(BadInput, ImageTexturesThatAreNotImagesAndUnreadablePaths) {
   }
   // A config path that is a folder, or missing; an output path under a file.
   fs::create_directories(d / "dir.yaml");
-  EXPECT_NE(camsim("render " + (d / "dir.yaml").string() + " --out " + (d / "out").string(), d).err.find("cannot open config file"),
+  EXPECT_NE(camsim("render " + (d / "dir.yaml").string() + " --out " + (d / "out").string(), d).err.find("config file '" + (d / "dir.yaml").string() + "' is a folder, not a regular file"),
             std::string::npos);
   write(d / "file", "x");
   const CliRun r = camsim("render --out " + (d / "file" / "sub").string() + " --set sensor.resolution_px=[16,12]", d);

@@ -12,12 +12,12 @@ void parseCameraSection(const CNode& n, json& out, CameraDesc& c, ParseState& st
   MapReader r(n, out);
   const bool thin = r.choice("model", "pinhole", {"pinhole", "thin_lens"}) == "thin_lens";
   c.model = thin ? CameraDesc::Model::ThinLens : CameraDesc::Model::Pinhole;
-  c.position_m = v3(r.vector<3>("position_m", a3(c.position_m)));
+  c.position_m = v3(r.vector<3>("position_m", a3(c.position_m), kCoordinate_m));
   const CNode look = r.child("look_at_m");
-  c.lookAt_m = v3(r.vector<3>("look_at_m", a3(c.lookAt_m)));
+  c.lookAt_m = v3(r.vector<3>("look_at_m", a3(c.lookAt_m), kCoordinate_m));
   if (glm::length(c.lookAt_m - c.position_m) <= 0.0) look.fail("look_at_m equals position_m");
   const CNode up = r.child("up");
-  c.up = v3(r.vector<3>("up", a3(c.up)));
+  c.up = v3(r.vector<3>("up", a3(c.up), kDirection));
   const glm::dvec3 view = glm::normalize(c.lookAt_m - c.position_m);
   const double upLen = glm::length(c.up);
   if (!(upLen > 0.0) || glm::length(glm::cross(view, c.up / upLen)) < 1e-9)
@@ -40,7 +40,7 @@ void parseCameraSection(const CNode& n, json& out, CameraDesc& c, ParseState& st
   if (fd.present() && fd.y.IsScalar() && (fd.y.Scalar() == "infinity" || fd.y.Scalar() == "inf")) {
     out["focus_distance_m"] = "infinity";
   } else if (fd.present()) {
-    c.focusDistance_m = checkedNumber(fd, kPositive);
+    c.focusDistance_m = checkedNumber(fd, Range{0.0, 1e6, true, false, "beyond 10⁶ m, give infinity"});
     out["focus_distance_m"] = c.focusDistance_m;
     if (!(c.focusDistance_m > c.focalLength_m))
       fd.fail(fmt::format("must exceed the focal length ({} m): nothing nearer than f comes to a focus", c.focalLength_m));
@@ -91,7 +91,7 @@ void parseCameraSection(const CNode& n, json& out, CameraDesc& c, ParseState& st
   c.diffraction = r.boolean("diffraction", c.diffraction);
   const CNode pp = r.child("principal_point_px");
   if (pp.present()) {
-    c.principalPoint_px = v2(r.vector<2>("principal_point_px", {0, 0}));
+    c.principalPoint_px = v2(r.vector<2>("principal_point_px", {0, 0}, Range{-65536.5, 65536.5, false, false, "on the sensor (checked against its size)"}));
     st.principalPoint = pp;
   } else {
     out["principal_point_px"] = "centre";

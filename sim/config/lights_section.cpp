@@ -25,7 +25,7 @@ void parseLightsSection(const CNode& n, json& out, SceneDesc& scene) {
     namespace lu = light_units;
     if (type == "point" || type == "spot") {
       d.type = type == "point" ? LightDesc::Type::Point : LightDesc::Type::Spot;
-      d.position_m = v3(r.vector<3>("position_m", a3(d.position_m)));
+      d.position_m = v3(r.vector<3>("position_m", a3(d.position_m), kCoordinate_m));
       double solidAngle = lu::pointSolidAngle_sr();  // flux per unit intensity
       if (d.type == LightDesc::Type::Spot) {
         d.direction = unitVector(r, "direction", d.direction);
@@ -43,7 +43,7 @@ void parseLightsSection(const CNode& n, json& out, SceneDesc& scene) {
       double distance_m = 1.0;
       if (byIlluminance) {
         if (!dist.present()) dist.fail("illuminance_lux needs distance_m, where it is measured");
-        distance_m = r.number("distance_m", kPositive);
+        distance_m = r.number("distance_m", kDistance_m);
       } else if (dist.present()) {
         dist.fail("distance_m goes with illuminance_lux only");
       }
@@ -61,12 +61,12 @@ void parseLightsSection(const CNode& n, json& out, SceneDesc& scene) {
       double area_m2;
       if (type == "sphere") {
         d.type = LightDesc::Type::SphereArea;
-        d.position_m = v3(r.vector<3>("position_m", a3(d.position_m)));
-        d.radius_m = r.number("radius_m", kPositive);
+        d.position_m = v3(r.vector<3>("position_m", a3(d.position_m), kCoordinate_m));
+        d.radius_m = r.number("radius_m", kSize_m);
         area_m2 = lu::sphereArea_m2(d.radius_m);
       } else {
         d.type = LightDesc::Type::RectArea;
-        d.size_m = v2(r.vector<2>("size_m", a2(d.size_m), kPositive));
+        d.size_m = v2(r.vector<2>("size_m", a2(d.size_m), kSize_m));
         d.transform = parseTransform(r.child("transform"), lj["transform"]);
         const glm::dvec3 s = d.transform.scale;
         area_m2 = lu::rectangleArea_m2(d.size_m, s);

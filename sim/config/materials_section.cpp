@@ -46,7 +46,7 @@ TextureDesc parseTexture(const CNode& n, json& out) {
       MapReader c(r.child("checker"), out["checker"]);
       spectrumKey(c.child("a"), out["checker"]["a"], SpectrumUse::Reflectance, t.a);
       spectrumKey(c.child("b"), out["checker"]["b"], SpectrumUse::Reflectance, t.b);
-      t.squareSize_m = c.number("square_size_m", t.squareSize_m, kPositive);
+      t.squareSize_m = c.number("square_size_m", t.squareSize_m, kSize_m);
       c.finish();
     } else {
       t.kind = TextureDesc::Kind::Image;

@@ -25,15 +25,15 @@ void parseObjectsSection(const CNode& n, json& out, SceneDesc& scene, ParseState
     s.transform = parseTransform(r.child("transform"), oj["transform"]);
     if (shape == "sphere") {
       s.type = ShapeDesc::Type::Sphere;
-      s.radius_m = r.number("radius_m", kPositive);
+      s.radius_m = r.number("radius_m", kSize_m);
       if (s.transform.scale.x != s.transform.scale.y || s.transform.scale.x != s.transform.scale.z)
         r.child("transform").fail("a sphere takes a uniform scale only (an ellipsoid is a mesh)");
     } else if (shape == "rectangle") {
       s.type = ShapeDesc::Type::Rectangle;
-      s.size_m = v2(r.vector<2>("size_m", a2(s.size_m), kPositive));
+      s.size_m = v2(r.vector<2>("size_m", a2(s.size_m), kSize_m));
     } else if (shape == "box") {
       s.type = ShapeDesc::Type::Box;
-      s.boxSize_m = v3(r.vector<3>("size_m", a3(s.boxSize_m), kPositive));
+      s.boxSize_m = v3(r.vector<3>("size_m", a3(s.boxSize_m), kSize_m));
     } else {
       s.type = ShapeDesc::Type::Mesh;
       const CNode f = r.child("file");

@@ -1,6 +1,33 @@
 #include "sim/config/reader.h"
 
+#include "core/input_file.h"
+
+#include <stdexcept>
+
 namespace camsim::config {
+
+YAML::Node loadYamlDocument(const std::string& text, const std::string& name) {
+  std::vector<YAML::Node> docs;
+  try {
+    docs = YAML::LoadAll(text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(fmt::format("{}:{}:{}: YAML syntax error: {}", name, e.mark.line + 1, e.mark.column + 1, e.msg));
+  }
+  if (docs.size() > 1) {
+    const YAML::Mark m = docs[1].Mark();
+    throw ConfigError(fmt::format("{}:{}:{}: a second YAML document (after '---'): a file holds one", name,
+                                  m.is_null() ? 1 : m.line + 1, m.is_null() ? 1 : m.column + 1));
+  }
+  return docs.empty() ? YAML::Node(YAML::NodeType::Null) : docs[0];
+}
+
+std::string readConfigText(const std::string& path, const std::string& what) {
+  try {
+    return readInputFile(path, kMaxTextFileBytes, what);
+  } catch (const InputFileError& e) {
+    throw ConfigError(fmt::format("{}:1:1: {}", path, e.what()));
+  }
+}
 
 CNode childOf(const CNode& parent, const std::string& key, const YAML::Node& fileChild) {
   Context* ctx = const_cast<Context*>(parent.ctx);
@@ -34,8 +61,46 @@ double toNumber(const CNode& n) {
   return v;
 }
 
+Range Range::derived(double lo, double hi, bool loOpen, bool hiOpen, const char* why) {
+  if (!(lo >= -kLimit && hi <= kLimit && lo <= hi))
+    throw std::logic_error(fmt::format("config range [{}, {}] is not bounded", lo, hi));
+  Range r;
+  r.lo = lo;
+  r.hi = hi;
+  r.loOpen = loOpen;
+  r.hiOpen = hiOpen;
+  r.why = why;
+  return r;
+}
+
+void recordBound(const CNode& n, const std::string& range, const std::string& why) {
+  // "lights.3.position_m[1]" → "lights.N.position_m"; "materials.red.exponent" → "materials.NAME.exponent".
+  std::string path = n.path;
+  if (const auto b = path.find('['); b != std::string::npos) path.erase(b);
+  std::string out, seg;
+  int i = 0;
+  std::string first;
+  for (size_t p = 0; p <= path.size(); ++p) {
+    if (p < path.size() && path[p] != '.') {
+      seg += path[p];
+      continue;
+    }
+    const bool index = !seg.empty() && seg.find_first_not_of("0123456789") == std::string::npos;
+    if (i == 0) first = seg;
+    std::string g = index ? "N" : (i == 1 && first == "materials") ? "NAME" : seg;
+    out += (out.empty() ? "" : ".") + g;
+    seg.clear();
+    ++i;
+  }
+  auto& text = n.ctx->bounds[out];
+  const std::string entry = why.empty() ? range : range + " (" + why + ")";
+  if (text.empty()) text = entry;
+  else if (text.find(entry) == std::string::npos) text += " or " + entry;
+}
+
 double checkedNumber(const CNode& n, const Range& r) {
   const double v = toNumber(n);
+  recordBound(n, r.text(), r.why);
   if (!r.contains(v)) n.fail(fmt::format("out of range: {} is not in {}", n.y.Scalar(), r.text()));
   return v;
 }

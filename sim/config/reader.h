@@ -8,6 +8,7 @@
 #include <array>
 #include <fmt/format.h>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
@@ -26,6 +27,9 @@ struct Context {
   std::vector<YAML::Node> overrideNodes;
   std::vector<bool> used;
   double minNm = 380.0, maxNm = 730.0;
+  /// Every numeric key read, by its path with list indices and material names generalised
+  /// ("lights.N.position_m", "materials.NAME.exponent"), and the range it was checked against.
+  mutable std::map<std::string, std::string> bounds;
 };
 
 /// A config value with its key path and where it came from (file position or a --set).
@@ -62,33 +66,71 @@ struct CNode {
 
 inline std::string joinPath(const std::string& a, const std::string& b) { return a.empty() ? b : a + "." + b; }
 
+/// The one YAML document in `text` (a null node if there is none). A syntax error, or a second
+/// document after `---`, is a ConfigError naming `name`:line:column.
+YAML::Node loadYamlDocument(const std::string& text, const std::string& name);
+/// The whole of a config-like input file (a regular file within kMaxTextFileBytes), or a
+/// ConfigError "`name`:1:1: <reason>".
+std::string readConfigText(const std::string& path, const std::string& what);
+
 /// The child `key` of `parent`: a --set override of its path if there is one, else the file's node.
 CNode childOf(const CNode& parent, const std::string& key, const YAML::Node& fileChild);
 /// A finite number, or a ConfigError naming the node.
 double toNumber(const CNode& n);
 
-struct Range {
-  double lo = -std::numeric_limits<double>::infinity();
-  double hi = std::numeric_limits<double>::infinity();
-  bool loOpen = false, hiOpen = false;
+/// \brief The interval a numeric key must lie in. Every bound is finite: the constructor is
+/// consteval and does not compile with an infinite bound (or one beyond ±10³⁰), so no key is
+/// left unbounded; a bound computed from other keys (the render's wavelength range) is made with
+/// Range::derived. `why` says where the bound comes from (docs/config.md lists them).
+class Range {
+ public:
+  static constexpr double kLimit = 1e30;
+  consteval Range(double lo, double hi, bool loOpen = false, bool hiOpen = false, const char* why = "")
+      : lo(lo), hi(hi), loOpen(loOpen), hiOpen(hiOpen), why(why) {
+    if (!(lo >= -kLimit && hi <= kLimit && lo <= hi)) throw "a config range needs finite bounds, lo <= hi";
+  }
+  static Range derived(double lo, double hi, bool loOpen = false, bool hiOpen = false, const char* why = "");
+
+  double lo, hi;
+  bool loOpen, hiOpen;
+  const char* why;
+
   bool contains(double v) const {
     return (loOpen ? v > lo : v >= lo) && (hiOpen ? v < hi : v <= hi);
   }
   std::string text() const {
-    auto num = [](double x) {
-      if (std::isinf(x)) return std::string(x < 0 ? "-inf" : "inf");
-      return fmt::format("{}", x);
-    };
-    return fmt::format("{}{}, {}{}", loOpen ? "(" : "[", num(lo), num(hi), hiOpen ? ")" : "]");
+    return fmt::format("{}{}, {}{}", loOpen ? "(" : "[", lo, hi, hiOpen ? ")" : "]");
   }
-};
-constexpr double kInf = std::numeric_limits<double>::infinity();
-const Range kPositive{0.0, kInf, true, false};
-const Range kNonNegative{0.0, kInf, false, false};
-const Range kUnit{0.0, 1.0, false, false};
 
-/// A finite number within r, or a ConfigError naming the node.
+ private:
+  Range() = default;
+};
+
+// Bounds shared by many keys, each with its reason.
+/// Positions and translations: 10⁶ m (1000 km) from the origin, where single precision (the
+/// ray tracer's) still resolves 6 cm; Embree refuses rays from beyond about 1.8·10¹⁸ m.
+constexpr Range kCoordinate_m{-1e6, 1e6, false, false, "float32 resolves 6 cm at 10⁶ m (Embree)"};
+/// A direction's components (normalised after): any scale whose length does not overflow.
+constexpr Range kDirection{-1e6, 1e6, false, false, "its length must not overflow"};
+/// Sizes and radii: 1 nm to 1000 km.
+constexpr Range kSize_m{1e-9, 1e6, false, false, "1 nm to 1000 km: float32 geometry"};
+/// A distance at which an illuminance is given.
+constexpr Range kDistance_m{1e-9, 1e6, false, false, "1 nm to 1000 km"};
+/// Reflectances and transmittances: energy conservation.
+constexpr Range kUnit{0.0, 1.0, false, false, "energy conservation"};
+/// An emission spectrum's relative values (only its shape matters).
+constexpr Range kEmissionValue{0.0, 1e15, false, false, "relative shape; float accumulation"};
+/// Angles of rotation.
+constexpr Range kRotation_deg{-3600.0, 3600.0, false, false, "ten turns"};
+/// A transform's scale factors.
+constexpr Range kScale{1e-6, 1e6, false, false, "sizes stay within kSize_m"};
+/// Noise in electrons (rms).
+constexpr Range kNoise_e{0.0, 1e6, false, false, "10⁶ e⁻ rms: beyond any full well but 10¹²"};
+
+/// A finite number within r, or a ConfigError naming the node./// A finite number within r, or a ConfigError naming the node.
 double checkedNumber(const CNode& n, const Range& r);
+/// Notes the range a key was checked against in its context's bounds.
+void recordBound(const CNode& n, const std::string& range, const std::string& why);
 
 /// Reads one map section, remembering which keys it knows, so that leftovers are reported.
 class MapReader {
@@ -140,6 +182,7 @@ class MapReader {
 
   double number(const std::string& key, double def, const Range& r) {
     const CNode c = child(key);
+    recordBound(c, r.text(), r.why);
     const double v = c.present() ? checkedNumber(c, r) : def;
     out_[key] = v;
     return v;
@@ -199,9 +242,9 @@ class MapReader {
     return v;
   }
   template <int N>
-  std::array<double, N> vector(const std::string& key, const std::array<double, N>& def,
-                               const Range& r = Range{}) {
+  std::array<double, N> vector(const std::string& key, const std::array<double, N>& def, const Range& r) {
     const CNode c = child(key);
+    recordBound(c, r.text(), r.why);
     std::array<double, N> v = def;
     if (c.present()) v = toVector<N>(c, r);
     out_[key] = v;
@@ -255,6 +298,7 @@ class MapReader {
       c.fail("expected an integer, got " + c.text());
     }
     if (v < lo || v > hi) c.fail(fmt::format("out of range: {} is not in [{}, {}]", v, lo, hi));
+    recordBound(c, fmt::format("[{}, {}]", lo, hi), "");
     return v;
   }
   template <int N>

@@ -41,7 +41,7 @@ void parseRenderSection(const CNode& n, json& out, RenderDesc& d, ParseState& st
   d.maxSpp = static_cast<int>(r.integer("max_spp", d.maxSpp, 1, 1 << 20));
   if (d.targetRelativeError > 0.0 && d.maxSpp < d.spp)
     ms.fail(fmt::format("must be at least render.spp ({}), where adaptive sampling starts", d.spp));
-  d.maxSeconds = r.number("max_seconds", d.maxSeconds, kNonNegative);
+  d.maxSeconds = r.number("max_seconds", d.maxSeconds, Range{0.0, 1e7, false, false, "about 4 months"});
   const CNode nbNode = r.child("noise_budget");
   d.noiseBudget = r.number("noise_budget", d.noiseBudget, Range{0.0, 1.0});
   if (d.noiseBudget > 0.0 && d.targetRelativeError > 0.0)

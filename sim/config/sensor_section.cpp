@@ -3,6 +3,7 @@
 
 #include <filesystem>
 
+#include "core/input_file.h"
 #include "core/units.h"
 #include "sensor/qe_curves.h"
 #include "sim/config/values.h"
@@ -40,15 +41,17 @@ void parseQe(const CNode& n, json& out, SensorDesc& sd) {
 std::string findPreset(const CNode& c, const std::string& file, const Context& ctx) {
   namespace fs = std::filesystem;
   std::error_code ec;
+  // Found when something is there (a folder or a FIFO is then refused, with its reason).
+  const auto there = [&](const fs::path& q) { return fs::exists(fs::symlink_status(q, ec)); };
   fs::path p(file);
   if (p.is_relative()) {
     const fs::path local = fs::path(ctx.baseDir) / p;
     const fs::path shipped = fs::path(CAMSIM_CONFIG_DIR) / p;
-    if (fs::is_regular_file(local, ec)) p = local;
-    else if (fs::is_regular_file(shipped, ec)) p = shipped;
+    if (there(local)) p = local;
+    else if (there(shipped)) p = shipped;
     else c.fail(fmt::format("cannot open sensor preset '{}' (looked in '{}' and '{}')", file,
                             ctx.baseDir, CAMSIM_CONFIG_DIR));
-  } else if (!fs::is_regular_file(p, ec)) {
+  } else if (!there(p)) {
     c.fail(fmt::format("cannot open sensor preset '{}'", file));
   }
   return p.string();
@@ -60,12 +63,13 @@ void applyPreset(MapReader& r, ParseState& st) {
   const CNode preset = r.child("preset");
   if (preset.present()) {
     const std::string file = findPreset(preset, r.string("preset", ""), st.ctx);
-    YAML::Node doc;
+    std::string text;
     try {
-      doc = YAML::LoadFile(file);
-    } catch (const YAML::Exception& e) {
-      throw ConfigError(fmt::format("{}:{}:{}: YAML syntax error: {}", file, e.mark.line + 1, e.mark.column + 1, e.msg));
+      text = readInputFile(file, kMaxTextFileBytes, "sensor preset");
+    } catch (const InputFileError& e) {
+      preset.fail(e.what());
     }
+    const YAML::Node doc = loadYamlDocument(text, file);
     CNode top;
     top.y.reset(doc);
     top.ctx = &st.ctx;
@@ -111,7 +115,7 @@ void parsePixelArray(MapReader& r, json& out, PixelArray& f, ParseState& st) {
   const CNode size = r.child("sensor_size_mm");
   if (pitch.present() && size.present()) size.fail("give pixel_pitch_um or sensor_size_mm, not both");
   if (size.present()) {
-    const auto s = r.vector<2>("sensor_size_mm", {0, 0}, kPositive);
+    const auto s = r.vector<2>("sensor_size_mm", {0, 0}, Range{1e-3, 1e6, false, false, "1 µm to 1 km"});
     f.pitchX_m = units::mmToM(s[0]) / f.width;
     f.pitchY_m = units::mmToM(s[1]) / f.height;
   } else {
@@ -162,24 +166,24 @@ void parseSensorSection(const CNode& n, json& out, PixelArray& f, SensorDesc& sd
     st.roi->fail(fmt::format("a {} sensor's region of interest needs an even width and height", cfa));
   parseQe(r.child("qe"), out["qe"], sd);
   spectrumKey(r.child("ir_cut"), out["ir_cut"], SpectrumUse::Reflectance, sd.irCut);
-  sd.darkCurrent_e_per_s = r.number("dark_current_e_per_s", sd.darkCurrent_e_per_s, kNonNegative);
+  sd.darkCurrent_e_per_s = r.number("dark_current_e_per_s", sd.darkCurrent_e_per_s, Range{0.0, 1e9, false, false, "10⁹ e⁻/s fills any full well in 1 ms"});
   sd.darkReferenceTemperature_C = r.number("dark_reference_temperature_C", sd.darkReferenceTemperature_C, Range{-273.15, 500.0});
   sd.darkDoublingTemperature_C = r.number("dark_doubling_temperature_K", sd.darkDoublingTemperature_C, Range{0.1, 100.0});
   sd.temperature_C = r.number("temperature_C", sd.temperature_C, Range{-273.15, 500.0});
-  sd.readNoise_e = r.number("read_noise_e", sd.readNoise_e, kNonNegative);
+  sd.readNoise_e = r.number("read_noise_e", sd.readNoise_e, kNoise_e);
   sd.readNoiseTukey = r.choice("read_noise_shape", sd.readNoiseTukey ? "tukey_lambda" : "gaussian",
                                {"gaussian", "tukey_lambda"}) == "tukey_lambda";
   sd.tukeyLambda = r.number("tukey_lambda", sd.tukeyLambda, Range{-0.45, 10.0});
-  sd.rowNoise_e = r.number("row_noise_e", sd.rowNoise_e, kNonNegative);
-  sd.columnNoise_e = r.number("column_noise_e", sd.columnNoise_e, kNonNegative);
-  sd.dsnu_e = r.number("dsnu_e", sd.dsnu_e, kNonNegative);
+  sd.rowNoise_e = r.number("row_noise_e", sd.rowNoise_e, kNoise_e);
+  sd.columnNoise_e = r.number("column_noise_e", sd.columnNoise_e, kNoise_e);
+  sd.dsnu_e = r.number("dsnu_e", sd.dsnu_e, kNoise_e);
   sd.prnu = 0.01 * r.number("prnu_percent", sd.prnu * 100.0, Range{0.0, 100.0});
   sd.fullWell_e = r.number("full_well_e", sd.fullWell_e, Range{0.0, 1e12, true, false});
   sd.systemGain_DN_per_e = r.number("system_gain_DN_per_e", sd.systemGain_DN_per_e, Range{0.0, 1e6, true, false});
   sd.analogueGain = r.number("analogue_gain", sd.analogueGain, Range{1.0, 1e4});
   sd.adcBits = static_cast<int>(r.integer("adc_bits", sd.adcBits, 1, 16));
   const CNode blackNode = r.child("black_level_DN");
-  sd.blackLevel_DN = r.number("black_level_DN", sd.blackLevel_DN, kNonNegative);
+  sd.blackLevel_DN = r.number("black_level_DN", sd.blackLevel_DN, Range{0.0, 65535.0, false, false, "below 2^adc_bits (checked)"});
   if (sd.blackLevel_DN > std::ldexp(1.0, sd.adcBits) - 1.0)
     blackNode.fail(fmt::format("above the largest code of a {}-bit ADC", sd.adcBits));
   sd.seed = static_cast<uint64_t>(r.integer("seed", static_cast<long long>(sd.seed), 0, std::numeric_limits<long long>::max()));

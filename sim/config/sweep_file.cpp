@@ -7,10 +7,13 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
+#include <map>
 #include <sstream>
 
+#include "core/input_file.h"
 #include "core/sampler.h"
 #include "sim/config.h"
+#include "sim/config/reader.h"
 #include "sim/default_config.h"
 
 namespace camsim::config {
@@ -119,7 +122,9 @@ std::vector<std::vector<Assignment>> expandAxis(const std::string& file, const Y
         Sampler s(seed, static_cast<uint64_t>(i), 0x5357u);
         v = from + (to - from) * s.next1D();
       }
-      out.push_back({{key, fmt::format("{:.17g}", v)}});
+      // logspace: exp(log) is off in the last bits (31.999999999999986 for 32); 12 significant
+      // digits give the intended value its short name, in the point id and the summary.
+      out.push_back({{key, kind == "logspace" ? fmt::format("{:.12g}", v) : fmt::format("{:.17g}", v)}});
     }
   } else {
     fail(file, axis["kind"], path + ".kind", fmt::format("'{}' is not one of: grid, zip, linspace, logspace, random", kind));
@@ -132,14 +137,8 @@ std::vector<std::vector<Assignment>> expandAxis(const std::string& file, const Y
 Sweep parseSweepFile(const std::string& path) {
   Sweep sw;
   sw.file = path;
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(fmt::format("{}:1:1: cannot open sweep file", path));
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(fmt::format("{}:{}:{}: YAML syntax error: {}", path, e.mark.line + 1, e.mark.column + 1, e.msg));
-  }
+  // Not const: a const yaml-cpp node answers a missing key with one that throws when asked its type.
+  YAML::Node root = loadYamlDocument(readConfigText(path, "sweep file"), path);
   if (!root.IsMap()) throw ConfigError(fmt::format("{}:1:1: a sweep file is a map with base, set, axes, outputs", path));
   for (auto it = root.begin(); it != root.end(); ++it) {
     const std::string k = it->first.Scalar();
@@ -147,12 +146,17 @@ Sweep parseSweepFile(const std::string& path) {
   }
   const fs::path dir = fs::path(path).parent_path();
   if (root["base"].IsDefined()) {
-    const fs::path base = dir / root["base"].Scalar();
-    std::ifstream in(base);
-    if (!in) fail(path, root["base"], "base", fmt::format("cannot open file '{}'", base.string()));
-    std::stringstream ss;
-    ss << in.rdbuf();
-    sw.baseText = ss.str();
+    const YAML::Node b = root["base"];
+    if (!b.IsScalar() || b.Scalar().empty())
+      fail(path, b, "base", "expected the file name of a config, got " + (b.IsNull() ? std::string("nothing") : scalarText(b)));
+    const fs::path base = dir / b.Scalar();
+    try {
+      sw.baseText = readInputFile(base.string(), kMaxTextFileBytes, "config file");
+    } catch (const InputFileError& e) {
+      fail(path, b, "base", e.what());
+    }
+    const YAML::Node doc = loadYamlDocument(sw.baseText, base.string());
+    if (!doc.IsMap()) fail(path, b, "base", fmt::format("'{}' is not a config: its top level is not a map of sections", base.string()));
     sw.baseName = base.string();
     sw.baseDir = base.parent_path().string();
   } else {
@@ -162,7 +166,11 @@ Sweep parseSweepFile(const std::string& path) {
   }
   if (root["set"].IsDefined()) {
     if (!root["set"].IsMap()) fail(path, root["set"], "set", "expected a map from dotted config path to value");
-    for (auto it = root["set"].begin(); it != root["set"].end(); ++it) sw.fixed.emplace_back(it->first.Scalar(), scalarText(it->second));
+    for (auto it = root["set"].begin(); it != root["set"].end(); ++it) {
+      for (const auto& [k, v] : sw.fixed)
+        if (k == it->first.Scalar()) fail(path, it->first, "set." + k, "the key is given twice in set");
+      sw.fixed.emplace_back(it->first.Scalar(), scalarText(it->second));
+    }
   }
   if (root["outputs"].IsDefined()) {
     const YAML::Node o = root["outputs"];
@@ -186,9 +194,23 @@ Sweep parseSweepFile(const std::string& path) {
   }
   const YAML::Node axes = root["axes"];
   if (!axes.IsSequence() || axes.size() == 0) fail(path, root, "axes", "required: a non-empty list of axes");
+  // Each key is set in one place: in set, or on one axis (a zip names it once).
+  std::map<std::string, std::string> givenBy;
+  for (const auto& [k, v] : sw.fixed) givenBy[k] = "set";
   std::vector<std::vector<Assignment>> product = {{}};
   for (size_t i = 0; i < axes.size(); ++i) {
     const auto values = expandAxis(path, axes[i], fmt::format("axes[{}]", i));
+    const std::string here = fmt::format("axes[{}]", i);
+    for (const auto& [k, v] : values.front()) {
+      const auto [it, fresh] = givenBy.emplace(k, here);
+      if (!fresh)
+        fail(path, axes[i], here,
+             fmt::format("the key '{}' is {}{}; a key is either fixed in set or varied on one axis", k,
+                         it->second == here ? "given twice on this axis" : "also given by ", it->second == here ? "" : it->second));
+    }
+    if (static_cast<double>(product.size()) * static_cast<double>(values.size()) > 1e6)
+      fail(path, axes[i], fmt::format("axes[{}]", i),
+           fmt::format("the sweep would have {:.4g} points, more than 10⁶", static_cast<double>(product.size()) * values.size()));
     std::vector<std::vector<Assignment>> next;
     for (const auto& p : product)
       for (const auto& v : values) {
@@ -197,7 +219,6 @@ Sweep parseSweepFile(const std::string& path) {
         next.push_back(q);
       }
     product.swap(next);
-    if (product.size() > 1000000) fail(path, axes[i], fmt::format("axes[{}]", i), "the sweep exceeds 10⁶ points");
   }
   for (size_t i = 0; i < product.size(); ++i) {
     Point pt;

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <glm/geometric.hpp>
+#include <stdexcept>
 
 #include "core/photometry.h"
 #include "core/units.h"
@@ -27,7 +28,7 @@ json spectrumJson(const Spectrum& s) {
 
 Spectrum parseSpectrum(const CNode& n, json& out, SpectrumUse use) {
   const Context& ctx = *n.ctx;
-  const Range valueRange = use == SpectrumUse::Reflectance ? kUnit : kNonNegative;
+  const Range valueRange = use == SpectrumUse::Reflectance ? kUnit : kEmissionValue;
   if (n.y.IsScalar()) {
     const double v = checkedNumber(n, valueRange);
     out = v;
@@ -59,7 +60,7 @@ Spectrum parseSpectrum(const CNode& n, json& out, SpectrumUse use) {
   } else if (kind == "monochromatic_nm") {
     if (use == SpectrumUse::Reflectance) r.child(kind).fail("a spectral line is an emission spectrum");
     const CNode c = r.child(kind);
-    const double nm = r.number(kind, Range{ctx.minNm, ctx.maxNm, false, true});
+    const double nm = r.number(kind, Range::derived(ctx.minNm, ctx.maxNm, false, true, "inside the render's wavelength range"));
     (void)c;
     s = Spectrum(Spectrum::Monochromatic{nm});
   } else {
@@ -72,7 +73,7 @@ Spectrum parseSpectrum(const CNode& n, json& out, SpectrumUse use) {
       CNode e = t;
       e.y.reset(t.y[i]);
       e.path = fmt::format("{}[{}]", t.path, i);
-      const auto pair = MapReader::toVector<2>(e, Range{});
+      const auto pair = MapReader::toVector<2>(e, Range{0.0, 1e15, false, false, "wavelength in nm, then the value (checked below)"});
       if (pair[0] <= 0.0) e.fail("wavelength must be positive");
       if (!valueRange.contains(pair[1]))
         e.fail(fmt::format("out of range: value {} is not in {}", pair[1], valueRange.text()));
@@ -108,16 +109,16 @@ std::string resolvePath(const CNode& c, const std::string& file) {
 TransformDesc parseTransform(const CNode& n, json& out) {
   TransformDesc t;
   MapReader r(n, out);
-  t.translate_m = v3(r.vector<3>("translate_m", a3(t.translate_m)));
-  t.rotate_deg = v3(r.vector<3>("rotate_deg", a3(t.rotate_deg)));
+  t.translate_m = v3(r.vector<3>("translate_m", a3(t.translate_m), kCoordinate_m));
+  t.rotate_deg = v3(r.vector<3>("rotate_deg", a3(t.rotate_deg), kRotation_deg));
   const CNode s = r.child("scale");
   if (s.present()) {
     if (s.y.IsScalar()) {
-      const double k = checkedNumber(s, kPositive);
+      const double k = checkedNumber(s, kScale);
       t.scale = {k, k, k};
       out["scale"] = k;
     } else {
-      t.scale = v3(MapReader::toVector<3>(s, kPositive));
+      t.scale = v3(MapReader::toVector<3>(s, kScale));
       out["scale"] = a3(t.scale);
     }
   } else {
@@ -129,10 +130,23 @@ TransformDesc parseTransform(const CNode& n, json& out) {
 
 glm::dvec3 unitVector(MapReader& r, const std::string& key, const glm::dvec3& def) {
   const CNode c = r.child(key);
-  const glm::dvec3 v = v3(r.vector<3>(key, a3(def)));
+  const glm::dvec3 v = v3(r.vector<3>(key, a3(def), kDirection));
   const double len = glm::length(v);
   if (!(len > 0.0)) c.fail("a direction must not be the zero vector");
   return v / len;
+}
+
+// A light's or emitter's quantity: below what float accumulation of the image holds, far above
+// any real source (the sun: 3.8·10²⁶ W in all, 2·10⁷ W·sr⁻¹·m⁻² radiance, 1.4 kW/m² at the earth).
+Range quantityRange(const std::string& key) {
+  constexpr const char* why = "float accumulation; beyond any real source";
+  if (key == "power_W" || key == "intensity_W_per_sr") return Range{0.0, 1e15, false, false, why};
+  if (key == "power_lm" || key == "intensity_cd") return Range{0.0, 1e18, false, false, why};
+  if (key == "irradiance_W_per_m2") return Range{0.0, 1e8, false, false, why};
+  if (key == "illuminance_lux") return Range{0.0, 1e11, false, false, why};
+  if (key == "radiance_W_per_sr_m2") return Range{0.0, 1e12, false, false, why};
+  if (key == "luminance_cd_per_m2") return Range{0.0, 1e15, false, false, why};
+  throw std::logic_error("no range for the quantity " + key);
 }
 
 Quantity exactlyOneOf(MapReader& r, const CNode& parent, const std::vector<std::string>& keys) {
@@ -151,7 +165,7 @@ Quantity exactlyOneOf(MapReader& r, const CNode& parent, const std::vector<std::
   Quantity q;
   q.key = *chosen;
   q.node = chosenNode;
-  q.value = r.number(*chosen, kNonNegative);
+  q.value = r.number(*chosen, quantityRange(*chosen));
   return q;
 }
 

@@ -1,0 +1,90 @@
+// Files that are not what they claim: folders, FIFOs, devices, links to them, second YAML
+// documents, EXR headers that claim huge images, textures with NaN texels. Each is refused with
+// the file (and the key that named it) before anything is written; none blocks or fills memory.
+#include "hostile_case.h"
+
+namespace camsim::hostile {
+
+namespace {
+
+// A scene whose one object or material names a file: `entry` is the YAML for it.
+std::string sceneWith(const std::string& materials, const std::string& objects) {
+  return std::string("render: {spp: 1, bands: 1}\n"
+                     "camera: {position_m: [0, -2, 0.5], look_at_m: [0, 0, 0.3]}\n"
+                     "sensor: {resolution_px: [16, 12], pixel_pitch_um: 30, cfa: mono}\n"
+                     "lights: [{type: point, position_m: [0, -1, 2], power_W: 10}]\n") +
+         "materials: " + materials + "\nobjects: " + objects + "\n";
+}
+
+// The special files a config can point at, made by `setup` in the case's folder.
+struct Special {
+  const char* tag;
+  const char* path;
+  const char* setup;
+  const char* reason;
+};
+const Special kSpecials[] = {
+    {"a_folder", "it", "mkdir it", "is a folder"},
+    {"a_fifo", "it", "mkfifo it", "a FIFO"},
+    {"dev_zero", "/dev/zero", "", "a character device"},
+    {"dev_null", "/dev/null", "", "a character device"},
+    {"a_link_to_dev_zero", "it", "ln -s /dev/zero it", "a character device"},
+    {"a_link_to_a_fifo", "it", "mkfifo f && ln -s f it", "a FIFO"},
+};
+
+}  // namespace
+
+void fileCases(std::vector<Case>& v) {
+  static std::vector<std::string> names;  // Case holds const char*: the generated names live here
+  names.reserve(256);
+  auto name = [&](const std::string& n) { return names.emplace_back(n).c_str(); };
+  for (const Special& s : kSpecials) {
+    const std::string p = s.path;
+    v.push_back({name(std::string("config_is_") + s.tag), "file", {}, "render " + p + " --out out", 2,
+                 {p + ":1:1: ", s.reason}, s.setup});
+    v.push_back({name(std::string("preset_is_") + s.tag), "file", {{"scene.yaml", "sensor: {preset: " + p + "}\n"}},
+                 "render scene.yaml --out out", 2, {"sensor.preset", s.reason}, s.setup});
+    v.push_back({name(std::string("expose_input_is_") + s.tag), "file", {}, "expose " + p + " --out out", 2,
+                 {p + ": cannot read the irradiance EXR", s.reason}, s.setup});
+    v.push_back({name(std::string("converge_reference_is_") + s.tag), "file", {{"scene.yaml", kScene}},
+                 "converge scene.yaml --max-spp 1 --reference " + p + " --out out", 2,
+                 {p + ": cannot read the reference", s.reason}, s.setup});
+    v.push_back({name(std::string("characterize_config_is_") + s.tag), "file", {},
+                 "characterize " + p + " --out out", 2, {p + ":1:1: ", s.reason}, s.setup});
+    v.push_back({name(std::string("camera_config_is_") + s.tag), "file", {}, "cameras " + p, 2, {p, s.reason}, s.setup});
+  }
+  // Meshes and textures named by a config.
+  for (const Special& s : kSpecials) {
+    if (std::string(s.path)[0] == '/') continue;  // resolved beside the config: "it" only
+    v.push_back({name(std::string("mesh_is_") + s.tag), "file",
+                 {{"scene.yaml", sceneWith("{m: {type: lambert}}", "[{shape: mesh, file: it, material: m}]")}},
+                 "render scene.yaml --out out", 2, {"objects.0.file", "it"}, s.setup});
+    v.push_back({name(std::string("texture_is_") + s.tag), "file",
+                 {{"scene.yaml", sceneWith("{m: {type: lambert, albedo: {image: it}}}",
+                                           "[{shape: rectangle, size_m: [1, 1], material: m}]")}},
+                 "render scene.yaml --out out", 2, {"materials.m.albedo.image", "it"}, s.setup});
+  }
+  // Second documents.
+  v.push_back({"config_holds_two_documents", "file", {{"scene.yaml", std::string(kScene) + "---\nrender: {spp: 4}\n"}},
+               "render scene.yaml --out out", 2, {"scene.yaml:8:1: a second YAML document"}});
+  v.push_back({"config_holds_an_empty_second_document", "file", {{"scene.yaml", std::string(kScene) + "---\n---\n"}},
+               "render scene.yaml --out out", 2, {"scene.yaml:", "a second YAML document"}});
+  v.push_back({"preset_holds_two_documents", "file",
+               {{"scene.yaml", "sensor: {preset: p.yaml}\n"}, {"p.yaml", "sensor: {adc_bits: 10}\n---\nsensor: {adc_bits: 12}\n"}},
+               "render scene.yaml --out out", 2, {"p.yaml:3:1: a second YAML document"}});
+  // An OBJ's mtllib names a FIFO: camsim reads no MTL file, so it neither blocks nor fails on
+  // it; a mesh with no faces is still refused, naming the mesh.
+  v.push_back({"mesh_mtllib_is_a_fifo", "file",
+               {{"scene.yaml", sceneWith("{m: {type: lambert}}", "[{shape: mesh, file: m.obj, material: m}]")},
+                {"m.obj", "mtllib it\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"}},
+               "render scene.yaml --out out", 2, {"objects.0.file", "m.obj", "no faces"}, "mkfifo it"});
+  // An EXR whose header claims 30000 × 30000 px: refused from the header, before allocating.
+  v.push_back({"expose_exr_header_claims_a_huge_image", "file", {}, "expose big.exr --out out", 2,
+               {"big.exr: cannot read the irradiance EXR", "30000x30000 px", "render.memory_limit_MiB"},
+               "{camsim} render --out r --set sensor.resolution_px=[8,8] --set render.spp=1 >/dev/null 2>&1 && "
+               "/usr/bin/python3 -c \"import sys; d=open('r/irradiance.exr','rb').read(); "
+               "i=d.index(b'dataWindow'); j=i+len(b'dataWindow\\0box2i\\0')+4; "
+               "import struct; d=d[:j]+struct.pack('<4i',0,0,29999,29999)+d[j+16:]; open('big.exr','wb').write(d)\" && rm -r r"});
+}
+
+}  // namespace camsim::hostile

@@ -9,9 +9,18 @@ namespace camsim {
 /// \brief Estimated peak memory of rendering and exposing an image of `pixels` pixels and
 /// `bands` bands, in bytes: the irradiance image (bands + variance, depth, normal ×3, two ids,
 /// spp: 4 bytes each) twice over (the render's and the EXR writer's planar copy), the raw frame
-/// (2 bytes), the expected electrons (4) and the preview's float and 8-bit images (15), plus
-/// 256 MiB for the program, the scene and its BVH. Checked against a real render: 1108 MiB
-/// estimated against 1069 MiB peak RSS at 2048² × 16 bands (bench/RESULTS.md).
+/// (2 bytes), the expected electrons (4) and the preview's float and 8-bit images (15). The
+/// program itself (code, libraries, the scene and its BVH) comes on top: kProgramMemoryBytes.
 double estimatedFrameMemoryBytes(size_t pixels, int bands);
+
+/// The program's own footprint: 72 MiB peak RSS for the default scene at 64×48 px (measured,
+/// bench/RESULTS.md), rounded up.
+constexpr double kProgramMemoryBytes = 96.0 * 1048576.0;
+
+/// \brief Peak memory of the diffraction stage on a W×H image with a kernel of radius r px: the
+/// kernel (side² floats) and six padded DFT planes ((W + r) × (H + r) floats each).
+double estimatedDiffractionBytes(int width, int height, int radius);
+/// PSF evaluations the kernel takes: side² pixels × 16 sub-samples (256 near the core), per band.
+double diffractionKernelEvaluations(int radius, int bands);
 
 }  // namespace camsim

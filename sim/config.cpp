@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "optics/camera.h"
+#include "optics/diffraction.h"
 #include "render/memory_model.h"
 #include "scene/scene.h"
 #include "sim/config/reader.h"
@@ -48,17 +49,40 @@ void checkDistortion(const Config& cfg, const ParseState& st) {
 }
 
 // A frame too large for the memory limit is refused before anything is allocated.
+// The Airy kernel holds 99% of the energy at the longest wavelength: at large f-numbers it can
+// dwarf the image. Its memory and its evaluations are bounded before anything is computed.
+void checkDiffractionSize(const Config& cfg, const ParseState& st, double limit) {
+  if (!cfg.camera.diffraction || !st.diffraction) return;
+  const double pitch = std::min(cfg.pixels.pitchX_m, cfg.pixels.pitchY_m);
+  const int r = airyRadius99(cfg.render.wavelengthMax_nm * 1e-9, st.workingFNumber, pitch);
+  const int W = cfg.pixels.imageWidth(), H = cfg.pixels.imageHeight();
+  const double bytes = estimatedFrameMemoryBytes(cfg.pixels.imagePixels(), bandsOf(cfg)) + estimatedDiffractionBytes(W, H, r);
+  const double evaluations = diffractionKernelEvaluations(r, bandsOf(cfg));
+  // About 100 s on one core: f/64 at 3.45 µm and 16 bands took 7.8·10⁷ evaluations in 75 s.
+  constexpr double kMaxEvaluations = 1e8;
+  if (bytes > limit || evaluations > kMaxEvaluations)
+    st.diffraction->fail(fmt::format(
+        "at working f/{:.4g} the Airy pattern holds 99% of its energy within {} px ({:.3g} mm at {:g} nm): a kernel of "
+        "{}×{} px, {:.1f} GiB with the frame (render.memory_limit_MiB = {:g}) and {:.3g} PSF evaluations (at most {:.0e}); "
+        "use a smaller f-number, a coarser pixel pitch or fewer bands",
+        st.workingFNumber, r, r * pitch * 1e3, cfg.render.wavelengthMax_nm, 2 * r + 1, 2 * r + 1, bytes / 1073741824.0,
+        cfg.render.memoryLimit_MiB, evaluations, kMaxEvaluations));
+}
+
 void checkMemory(const Config& cfg, const CNode& top, const ParseState& st) {
   const double bytes = estimatedMemoryBytes(cfg), limit = cfg.render.memoryLimit_MiB * 1048576.0;
   const CNode& at = st.resolution ? *st.resolution : top;
   // Nor more than this machine has: past its memory a render would be killed, not refused.
   const double physical = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGE_SIZE));
-  if (physical > 0 && bytes > 0.9 * physical && bytes <= limit)
+  if (physical > 0 && bytes + kProgramMemoryBytes > 0.9 * physical && bytes <= limit)
     at.fail(fmt::format("a {}×{} frame needs about {:.1f} GiB ({} bands), more than 90 % of this machine's {:.1f} GiB; "
                         "use a region of interest (sensor.roi_px) or fewer bands",
                         cfg.pixels.width, cfg.pixels.height, bytes / 1073741824.0, bandsOf(cfg),
                         physical / 1073741824.0));
-  if (bytes <= limit) return;
+  if (bytes <= limit) {
+    checkDiffractionSize(cfg, st, limit);
+    return;
+  }
   at.fail(fmt::format("a {}×{} frame needs about {:.1f} GiB ({} bands), more than render.memory_limit_MiB = {:g} "
                       "({:.1f} GiB); use a region of interest (sensor.roi_px), fewer bands, or raise the limit",
                       cfg.pixels.width, cfg.pixels.height, bytes / 1073741824.0, bandsOf(cfg),
@@ -108,6 +132,7 @@ Config parseRoot(const YAML::Node& root, Context& ctx) {
     if (!ctx.used[i])
       throw ConfigError(fmt::format("{}: {}: unknown key: no config key has this path",
                                     ctx.overrides[i].text, ctx.overrides[i].path));
+  cfg.bounds = std::make_shared<const std::map<std::string, std::string>>(ctx.bounds);
   return cfg;
 }
 

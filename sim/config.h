@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <nlohmann/json_fwd.hpp>
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -53,6 +54,9 @@ struct Config {
   OutputDesc output;
   /// The config as resolved: every key with the value used, defaults included, in config units.
   std::shared_ptr<nlohmann::json> resolved;
+  /// Every numeric key read (lists and material names generalised: "lights.N.radius_m") and the
+  /// range it is checked against, with the bound's reason; docs/config.md lists them.
+  std::shared_ptr<const std::map<std::string, std::string>> bounds;
 };
 
 /// \brief One `--set key.path=value` override; the value is YAML.

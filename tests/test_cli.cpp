@@ -102,7 +102,7 @@ TEST(Cli, BadOverrideExitsTwo) {
   const fs::path dir = scratch("override");
   const Result r = run("render --out " + dir.string() + " --set camera.f_number=0");
   EXPECT_EQ(r.code, 2);
-  EXPECT_EQ(r.err, "camsim: error: --set camera.f_number=0: camera.f_number: out of range: 0 is not in (0, 10000]\n");
+  EXPECT_EQ(r.err, "camsim: error: --set camera.f_number=0: camera.f_number: out of range: 0 is not in [0.05, 10000]\n");
   EXPECT_FALSE(fs::exists(dir));
 }
 
@@ -139,4 +139,55 @@ TEST(Cli, UnwritableOutputExitsTwoAndLeavesNoStaging) {
     ++entries;
   }
   EXPECT_EQ(entries, 1u) << "only the blocking file remains";
+}
+
+TEST(Cli, ARerunReplacesTheWholeFolderSoNothingOfTheOldRunSurvives) {
+  const fs::path d = scratch("replace");
+  const std::string small = " --set sensor.resolution_px=[16,12] --set render.spp=1";
+  ASSERT_EQ(run("render --out " + d.string() + small + " --set output.electrons_exr=true").code, 0);
+  ASSERT_TRUE(fs::exists(d / "electrons.exr"));
+  writeFile(d / "notes.txt", "added by hand between the runs");
+  const Result r = run("render --out " + d.string() + small);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(d / "electrons.exr")) << "the first run's electrons.exr survived the second";
+  EXPECT_FALSE(fs::exists(d / "notes.txt"));
+  EXPECT_TRUE(fs::exists(d / "metadata.json") && fs::exists(d / "irradiance.exr") && fs::exists(d / "raw.png"));
+  for (const auto& e : fs::directory_iterator(d.parent_path()))
+    EXPECT_EQ(e.path().filename().string().find(".replace.camsim-"), std::string::npos) << e.path();
+}
+
+TEST(Cli, SignalsRemoveTheStagingFolderAndAKilledRunsStagingGoesWithTheNextRun) {
+  const fs::path d = scratch("signals");
+  fs::create_directories(d);
+  const std::string slow = " --set sensor.resolution_px=[320,240] --set render.spp=256";
+  auto staging = [&] {
+    size_t n = 0;
+    for (const auto& e : fs::directory_iterator(d)) n += e.path().filename().string().rfind(".out.camsim-", 0) == 0;
+    return n;
+  };
+  for (const char* sig : {"TERM", "INT", "HUP", "KILL"}) {
+    SCOPED_TRACE(sig);
+    // Started in the background; signalled once its staging folder exists.
+    const std::string cmd = "cd " + d.string() + " && (" + CAMSIM_EXE + " render --out out" + slow +
+                            " 2>err.txt & p=$!; for i in $(seq 200); do ls -a | grep -q '^.out.camsim-' && break; "
+                            "sleep 0.05; done; kill -" + sig + " $p; wait $p; echo $? > code.txt)";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    const int code = std::stoi(slurp(d / "code.txt"));
+    EXPECT_FALSE(fs::exists(d / "out"));
+    if (std::string(sig) == "KILL") {
+      EXPECT_EQ(code, 137);
+      EXPECT_EQ(staging(), 1u) << "SIGKILL cannot be caught: its staging folder stays";
+      // The next run in the same folder removes it, as its process is gone.
+      ASSERT_EQ(run("render --out " + (d / "other").string() + " --set sensor.resolution_px=[8,8] --set render.spp=1").code, 0);
+      EXPECT_EQ(staging(), 0u);
+    } else {
+      const int number = std::string(sig) == "TERM" ? 15 : std::string(sig) == "INT" ? 2 : 1;
+      EXPECT_EQ(code, 128 + number);
+      EXPECT_EQ(staging(), 0u);
+      EXPECT_NE(slurp(d / "err.txt").find(std::string("camsim: interrupted by SIG") + sig +
+                                          "; removed 1 unfinished output folder"),
+                std::string::npos)
+          << slurp(d / "err.txt");
+    }
+  }
 }

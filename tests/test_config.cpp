@@ -22,7 +22,7 @@ TEST(Config, WrongUnitSuffixIsCalledOut) {
 
 TEST(Config, OutOfRangeValueNamesRange) {
   const std::string e = test::configError("render: {spp: 4}\ncamera:\n  f_number: -2\n");
-  EXPECT_EQ(e.rfind("test.yaml:3:13: camera.f_number: out of range: -2 is not in (0, 10000]", 0), 0u) << e;
+  EXPECT_EQ(e.rfind("test.yaml:3:13: camera.f_number: out of range: -2 is not in [0.05, 10000]", 0), 0u) << e;
 }
 
 TEST(Config, WrongTypeIsReported) {

@@ -275,7 +275,7 @@ lights: [{type: environment, radiance_W_per_sr_m2: 1}]
   const double held = bytes(img.E) + bytes(img.variance) + bytes(img.depth_m) + bytes(img.normal) + bytes(img.objectId) +
                       bytes(img.materialId) + bytes(x.raw.dn) + bytes(x.electrons);
   const double n = static_cast<double>(img.pixels());
-  const double perPixelModel = (estimatedFrameMemoryBytes(img.pixels(), 16) - 256.0 * 1048576.0) / n;
+  const double perPixelModel = estimatedFrameMemoryBytes(img.pixels(), 16) / n;
   EXPECT_GE(perPixelModel, held / n);
   EXPECT_LE(perPixelModel, 3.0 * held / n);
   EXPECT_DOUBLE_EQ(estimatedMemoryBytes(b.cfg), estimatedFrameMemoryBytes(64 * 48, 16));

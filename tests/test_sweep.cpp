@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "sim/config.h"
+#include "sim/config/sweep_file.h"
 #include "sim/sweep.h"
 #include "test_util.h"
 
@@ -345,6 +346,59 @@ TEST(Sweep, OutputsAreConfigurableAndEachRunIsLogged) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("bad.yaml:3:11: outputs.raw_tiff: unknown key"), std::string::npos) << e.what();
   }
+}
+
+TEST(Sweep, LogspaceValuesAreRoundedTo12SignificantDigits) {
+  // exp(log(1) + (log(1024) − log(1))·5/10) is 31.999999999999986 in double precision.
+  const auto d = test::tempDir("sweep", "logspace");
+  { std::ofstream(d / "sweep.yaml") << "axes: [{key: sensor.analogue_gain, kind: logspace, from: 1, to: 1024, count: 11}]\n"; }
+  const config::Sweep sw = config::parseSweepFile((d / "sweep.yaml").string());
+  ASSERT_EQ(sw.points.size(), 11u);
+  for (size_t i = 0; i < 11; ++i) {
+    SCOPED_TRACE(i);
+    ASSERT_EQ(sw.points[i].params.size(), 1u);
+    EXPECT_EQ(sw.points[i].params[0].second, std::to_string(1 << i)) << "2^i, written as the integer it is";
+  }
+}
+
+TEST(Sweep, AMergeWithMissingPointsFailsUnlessPartialIsAllowedAndCorruptResultsAreRerun) {
+  const auto d = test::tempDir("sweep", "partial");
+  { std::ofstream(d / "sweep.yaml") << "set: {sensor.resolution_px: [16, 12], render.spp: 1}\n"
+                                       "axes: [{key: sensor.analogue_gain, values: [1, 2, 4]}]\n"; }
+  const std::string sweep = (d / "sweep.yaml").string();
+  SweepOptions shard;
+  shard.outDir = (d / "out").string();
+  shard.shardIndex = 0;
+  shard.shardCount = 2;  // points 0 and 2
+  const SweepReport s = runSweep(sweep, shard);
+  EXPECT_EQ(s.pointsRun, 2u);
+  EXPECT_EQ(s.pointsMissing, 1u) << "point 1 is the other shard's";
+  SweepOptions merge = shard;
+  merge.shardCount = 1;
+  merge.mergeOnly = true;
+  const std::string before = test::slurp(d / "out" / "summary.csv");
+  try {
+    runSweep(sweep, merge);
+    ADD_FAILURE() << "a merge without point 1 must fail";
+  } catch (const RunError& e) {
+    EXPECT_NE(std::string(e.what()).find("1 of 3 points have no result (points 1 ("), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(test::slurp(d / "out" / "summary.csv"), before) << "the failed merge wrote nothing";
+  merge.allowPartial = true;
+  const SweepReport partial = runSweep(sweep, merge);
+  EXPECT_EQ(partial.pointsMissing, 1u);
+  const std::string csv = test::slurp(d / "out" / "summary.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 3) << "a header and two rows:\n" << csv;
+  // A point whose stored result is not what camsim wrote is run again, not a JSON type error.
+  std::string id;
+  for (const auto& e : std::filesystem::directory_iterator(d / "out" / "points")) id = e.path().filename().string();
+  { std::ofstream(d / "out" / "points" / id / "metadata.json") << "{\"row\": 5}"; }
+  SweepOptions all;
+  all.outDir = (d / "out").string();
+  const SweepReport rerun = runSweep(sweep, all);
+  EXPECT_EQ(rerun.pointsRun, 2u) << "the corrupt point and the missing one";
+  EXPECT_EQ(rerun.pointsSkipped, 1u);
+  EXPECT_EQ(rerun.pointsMissing, 0u);
 }
 
 }  // namespace camsim

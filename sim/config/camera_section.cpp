@@ -31,7 +31,9 @@ void parseCameraSection(const CNode& n, json& out, CameraDesc& c, ParseState& st
     c.apertureDiameter_m = units::mmToM(r.number("aperture_diameter_mm", Range{0.0, 1e6, true, false}));
     c.fNumber = c.focalLength_m / *c.apertureDiameter_m;
   } else {
-    c.fNumber = r.number("f_number", c.fNumber, Range{0.0, 1e4, true, false});
+    c.fNumber = r.number("f_number", c.fNumber, Range{0.05, 1e4, false, false, "a thin lens needs only N(1+m) > 0.5"});
+    if (!thin && c.fNumber < 0.5)
+      fn.fail(fmt::format("f/{:g} is faster than f/0.5: a pinhole's radiometric N must be at least 0.5 (sin α ≤ 1)", c.fNumber));
   }
   // Focus: a distance from the lens, or infinity.
   const CNode fd = r.child("focus_distance_m");
@@ -51,6 +53,7 @@ void parseCameraSection(const CNode& n, json& out, CameraDesc& c, ParseState& st
   if (thin && !c.apertureDiameter_m && !(c.fNumber * (1.0 + magnification) > 0.5))
     (fn.present() ? fn : fl).fail(fmt::format("the working f-number N(1+m) = {:.3g} must exceed 0.5 (sin α < 1)",
                                               c.fNumber * (1.0 + magnification)));
+  st.workingFNumber = c.fNumber * (1.0 + magnification);
   if (thin) {
     c.aperture = r.choice("aperture_shape", "circle", {"circle", "polygon"}) == "polygon" ? CameraDesc::Aperture::Polygon
                                                                                       : CameraDesc::Aperture::Circle;
@@ -88,6 +91,7 @@ void parseCameraSection(const CNode& n, json& out, CameraDesc& c, ParseState& st
     dr.finish();
     if (d.model != DistortionDesc::Model::None) st.distortion = dn;
   }
+  if (r.child("diffraction").present()) st.diffraction = r.child("diffraction");
   c.diffraction = r.boolean("diffraction", c.diffraction);
   const CNode pp = r.child("principal_point_px");
   if (pp.present()) {

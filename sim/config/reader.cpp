@@ -61,7 +61,7 @@ double toNumber(const CNode& n) {
   return v;
 }
 
-Range Range::derived(double lo, double hi, bool loOpen, bool hiOpen, const char* why) {
+Range Range::derived(double lo, double hi, bool loOpen, bool hiOpen, const char* why, const char* shown) {
   if (!(lo >= -kLimit && hi <= kLimit && lo <= hi))
     throw std::logic_error(fmt::format("config range [{}, {}] is not bounded", lo, hi));
   Range r;
@@ -70,6 +70,7 @@ Range Range::derived(double lo, double hi, bool loOpen, bool hiOpen, const char*
   r.loOpen = loOpen;
   r.hiOpen = hiOpen;
   r.why = why;
+  r.shown = shown;
   return r;
 }
 
@@ -100,7 +101,7 @@ void recordBound(const CNode& n, const std::string& range, const std::string& wh
 
 double checkedNumber(const CNode& n, const Range& r) {
   const double v = toNumber(n);
-  recordBound(n, r.text(), r.why);
+  recordBound(n, r);
   if (!r.contains(v)) n.fail(fmt::format("out of range: {} is not in {}", n.y.Scalar(), r.text()));
   return v;
 }

@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cmath>
 #include <array>
 #include <fmt/format.h>
 #include <limits>
@@ -89,18 +90,35 @@ class Range {
       : lo(lo), hi(hi), loOpen(loOpen), hiOpen(hiOpen), why(why) {
     if (!(lo >= -kLimit && hi <= kLimit && lo <= hi)) throw "a config range needs finite bounds, lo <= hi";
   }
-  static Range derived(double lo, double hi, bool loOpen = false, bool hiOpen = false, const char* why = "");
+  /// A range from other keys' values; `shown` is how docs/config.md names it.
+  static Range derived(double lo, double hi, bool loOpen, bool hiOpen, const char* why, const char* shown);
 
   double lo, hi;
   bool loOpen, hiOpen;
   const char* why;
+  const char* shown = nullptr;
 
   bool contains(double v) const {
     return (loOpen ? v > lo : v >= lo) && (hiOpen ? v < hi : v <= hi);
   }
-  std::string text() const {
-    return fmt::format("{}{}, {}{}", loOpen ? "(" : "[", lo, hi, hiOpen ? ")" : "]");
+  /// "(0, 10000]", "[1e-9, 1e6]": integers as they are below 10⁵, others in the shortest %g form.
+  static std::string number(double x) {
+    if (x == std::floor(x) && std::fabs(x) < 1e5) return fmt::format("{}", x);
+    std::string t = fmt::format("{:g}", x);
+    const auto e = t.find('e');
+    if (e != std::string::npos) {
+      std::string exp = t.substr(e + 1);
+      const bool neg = exp[0] == '-';
+      exp = exp.substr(exp[0] == '-' || exp[0] == '+' ? 1 : 0);
+      exp.erase(0, std::min(exp.find_first_not_of('0'), exp.size() - 1));
+      t = t.substr(0, e + 1) + (neg ? "-" : "") + exp;
+    }
+    return t;
   }
+  std::string text() const {
+    return fmt::format("{}{}, {}{}", loOpen ? "(" : "[", number(lo), number(hi), hiOpen ? ")" : "]");
+  }
+  std::string docText() const { return shown ? std::string(shown) : text(); }
 
  private:
   Range() = default;
@@ -131,6 +149,7 @@ constexpr Range kNoise_e{0.0, 1e6, false, false, "10⁶ e⁻ rms: beyond any ful
 double checkedNumber(const CNode& n, const Range& r);
 /// Notes the range a key was checked against in its context's bounds.
 void recordBound(const CNode& n, const std::string& range, const std::string& why);
+inline void recordBound(const CNode& n, const Range& r) { recordBound(n, r.docText(), r.why); }
 
 /// Reads one map section, remembering which keys it knows, so that leftovers are reported.
 class MapReader {
@@ -182,7 +201,7 @@ class MapReader {
 
   double number(const std::string& key, double def, const Range& r) {
     const CNode c = child(key);
-    recordBound(c, r.text(), r.why);
+    recordBound(c, r);
     const double v = c.present() ? checkedNumber(c, r) : def;
     out_[key] = v;
     return v;
@@ -197,6 +216,7 @@ class MapReader {
   }
   long long integer(const std::string& key, long long def, long long lo, long long hi) {
     const CNode c = child(key);
+    recordBound(c, fmt::format("[{}, {}]", lo, hi), "");
     long long v = def;
     if (c.present()) v = toInteger(c, lo, hi);
     out_[key] = v;
@@ -244,7 +264,7 @@ class MapReader {
   template <int N>
   std::array<double, N> vector(const std::string& key, const std::array<double, N>& def, const Range& r) {
     const CNode c = child(key);
-    recordBound(c, r.text(), r.why);
+    recordBound(c, r);
     std::array<double, N> v = def;
     if (c.present()) v = toVector<N>(c, r);
     out_[key] = v;

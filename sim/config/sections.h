@@ -17,7 +17,8 @@ namespace camsim::config {
 struct ParseState {
   Context& ctx;
   std::map<std::string, int> materialIndex;
-  std::optional<CNode> principalPoint, distortion, roi, noiseBudget, resolution;
+  std::optional<CNode> principalPoint, distortion, roi, noiseBudget, resolution, diffraction;
+  double workingFNumber = 0.0;  ///< N(1+m), for the diffraction kernel's size
 };
 
 void parseRenderSection(const CNode& n, json& out, RenderDesc& d, ParseState& st);

@@ -60,7 +60,7 @@ Spectrum parseSpectrum(const CNode& n, json& out, SpectrumUse use) {
   } else if (kind == "monochromatic_nm") {
     if (use == SpectrumUse::Reflectance) r.child(kind).fail("a spectral line is an emission spectrum");
     const CNode c = r.child(kind);
-    const double nm = r.number(kind, Range::derived(ctx.minNm, ctx.maxNm, false, true, "inside the render's wavelength range"));
+    const double nm = r.number(kind, Range::derived(ctx.minNm, ctx.maxNm, false, true, "", "[render.wavelength_min_nm, render.wavelength_max_nm)"));
     (void)c;
     s = Spectrum(Spectrum::Monochromatic{nm});
   } else {
@@ -73,7 +73,7 @@ Spectrum parseSpectrum(const CNode& n, json& out, SpectrumUse use) {
       CNode e = t;
       e.y.reset(t.y[i]);
       e.path = fmt::format("{}[{}]", t.path, i);
-      const auto pair = MapReader::toVector<2>(e, Range{0.0, 1e15, false, false, "wavelength in nm, then the value (checked below)"});
+      const auto pair = MapReader::toVector<2>(e, Range{0.0, 1e15, false, false, "pairs [nm > 0, value]; the value in the spectrum's range"});
       if (pair[0] <= 0.0) e.fail("wavelength must be positive");
       if (!valueRange.contains(pair[1]))
         e.fail(fmt::format("out of range: value {} is not in {}", pair[1], valueRange.text()));

@@ -1,14 +1,75 @@
-// Finite values whose arithmetic overflows: refused by the config's bounds, or caught by the
-// stage that would produce non-finite numbers.
+// Finite values whose arithmetic overflows: each is refused by the config's bounds, naming the
+// key, before anything is rendered (a camera 10²⁰ m out tripped an Embree assertion; 1e308 W gave
+// an infinite irradiance; f/1e-20 and a light of 1e-300 m gave NaN).
 #include "hostile_case.h"
 
 namespace camsim::hostile {
 
 void overflowCases(std::vector<Case>& v) {
+  static std::vector<std::string> names;
+  names.reserve(128);
   const std::pair<std::string, std::string> scene{"scene.yaml", kScene};
-  const std::string render = "render scene.yaml --out out --set ";
-  v.push_back({"camera_far_from_the_origin", "overflow", {scene}, render + "camera.position_m=[1e20,0,0]", 2,
-               {"--set camera.position_m=[1e20,0,0]: camera.position_m"}});
+  struct Set {
+    const char* name;
+    const char* set;     // --set key=value
+    const char* expect;  // what the message must say beyond the key
+  };
+  const Set sets[] = {
+      {"camera_far_from_the_origin", "camera.position_m=[1e20,0,0]", "out of range"},
+      {"camera_looks_at_a_far_point", "camera.look_at_m=[0,1e300,0]", "out of range"},
+      {"camera_up_overflows", "camera.up=[1e308,0,1]", "out of range"},
+      {"f_number_tiny", "camera.f_number=1e-20", "out of range"},
+      {"f_number_below_the_sine_limit", "camera.f_number=0.3", "faster than f/0.5"},
+      {"f_number_huge", "camera.f_number=1e300", "out of range"},
+      {"focal_length_huge", "camera.focal_length_mm=1e308", "out of range"},
+      {"light_power_overflows", "lights.0.power_W=1e308", "out of range"},
+      {"light_far_away", "lights.0.position_m=[0,0,1e300]", "out of range"},
+      {"light_intensity_overflows", "lights.0={type: point, intensity_W_per_sr: 1e300}", "out of range"},
+      {"light_lumens_overflow", "lights.0={type: point, power_lm: 1e300}", "out of range"},
+      {"spot_direction_overflows", "lights.0={type: spot, direction: [1e308, 1e308, -1], power_W: 1}", "out of range"},
+      {"sphere_light_radius_tiny", "lights.0={type: sphere, radius_m: 1e-300, power_W: 1}", "out of range"},
+      {"rectangle_light_size_tiny", "lights.0={type: rectangle, size_m: [1e-300, 1], power_W: 1}", "out of range"},
+      {"sun_irradiance_overflows", "lights.0={type: directional, irradiance_W_per_m2: 1e300}", "out of range"},
+      {"sky_radiance_overflows", "lights.0={type: environment, radiance_W_per_sr_m2: 1e308}", "out of range"},
+      {"sky_luminance_overflows", "lights.0={type: environment, luminance_cd_per_m2: 1e308}", "out of range"},
+      {"lux_at_a_tiny_distance", "lights.0={type: point, illuminance_lux: 1, distance_m: 1e-300}", "out of range"},
+      {"sphere_radius_huge", "objects.0.radius_m=1e300", "out of range"},
+      {"sphere_radius_tiny", "objects.0.radius_m=1e-300", "out of range"},
+      {"object_translated_far", "objects.0.transform.translate_m=[1e20,0,0]", "out of range"},
+      {"object_scale_huge", "objects.0.transform.scale=1e300", "out of range"},
+      {"object_rotation_huge", "objects.0.transform.rotate_deg=[1e300,0,0]", "out of range"},
+      {"sensor_size_overflows", "sensor={resolution_px: [16, 12], sensor_size_mm: [1e308, 1e308]}", "out of range"},
+      {"pixel_pitch_huge", "sensor.pixel_pitch_um=1e300", "out of range"},
+      {"dark_current_huge", "sensor.dark_current_e_per_s=1e300", "out of range"},
+      {"read_noise_huge", "sensor.read_noise_e=1e300", "out of range"},
+      {"row_noise_huge", "sensor.row_noise_e=1e300", "out of range"},
+      {"dsnu_huge", "sensor.dsnu_e=1e300", "out of range"},
+      {"black_level_huge", "sensor.black_level_DN=1e300", "out of range"},
+      {"full_well_huge", "sensor.full_well_e=1e300", "out of range"},
+      {"exposure_huge", "sensor.exposure_time_ms=1e300", "out of range"},
+      {"max_seconds_huge", "render.max_seconds=1e300", "out of range"},
+      {"emission_spectrum_huge", "lights.0.spectrum={tabulated: [[400, 1e300], [700, 1]]}", "out of range"},
+      {"checker_square_tiny", "materials.m.albedo={checker: {square_size_m: 1e-300}}", "out of range"},
+  };
+  for (const Set& s : sets) {
+    const std::string set = s.set;
+    const std::string key = set.substr(0, set.find('='));
+    v.push_back({names.emplace_back(s.name).c_str(), "overflow", {scene}, "render scene.yaml --out out --set '" + set + "'",
+                 2, {"--set " + set + ": " + key.substr(0, key.find('.', key.find('.') + 1)), s.expect}});
+  }
+  // A focus distance of 10³⁰⁸ m rendered black with the metadata of infinity.
+  v.push_back({"focus_distance_huge", "overflow", {scene},
+               "render scene.yaml --out out --set camera.model=thin_lens --set camera.focus_distance_m=1e308", 2,
+               {"--set camera.focus_distance_m=1e308: camera.focus_distance_m: out of range"}});
+  // The diffraction kernel at f/1000: 8583² px and 1.9·10¹⁰ PSF evaluations, refused at once.
+  v.push_back({"diffraction_kernel_at_f1000", "overflow", {scene},
+               "render scene.yaml --out out --set camera.f_number=1000 --set camera.diffraction=true "
+               "--set sensor.pixel_pitch_um=3.45 --set render.bands=16", 2,
+               {"camera.diffraction: at working f/1000 the Airy pattern", "PSF evaluations"}});
+  v.push_back({"diffraction_kernel_beyond_the_memory_limit", "overflow", {scene},
+               "render scene.yaml --out out --set camera.f_number=2000 --set camera.diffraction=true "
+               "--set render.memory_limit_MiB=16",
+               2, {"camera.diffraction: ", "render.memory_limit_MiB = 16"}});
 }
 
 }  // namespace camsim::hostile

@@ -2,6 +2,7 @@
 # photometry and units, the counter-based sampler and the random variates.
 add_library(camsim_core STATIC
   cie_tables.cpp
+  finite_check.cpp
   input_file.cpp
   colour_chart.cpp
   photometry.cpp

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 
+#include "core/finite_check.h"
 #include "optics/diffraction.h"
 #include "render/accumulator.h"
 #include "render/adaptive.h"
@@ -110,6 +111,12 @@ RenderedFrame renderFrame(const FrameJob& job, int threads, const TileProgress& 
                      px.pitchY_m);
     f.stages.emplace_back("diffraction", secondsSince(t0));
   }
+  // What the render hands on must be finite: float accumulation of extreme radiance overflows.
+  const char* hint =
+      "a light or emitter too strong, or too close to a surface, for single-precision accumulation "
+      "(lights.N.power_W and the other quantities, materials.NAME.radiance_W_per_sr_m2, lights.N.position_m)";
+  requireFinite(f.image.E, f.image.width, f.image.bands, "render", "the focal-plane irradiance", hint);
+  requireFinite(f.image.variance, f.image.width, 1, "render", "the irradiance's variance estimate", hint);
   return f;
 }
 

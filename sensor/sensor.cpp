@@ -8,6 +8,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/finite_check.h"
 #include "core/sampler.h"
 #include "core/units.h"
 #include "core/random_variates.h"
@@ -128,8 +129,15 @@ ExposedFrame exposeFrame(const Sensor& sensor, const IrradianceImage& image, uin
   if (image.width != sensor.width() || image.height != sensor.height() || image.bands != sensor.bands() ||
       image.E.size() != image.pixels() * static_cast<size_t>(image.bands))
     throw std::invalid_argument("exposeFrame: the irradiance image does not fit the sensor");
+  // An EXR from elsewhere (camsim expose) may hold anything: the sensor takes finite irradiance only.
+  requireFinite(image.E, image.width, image.bands, "sensor", "the irradiance it exposes",
+                "the irradiance image holds NaN or infinite values (from another program, or damaged)");
   ExposedFrame f;
   f.raw = sensor.expose(image.E.data(), frameSeed, threads, electrons ? &f.electrons : nullptr);
+  if (electrons)
+    requireFinite(f.electrons, image.width, 1, "sensor", "the expected electrons",
+                  "the irradiance times the pixel area (sensor.pixel_pitch_um) and exposure (sensor.exposure_time_ms) "
+                  "overflows");
   return f;
 }
 

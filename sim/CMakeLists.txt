@@ -17,6 +17,7 @@ add_library(camsim_sim STATIC
   characterize.cpp
   converge.cpp
   exr_io.cpp
+  finite_json.cpp
   output_dir.cpp
   plot.cpp
   pipeline.cpp

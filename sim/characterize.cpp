@@ -15,6 +15,7 @@
 #include "generated/version.h"
 #include "core/spectrum.h"
 #include "sensor/sensor.h"
+#include "sim/finite_json.h"
 #include "sim/output_dir.h"
 #include "sim/plot.h"
 #include "sim/errors.h"
@@ -584,7 +585,8 @@ EmvaResult runCharacterize(const Config& cfg, const CharacterizeOptions& o) {
     writeCurvePlots(path, r, lin);
     writeResidualPlots(path, r, lin, o.stack);
     j["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    writeText(path("emva.json"), j.dump(2) + "\n", "emva.json");
+    requireFiniteJson(j, "emva.json");
+    writeText(path("emva.json"), j.dump(2, ' ', false, json::error_handler_t::replace) + "\n", "emva.json");
     writeText(path("report.html"), reportHtml(j, r, rig, o, cfg.sensor, path), "report.html");
     commitOutputFolder(*out, o.outDir);
   } catch (const std::runtime_error& e) {

@@ -14,6 +14,7 @@
 #include "core/photometry.h"
 #include "sim/exr_io.h"
 #include "sim/frame.h"
+#include "sim/finite_json.h"
 #include "sim/output_dir.h"
 #include "sim/errors.h"
 
@@ -213,7 +214,8 @@ ConvergeResult runConverge(const Config& cfg, const ConvergeOptions& opts) {
   meta["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() + opts.configSeconds;
   {
     std::ofstream f(out->stage("metadata.json"));
-    f << meta.dump(2) << "\n";
+    requireFiniteJson(meta, "metadata.json");
+    f << meta.dump(2, ' ', false, json::error_handler_t::replace) << "\n";
   }
   try {
     commitOutputFolder(*out, opts.outDir);

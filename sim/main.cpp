@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "generated/version.h"
+#include "core/finite_check.h"
 #include "sim/cam/camera.h"
 #include "sim/characterize.h"
 #include "sim/config.h"
@@ -269,6 +270,9 @@ int main(int argc, char** argv) {
     if (characterize->parsed()) return runCharacterizeCommand(cho, chOpts);
     if (sweep->parsed()) return runSweepCommand(sweepFile, sweepOut, dryRun, merge, allowPartial, shard, sweepThreads, sweepJobs);
   } catch (const camsim::ConfigError& e) {
+    std::fprintf(stderr, "camsim: error: %s\n", e.what());
+    return kUserError;
+  } catch (const camsim::NonFiniteOutputError& e) {
     std::fprintf(stderr, "camsim: error: %s\n", e.what());
     return kUserError;
   } catch (const camsim::RunError& e) {

@@ -16,6 +16,7 @@
 #include "sensor/sensor_metadata.h"
 #include "sim/exr_io.h"
 #include "sim/frame.h"
+#include "sim/finite_json.h"
 #include "sim/output_dir.h"
 #include "sim/preview.h"
 #include "sim/progress.h"
@@ -33,8 +34,9 @@ void finishRun(json& meta, StageClock& clock, OutputDir& out, const RunOptions& 
                std::chrono::steady_clock::time_point t0) {
   clock.run("metadata", [&] {
     meta["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() + opts.configSeconds;
+    requireFiniteJson(meta, "metadata.json");
     std::ofstream f(out.stage("metadata.json"));
-    f << meta.dump(2) << "\n";
+    f << meta.dump(2, ' ', false, json::error_handler_t::replace) << "\n";
     if (!f) throw OutputWriteError("cannot write metadata.json");
   });
   commitOutputFolder(out, opts.outDir);

@@ -28,6 +28,7 @@
 #include "sim/default_config.h"
 #include "core/photometry.h"
 #include "sim/exr_io.h"
+#include "sim/finite_json.h"
 #include "sim/output_dir.h"
 #include "sim/frame.h"
 #include "sim/plot.h"
@@ -266,7 +267,7 @@ class SweepRun {
       if (static_cast<int>(p.index % static_cast<size_t>(opts_.shardCount)) != opts_.shardIndex) continue;
       try {
         const Config c = pointConfig(sw_, p, fnv1a(p.groupKey) & 0x7FFFFFFFFFFFFFFFull);
-        configHash_[p.index] = fmt::format("{:016x}", fnv1a(c.resolved->dump()));
+        configHash_[p.index] = fmt::format("{:016x}", fnv1a(c.resolved->dump(-1, ' ', false, json::error_handler_t::replace)));
       } catch (const ConfigError& e) {
         failures[p.index] = e.what();
       }
@@ -280,7 +281,7 @@ class SweepRun {
       json row = rowOf(sw_, pt);
       row["error"] = err;
       OutputDir pdir((outDir_ / "points" / pt.id).string());
-      std::ofstream(pdir.stage("failed.json")) << json{{"sweep", sweepPath_}, {"row", row}}.dump(2) << "\n";
+      std::ofstream(pdir.stage("failed.json")) << json{{"sweep", sweepPath_}, {"row", row}}.dump(2, ' ', false, json::error_handler_t::replace) << "\n";
       pdir.commit();
       ++rep_.pointsFailed;
     }
@@ -388,7 +389,8 @@ class SweepRun {
     {
       std::ofstream f(pdir.stage("metadata.json"));
       json meta = {{"sweep", sweepPath_}, {"row", row}, {"timing", timing}, {"resolved_config", *cfg.resolved}};
-      f << meta.dump(2) << "\n";
+      requireFiniteJson(meta, "points/" + pt.id + "/metadata.json");
+      f << meta.dump(2, ' ', false, json::error_handler_t::replace) << "\n";
     }
     pdir.commit();
     std::lock_guard<std::mutex> lock(mu_);
@@ -507,7 +509,7 @@ void writeSummary(const Sweep& sw, const SweepOptions& opts, SweepReport& rep) {
   OutputDir top(outDir, OutputDir::Mode::AddFiles);  // beside points/ and renders/
   {
     std::ofstream jl(top.stage("summary.jsonl"));
-    for (const auto& r : rows) jl << r.dump() << "\n";
+    for (const auto& r : rows) jl << r.dump(-1, ' ', false, json::error_handler_t::replace) << "\n";
   }
   writeSummaryCsv(top.stage("summary.csv"), rows);
   {
@@ -540,7 +542,7 @@ void appendRunLog(const SweepOptions& opts, const SweepReport& rep, std::chrono:
                      {"renders", rep.renders},
                      {"sensor_passes", rep.sensorPasses},
                      {"wall_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()}};
-  std::ofstream(fs::path(opts.outDir) / "runs.jsonl", std::ios::app) << line.dump() + "\n" << std::flush;
+  std::ofstream(fs::path(opts.outDir) / "runs.jsonl", std::ios::app) << line.dump(-1, ' ', false, json::error_handler_t::replace) + "\n" << std::flush;
 }
 
 }  // namespace

@@ -7,6 +7,13 @@
 #include <filesystem>
 #include <fstream>
 
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "core/finite_check.h"
+#include "core/photometry.h"
+#include "sim/exr_io.h"
+#include "sim/finite_json.h"
 #include "test_util.h"
 
 namespace camsim {
@@ -108,6 +115,58 @@ TEST(BadInput, HugeFramesAreRefusedBeforeAnythingIsChecked) {
                                          "camera: {distortion: {model: brown_conrady, k1: 0.1}}\n") + limit;
     const std::string err = test::configError(yaml);
     EXPECT_NE(err.find("sensor.resolution_px: a 65536×65536 frame needs about"), std::string::npos) << err;
+  }
+}
+
+}  // namespace camsim
+
+namespace camsim {
+
+TEST(BadInput, AnIrradianceExrWithANanIsRefusedNamingThePixel) {
+  // An irradiance.exr from elsewhere with one NaN: expose refuses it, naming the channel and the
+  // pixel, and writes nothing (the sensor stage itself also refuses non-finite irradiance, for
+  // callers that do not come through a file: requireFinite, below).
+  const fs::path d = test::tempDir("bad", "nan_exr");
+  const char* yaml = "render: {spp: 1}\nsensor: {resolution_px: [16, 12]}\n";
+  write(d / "s.yaml", yaml);
+  const test::Built b = test::build(yaml);
+  IrradianceImage img = test::render(b);
+  ASSERT_EQ(img.bands, 1);  // a scene of flat spectra
+  img.E[static_cast<size_t>(3) * img.width + 5] = std::numeric_limits<float>::quiet_NaN();
+  writeIrradianceExr((d / "nan.exr").string(), img, b.grid, photopicWeights(b.grid), 1);
+  const CliRun r = camsim("expose " + (d / "nan.exr").string() + " " + (d / "s.yaml").string() + " --out " +
+                              (d / "out").string(),
+                          d);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("nan.exr: channel E.b00 holds a negative or non-finite irradiance at pixel (5, 3)"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(d / "out"));
+}
+
+TEST(BadInput, NonFiniteNumbersInMetadataAreFoundWhereTheyAre) {
+  // nlohmann::json writes NaN as null: the check finds it first, with its path.
+  nlohmann::json j = {{"render", {{"spp", 4}, {"error", {1.0, 2.0}}}}, {"sensor", {{"K", 0.4}}}};
+  EXPECT_NO_THROW(requireFiniteJson(j, "metadata.json"));
+  j["render"]["error"][1] = std::numeric_limits<double>::infinity();
+  try {
+    requireFiniteJson(j, "metadata.json");
+    ADD_FAILURE() << "an infinity passed";
+  } catch (const NonFiniteOutputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("metadata.json: render.error[1] is not finite", 0), 0u) << e.what();
+  }
+}
+
+TEST(BadInput, RequireFiniteCountsAndLocatesTheFirstBadValue) {
+  std::vector<float> v(4 * 3 * 2, 1.0f);  // 4×3 px, 2 channels
+  EXPECT_NO_THROW(requireFinite(v, 4, 2, "render", "x", "hint"));
+  v[(1 * 4 + 2) * 2 + 1] = -std::numeric_limits<float>::infinity();
+  v[(2 * 4 + 3) * 2 + 0] = std::numeric_limits<float>::quiet_NaN();
+  try {
+    requireFinite(v, 4, 2, "render", "the focal-plane irradiance", "the hint");
+    ADD_FAILURE();
+  } catch (const NonFiniteOutputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "render: the focal-plane irradiance is not finite in 2 values (first: pixel (2, 1), channel 1 = -inf); the hint");
   }
 }
 

@@ -75,6 +75,7 @@ void parseMaterialsSection(const CNode& n, json& out, SceneDesc& scene, ParseSta
   for (auto it = n.y.begin(); it != n.y.end(); ++it) {
     const std::string name = it->first.Scalar();
     const CNode m = all.child(name);
+    requireUtf8(m, name);
     MapReader r(m, out[name]);
     MaterialDesc md;
     md.name = name;

@@ -61,6 +61,36 @@ double toNumber(const CNode& n) {
   return v;
 }
 
+size_t invalidUtf8At(const std::string& s) {
+  const auto* b = reinterpret_cast<const unsigned char*>(s.data());
+  const size_t n = s.size();
+  for (size_t i = 0; i < n;) {
+    const unsigned char c = b[i];
+    size_t len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    if (len == 0 || i + len > n) return i;
+    for (size_t k = 1; k < len; ++k)
+      if ((b[i + k] >> 6) != 0x2) return i;
+    // Overlong forms, UTF-16 surrogates and code points past U+10FFFF are not UTF-8 either.
+    const unsigned cp = len == 1 ? c
+                        : len == 2 ? ((c & 0x1Fu) << 6) | (b[i + 1] & 0x3Fu)
+                        : len == 3 ? ((c & 0x0Fu) << 12) | ((b[i + 1] & 0x3Fu) << 6) | (b[i + 2] & 0x3Fu)
+                                   : ((c & 0x07u) << 18) | ((b[i + 1] & 0x3Fu) << 12) | ((b[i + 2] & 0x3Fu) << 6) |
+                                         (b[i + 3] & 0x3Fu);
+    if ((len == 2 && cp < 0x80) || (len == 3 && cp < 0x800) || (len == 4 && cp < 0x10000) ||
+        (cp >= 0xD800 && cp <= 0xDFFF) || cp > 0x10FFFF)
+      return i;
+    i += len;
+  }
+  return std::string::npos;
+}
+
+void requireUtf8(const CNode& n, const std::string& s) {
+  const size_t at = invalidUtf8At(s);
+  if (at != std::string::npos)
+    n.fail(fmt::format("not valid UTF-8 (byte {} is 0x{:02X}); names and paths are written to JSON", at,
+                       static_cast<unsigned char>(s[at])));
+}
+
 Range Range::derived(double lo, double hi, bool loOpen, bool hiOpen, const char* why, const char* shown) {
   if (!(lo >= -kLimit && hi <= kLimit && lo <= hi))
     throw std::logic_error(fmt::format("config range [{}, {}] is not bounded", lo, hi));

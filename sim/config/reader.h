@@ -147,6 +147,11 @@ constexpr Range kNoise_e{0.0, 1e6, false, false, "10⁶ e⁻ rms: beyond any ful
 
 /// A finite number within r, or a ConfigError naming the node./// A finite number within r, or a ConfigError naming the node.
 double checkedNumber(const CNode& n, const Range& r);
+/// The byte offset of the first invalid UTF-8 sequence in s, or npos: names go to JSON output.
+size_t invalidUtf8At(const std::string& s);
+/// A ConfigError naming n unless s is valid UTF-8.
+void requireUtf8(const CNode& n, const std::string& s);
+
 /// Notes the range a key was checked against in its context's bounds.
 void recordBound(const CNode& n, const std::string& range, const std::string& why);
 inline void recordBound(const CNode& n, const Range& r) { recordBound(n, r.docText(), r.why); }
@@ -257,6 +262,7 @@ class MapReader {
     if (c.present()) {
       if (!c.y.IsScalar()) c.fail("expected a string, got " + c.text());
       v = c.y.Scalar();
+      requireUtf8(c, v);
     }
     out_[key] = v;
     return v;

@@ -64,6 +64,20 @@ void fileCases(std::vector<Case>& v) {
                                            "[{shape: rectangle, size_m: [1, 1], material: m}]")}},
                  "render scene.yaml --out out", 2, {"materials.m.albedo.image", "it"}, s.setup});
   }
+  // Names that are not UTF-8 (they go to metadata.json): refused when the config is read, not
+  // after the render by the JSON writer.
+  v.push_back({"object_name_not_utf8", "file",
+               {{"scene.yaml", sceneWith("{m: {type: lambert}}", "[{name: b\xFF" "d, shape: sphere, radius_m: 1, material: m}]")}},
+               "render scene.yaml --out out", 2, {"objects.0.name: not valid UTF-8 (byte 1 is 0xFF)"}});
+  v.push_back({"object_name_truncated_utf8", "file",
+               {{"scene.yaml", sceneWith("{m: {type: lambert}}", "[{name: b\xC3" "(d, shape: sphere, radius_m: 1, material: m}]")}},
+               "render scene.yaml --out out", 2, {"objects.0.name: not valid UTF-8 (byte 1 is 0xC3)"}});
+  v.push_back({"material_name_not_utf8", "file",
+               {{"scene.yaml", sceneWith("{m\xFE: {type: lambert}}", "[{shape: sphere, radius_m: 1, material: m}]")}},
+               "render scene.yaml --out out", 2, {"not valid UTF-8 (byte 1 is 0xFE)"}});
+  v.push_back({"light_name_overlong_utf8", "file",
+               {{"scene.yaml", "lights: [{type: point, name: x\xC0\xAF, power_W: 1}]\n"}},
+               "render scene.yaml --out out", 2, {"lights.0.name: not valid UTF-8 (byte 1 is 0xC0)"}});
   // Second documents.
   v.push_back({"config_holds_two_documents", "file", {{"scene.yaml", std::string(kScene) + "---\nrender: {spp: 4}\n"}},
                "render scene.yaml --out out", 2, {"scene.yaml:8:1: a second YAML document"}});

@@ -1,9 +1,11 @@
 #include "sim/pipeline.h"
 
 #include <chrono>
+#include <cctype>
 #include <cmath>
 #include <fmt/format.h>
 #include <fstream>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
@@ -188,11 +190,31 @@ RunSummary runExpose(const Config& cfg, const std::string& exrPath, const RunOpt
       lowerIt->second.empty() || lowerIt->second.size() != upperIt->second.size())
     throw ConfigError(fmt::format("{}: not a camsim irradiance EXR (no camsim.band_lower_nm/upper_nm attributes)", exrPath));
   const int bands = static_cast<int>(lowerIt->second.size());
+  if (bands > 64) throw ConfigError(fmt::format("{}: {} bands; camsim renders at most 64", exrPath, bands));
+  // The band edges: finite, increasing, contiguous, inside the range a render may have.
+  for (int b = 0; b < bands; ++b) {
+    const float lo = lowerIt->second[b], hi = upperIt->second[b];
+    if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi && lo >= 200.0f && hi <= 2500.0f))
+      throw ConfigError(fmt::format("{}: band {} spans {}–{} nm; band edges must be finite, increasing and within "
+                                    "200–2500 nm (camsim.band_lower_nm/upper_nm)",
+                                    exrPath, b, lo, hi));
+    if (b > 0 && std::abs(lo - upperIt->second[b - 1]) > 1e-3f)
+      throw ConfigError(fmt::format("{}: band {} starts at {} nm but band {} ends at {} nm; the bands must be contiguous",
+                                    exrPath, b, lo, b - 1, upperIt->second[b - 1]));
+  }
+  // The layers: the bands, and only what camsim writes beside them.
+  static const std::set<std::string> kKnown = {"Y", "var.E", "depth.Z", "N.X", "N.Y", "N.Z", "id.object", "id.material", "spp"};
+  for (const auto& [name, data] : exr.channels) {
+    (void)data;
+    const bool band = name.size() == 5 && name.rfind("E.b", 0) == 0 && std::isdigit(static_cast<unsigned char>(name[3])) &&
+                      std::isdigit(static_cast<unsigned char>(name[4]));
+    if (band ? std::stoi(name.substr(3)) >= bands : !kKnown.count(name))
+      throw ConfigError(fmt::format("{}: unexpected channel '{}' (the header lists {} bands, E.b00…E.b{:02d})", exrPath,
+                                    name, bands, bands - 1));
+  }
   for (int b = 0; b < bands; ++b)
     if (!exr.channels.count(fmt::format("E.b{:02d}", b)))
       throw ConfigError(fmt::format("{}: channel E.b{:02d} is missing (the header lists {} bands)", exrPath, b, bands));
-  if (exr.channels.count(fmt::format("E.b{:02d}", bands)))
-    throw ConfigError(fmt::format("{}: more E.bNN channels than the {} bands its header lists", exrPath, bands));
   const int expectW = cfg.pixels.hasRoi() ? cfg.pixels.roiWidth : cfg.pixels.width;
   const int expectH = cfg.pixels.hasRoi() ? cfg.pixels.roiHeight : cfg.pixels.height;
   if (exr.width != expectW || exr.height != expectH)

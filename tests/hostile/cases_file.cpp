@@ -1,6 +1,8 @@
 // Files that are not what they claim: folders, FIFOs, devices, links to them, second YAML
 // documents, EXR headers that claim huge images, textures with NaN texels. Each is refused with
 // the file (and the key that named it) before anything is written; none blocks or fills memory.
+#include <iterator>
+
 #include "hostile_case.h"
 
 namespace camsim::hostile {
@@ -92,6 +94,36 @@ void fileCases(std::vector<Case>& v) {
                {{"scene.yaml", sceneWith("{m: {type: lambert}}", "[{shape: mesh, file: m.obj, material: m}]")},
                 {"m.obj", "mtllib it\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"}},
                "render scene.yaml --out out", 2, {"objects.0.file", "m.obj", "no faces"}, "mkfifo it"});
+  // Irradiance EXRs for expose whose band edges or layers are wrong (camsim_exr_forge writes them
+  // from a real 8×8, 16-band render). A band edge of +inf used to crash the preview's D65 lookup.
+  const std::string render8 = "{camsim} render --out r --set sensor.resolution_px=[8,8] --set render.spp=1 >/dev/null 2>&1 && ";
+  const std::string expose8 = "expose x.exr --out out --set sensor.resolution_px=[8,8]";
+  const std::pair<const char*, std::vector<std::string>> forged[] = {
+      {"--floats camsim.band_lower_nm=380 --floats camsim.band_upper_nm=inf", {"band 0 spans 380–inf nm", "finite, increasing"}},
+      {"--floats camsim.band_lower_nm=nan --floats camsim.band_upper_nm=730", {"band 0 spans nan–730 nm"}},
+      {"--floats camsim.band_lower_nm=730 --floats camsim.band_upper_nm=380", {"band 0 spans 730–380 nm"}},
+      {"--floats camsim.band_lower_nm=100 --floats camsim.band_upper_nm=150", {"band 0 spans 100–150 nm", "200–2500 nm"}},
+      {"--floats camsim.band_lower_nm=380,500 --floats camsim.band_upper_nm=450,730", {"band 1 starts at 500 nm but band 0 ends at 450 nm"}},
+      {"--floats camsim.band_lower_nm=380,400 --floats camsim.band_upper_nm=400,500,730", {"not a camsim irradiance EXR"}},
+      {"--drop E.b05", {"channel E.b05 is missing"}},
+      {"--add foo", {"unexpected channel 'foo'"}},
+      {"--add E.b16", {"unexpected channel 'E.b16'"}},
+      {"--nan E.b03", {"channel E.b03 holds a negative or non-finite irradiance at pixel (0, 0)"}},
+      {"--drop E.b00", {"channel E.b00 is missing"}},
+  };
+  const char* forgedNames[] = {"expose_band_edge_infinite", "expose_band_edge_nan", "expose_band_edges_decreasing",
+                               "expose_band_edges_outside_the_tables", "expose_band_edges_with_a_gap",
+                               "expose_band_edge_counts_differ", "expose_band_layer_missing", "expose_extra_layer",
+                               "expose_extra_band_layer", "expose_nan_irradiance", "expose_first_band_missing"};
+  for (size_t i = 0; i < std::size(forged); ++i) {
+    std::vector<std::string> expect = {"x.exr: "};
+    expect.insert(expect.end(), forged[i].second.begin(), forged[i].second.end());
+    v.push_back({forgedNames[i], "file", {}, expose8, 2, expect,
+                 render8 + "{forge} r/irradiance.exr x.exr " + forged[i].first + " && rm -r r"});
+  }
+  v.push_back({"expose_an_electrons_exr", "file", {}, expose8, 2, {"x.exr: not a camsim irradiance EXR"},
+               "{camsim} render --out r --set sensor.resolution_px=[8,8] --set render.spp=1 --set output.electrons_exr=true "
+               ">/dev/null 2>&1 && mv r/electrons.exr x.exr && rm -r r"});
   // An EXR whose header claims 30000 × 30000 px: refused from the header, before allocating.
   v.push_back({"expose_exr_header_claims_a_huge_image", "file", {}, "expose big.exr --out out", 2,
                {"big.exr: cannot read the irradiance EXR", "30000x30000 px", "render.memory_limit_MiB"},

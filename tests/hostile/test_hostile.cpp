@@ -53,10 +53,11 @@ std::vector<std::string> listing(const fs::path& d) {
   return out;
 }
 
-// Replaces every {d} in s by the case's folder and {camsim} by the command.
+// Replaces every {d} in s by the case's folder, {camsim} by the command, {forge} by camsim_exr_forge.
 std::string expand(std::string s, const fs::path& d) {
   for (size_t p; (p = s.find("{d}")) != std::string::npos;) s.replace(p, 3, d.string());
   for (size_t p; (p = s.find("{camsim}")) != std::string::npos;) s.replace(p, 8, CAMSIM_EXE);
+  for (size_t p; (p = s.find("{forge}")) != std::string::npos;) s.replace(p, 7, CAMSIM_EXR_FORGE);
   return s;
 }
 

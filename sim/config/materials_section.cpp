@@ -1,6 +1,8 @@
 // The config's materials: Lambert, normalised Phong and emissive, with their textures.
 #include "sim/config/sections.h"
 
+#include "core/image_header.h"
+#include "core/input_file.h"
 #include "core/units.h"
 #include "scene/material.h"
 #include "scene/texture.h"
@@ -11,7 +13,7 @@ namespace camsim::config {
 namespace {
 
 /// A reflectance: a spectrum, {checker: {...}} or {image: {...}}.
-TextureDesc parseTexture(const CNode& n, json& out) {
+TextureDesc parseTexture(const CNode& n, json& out, double memoryLimit_MiB) {
   TextureDesc t;
   if (n.y.IsMap() && (n.y["checker"].IsDefined() || n.y["image"].IsDefined() || n.y["slanted_edge"].IsDefined() ||
                       n.y["siemens_star"].IsDefined() || n.y["colour_chart"].IsDefined())) {
@@ -54,6 +56,20 @@ TextureDesc parseTexture(const CNode& n, json& out) {
       const CNode f = c.child("file");
       if (!f.present()) f.fail("required key is missing");
       t.imagePath = resolvePath(f, c.string("file", ""));
+      // The size from the header, before a decoder allocates it: decoded 8- to 32-bit channels,
+      // the float copy and the texture's own RGB, about 40 bytes a texel.
+      ImageHeader h;
+      try {
+        h = readImageHeader(t.imagePath);
+      } catch (const InputFileError& e) {
+        f.fail(e.what());
+      }
+      if (h.width < 1 || h.height < 1 || h.width > 65536 || h.height > 65536)
+        f.fail(fmt::format("the {} header says {}×{} px; a texture is 1 to 65536 px on a side", h.format, h.width, h.height));
+      const double mib = static_cast<double>(h.width) * static_cast<double>(h.height) * 40.0 / 1048576.0;
+      if (mib > memoryLimit_MiB)
+        f.fail(fmt::format("a {}×{} texture needs about {:.0f} MiB to decode, more than render.memory_limit_MiB = {:g}",
+                           h.width, h.height, mib, memoryLimit_MiB));
       t.imageSrgb = c.choice("encoding", "srgb", {"srgb", "linear"}) == "srgb";
       c.finish();
     }
@@ -83,7 +99,7 @@ void parseMaterialsSection(const CNode& n, json& out, SceneDesc& scene, ParseSta
     if (type == "lambert" || type == "phong") {
       md.type = type == "lambert" ? MaterialDesc::Type::Lambert : MaterialDesc::Type::Phong;
       const CNode a = r.child("albedo");
-      if (a.present()) md.albedo = parseTexture(a, out[name]["albedo"]);
+      if (a.present()) md.albedo = parseTexture(a, out[name]["albedo"], st.memoryLimit_MiB);
       else out[name]["albedo"] = spectrumJson(md.albedo.value);
       if (md.type == MaterialDesc::Type::Phong) {
         const CNode s = r.child("specular");

@@ -18,7 +18,8 @@ struct ParseState {
   Context& ctx;
   std::map<std::string, int> materialIndex;
   std::optional<CNode> principalPoint, distortion, roi, noiseBudget, resolution, diffraction;
-  double workingFNumber = 0.0;  ///< N(1+m), for the diffraction kernel's size
+  double workingFNumber = 0.0;
+  double memoryLimit_MiB = 8192.0;  ///< render.memory_limit_MiB, for image textures  ///< N(1+m), for the diffraction kernel's size
 };
 
 void parseRenderSection(const CNode& n, json& out, RenderDesc& d, ParseState& st);

@@ -1,6 +1,7 @@
 // Files that are not what they claim: folders, FIFOs, devices, links to them, second YAML
 // documents, EXR headers that claim huge images, textures with NaN texels. Each is refused with
 // the file (and the key that named it) before anything is written; none blocks or fills memory.
+#include <cstdint>
 #include <iterator>
 
 #include "hostile_case.h"
@@ -80,6 +81,28 @@ void fileCases(std::vector<Case>& v) {
   v.push_back({"light_name_overlong_utf8", "file",
                {{"scene.yaml", "lights: [{type: point, name: x\xC0\xAF, power_W: 1}]\n"}},
                "render scene.yaml --out out", 2, {"lights.0.name: not valid UTF-8 (byte 1 is 0xC0)"}});
+  // Image textures whose header claims more than memory allows, or no format camsim reads: the
+  // size comes from the header, before OpenCV decodes (and allocates) anything.
+  const auto png = [](uint32_t w, uint32_t h) {
+    std::string s("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR", 16);
+    for (uint32_t v : {w, h})
+      for (int k = 3; k >= 0; --k) s += static_cast<char>((v >> (8 * k)) & 0xFF);
+    return s + std::string("\x08\x02\0\0\0\0\0\0\0", 9) + std::string(200, 'x');
+  };
+  const std::string texScene = sceneWith("{m: {type: lambert, albedo: {image: {file: t.png}}}}",
+                                         "[{shape: rectangle, size_m: [1, 1], material: m}]");
+  v.push_back({"texture_header_claims_8000_squared", "file", {{"scene.yaml", texScene}, {"t.png", png(8000, 8000)}},
+               "render scene.yaml --out out --set render.memory_limit_MiB=512", 2,
+               {"materials.m.albedo.image.file: ", "a 8000×8000 texture needs about 2441 MiB to decode", "render.memory_limit_MiB = 512"}});
+  v.push_back({"texture_header_claims_100000_squared", "file", {{"scene.yaml", texScene}, {"t.png", png(100000, 100000)}},
+               "render scene.yaml --out out", 2, {"materials.m.albedo.image.file: ", "the PNG header says 100000×100000 px"}});
+  v.push_back({"texture_header_claims_zero_width", "file", {{"scene.yaml", texScene}, {"t.png", png(0, 10)}},
+               "render scene.yaml --out out", 2, {"materials.m.albedo.image.file: ", "the PNG header says 0×10 px"}});
+  v.push_back({"texture_is_a_gif", "file", {{"scene.yaml", texScene}, {"t.png", "GIF89a" + std::string(100, '\0')}},
+               "render scene.yaml --out out", 2, {"materials.m.albedo.image.file: ", "not a format camsim reads"}});
+  v.push_back({"texture_jpeg_without_a_frame_header", "file",
+               {{"scene.yaml", texScene}, {"t.png", std::string("\xFF\xD8\xFF\xE0\0\x10JFIF", 10) + std::string(64, '\0')}},
+               "render scene.yaml --out out", 2, {"materials.m.albedo.image.file: ", "a damaged JPEG header"}});
   // Second documents.
   v.push_back({"config_holds_two_documents", "file", {{"scene.yaml", std::string(kScene) + "---\nrender: {spp: 4}\n"}},
                "render scene.yaml --out out", 2, {"scene.yaml:8:1: a second YAML document"}});

@@ -11,14 +11,17 @@
 namespace camsim {
 
 MeshData loadObjMesh(const std::string& path, const TransformDesc& transform) {
+  // Read here, bounded; parsed from memory with no material text, so an `mtllib` line opens no
+  // file (camsim's materials come from the config).
+  return parseObjMesh(readInputFile(path, kMaxMeshFileBytes, "mesh"), path, transform);
+}
+
+MeshData parseObjMesh(const std::string& text, const std::string& path, const TransformDesc& transform) {
   tinyobj::ObjReaderConfig cfg;
   cfg.triangulate = true;
   cfg.vertex_color = false;
   cfg.mtl_search_path = "";
   tinyobj::ObjReader reader;
-  // Read here, bounded; parsed from memory with no material text, so an `mtllib` line opens no
-  // file (camsim's materials come from the config).
-  const std::string text = readInputFile(path, kMaxMeshFileBytes, "mesh");
   if (!reader.ParseFromString(text, "", cfg)) {
     std::string why = reader.Error();
     while (!why.empty() && (why.back() == '\n' || why.back() == '\r')) why.pop_back();

@@ -38,6 +38,8 @@ struct MeshData {
 
 /// Loads an OBJ (tinyobjloader), applying the object's transform; throws on failure.
 MeshData loadObjMesh(const std::string& path, const TransformDesc& transform);
+/// The same from the OBJ text itself (`name` for messages); no file is opened, `mtllib` included.
+MeshData parseObjMesh(const std::string& text, const std::string& name, const TransformDesc& transform);
 
 class Scene {
  public:

@@ -166,23 +166,14 @@ RunSummary runRender(const Config& cfg, const RunOptions& opts) {
   return s;
 }
 
-RunSummary runExpose(const Config& cfg, const std::string& exrPath, const RunOptions& opts) {
-  const auto t0 = std::chrono::steady_clock::now();
-  json meta;
-  meta["camsim_version"] = CAMSIM_VERSION;
-  meta["config_source"] = cfg.source;
-  meta["irradiance_source"] = exrPath;
-  json& stages = meta["stages"] = json::array();
-  StageClock clock(stages);
-  clock.add("config", opts.configSeconds);
+IrradianceInput readIrradianceInput(const Config& cfg, const std::string& exrPath) {
+  IrradianceInput in;
   ExrChannels exr;
-  clock.run("read_exr", [&] {
-    try {
-      exr = readExr(exrPath, cfg.render.memoryLimit_MiB);
-    } catch (const std::exception& e) {
-      throw ConfigError(fmt::format("{}: cannot read the irradiance EXR: {}", exrPath, e.what()));
-    }
-  });
+  try {
+    exr = readExr(exrPath, cfg.render.memoryLimit_MiB);
+  } catch (const std::exception& e) {
+    throw ConfigError(fmt::format("{}: cannot read the irradiance EXR: {}", exrPath, e.what()));
+  }
   // The EXR must be one of ours and fit the configured sensor.
   const auto lowerIt = exr.floatVectorAttributes.find("camsim.band_lower_nm");
   const auto upperIt = exr.floatVectorAttributes.find("camsim.band_upper_nm");
@@ -220,13 +211,14 @@ RunSummary runExpose(const Config& cfg, const std::string& exrPath, const RunOpt
   if (exr.width != expectW || exr.height != expectH)
     throw ConfigError(fmt::format("{}: the image is {}x{} px but sensor.{} is [{}, {}]", exrPath, exr.width, exr.height,
                                   cfg.pixels.hasRoi() ? "roi_px size" : "resolution_px", expectW, expectH));
-  const WavelengthGrid grid(lowerIt->second.front(), upperIt->second.back(), bands);
+  in.grid = WavelengthGrid(lowerIt->second.front(), upperIt->second.back(), bands);
+  const WavelengthGrid& grid = in.grid;
   for (int b = 0; b < bands; ++b)
     if (std::abs(grid.lower_nm(b) - lowerIt->second[b]) > 1e-3 || std::abs(grid.upper_nm(b) - upperIt->second[b]) > 1e-3)
       throw ConfigError(fmt::format("{}: the bands are not an even split of {}–{} nm", exrPath,
                                     lowerIt->second.front(), upperIt->second.back()));
   const size_t n = static_cast<size_t>(exr.width) * exr.height;
-  IrradianceImage image;
+  IrradianceImage& image = in.image;
   image.width = exr.width;
   image.height = exr.height;
   image.bands = bands;
@@ -241,6 +233,25 @@ RunSummary runExpose(const Config& cfg, const std::string& exrPath, const RunOpt
       E[p * bands + b] = ch[p];
     }
   }
+  in.lower_nm = lowerIt->second;
+  in.upper_nm = upperIt->second;
+  return in;
+}
+
+RunSummary runExpose(const Config& cfg, const std::string& exrPath, const RunOptions& opts) {
+  const auto t0 = std::chrono::steady_clock::now();
+  json meta;
+  meta["camsim_version"] = CAMSIM_VERSION;
+  meta["config_source"] = cfg.source;
+  meta["irradiance_source"] = exrPath;
+  json& stages = meta["stages"] = json::array();
+  StageClock clock(stages);
+  clock.add("config", opts.configSeconds);
+  IrradianceInput in;
+  clock.run("read_exr", [&] { in = readIrradianceInput(cfg, exrPath); });
+  const IrradianceImage& image = in.image;
+  const WavelengthGrid& grid = in.grid;
+  const int bands = image.bands;
   std::unique_ptr<OutputDir> outPtr = openOutputFolder(opts.outDir);
   OutputDir& out = *outPtr;
   json outputs = json::array();
@@ -249,13 +260,13 @@ RunSummary runExpose(const Config& cfg, const std::string& exrPath, const RunOpt
   runSensorStage(sensorCfg, image, grid, opts.threads, out, clock, meta, outputs);
   outputs.push_back("metadata.json");
   meta["resolved_config"] = *cfg.resolved;
-  meta["wavelength_grid"] = {{"bands", bands}, {"lower_nm", lowerIt->second}, {"upper_nm", upperIt->second},
+  meta["wavelength_grid"] = {{"bands", bands}, {"lower_nm", in.lower_nm}, {"upper_nm", in.upper_nm},
                              {"reason", "from the irradiance EXR"}};
   meta["outputs"] = outputs;
   finishRun(meta, clock, out, opts, t0);
   RunSummary s;
-  s.width = exr.width;
-  s.height = exr.height;
+  s.width = image.width;
+  s.height = image.height;
   s.bands = bands;
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   s.outDir = out.dir();

@@ -4,7 +4,10 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
+#include "core/irradiance_image.h"
+#include "core/spectrum.h"
 #include "sim/config.h"
 
 namespace camsim {
@@ -28,6 +31,16 @@ struct RunSummary {
 /// Runs the render job (scene → optics → sensor unless sensor.enabled is false); throws
 /// ConfigError for user errors and writes nothing then.
 RunSummary runRender(const Config& cfg, const RunOptions& opts);
+
+/// \brief A saved irradiance.exr, validated for the config's sensor: its bands (finite,
+/// increasing, contiguous edges), its layers and its size.
+struct IrradianceInput {
+  IrradianceImage image;
+  WavelengthGrid grid;
+  std::vector<float> lower_nm, upper_nm;
+};
+/// Reads and validates `exrPath`; every problem is a ConfigError naming the file.
+IrradianceInput readIrradianceInput(const Config& cfg, const std::string& exrPath);
 
 /// Runs only the sensor stage on a saved irradiance.exr (the irradiance seam): the config's
 /// sensor section and seeds apply; its size and bands must match the EXR.

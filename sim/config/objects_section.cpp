@@ -1,6 +1,9 @@
 // The config's objects: spheres, rectangles, boxes and OBJ meshes, each with a material and a transform.
 #include "sim/config/sections.h"
 
+#include <algorithm>
+#include <glm/common.hpp>
+
 #include "sim/config/values.h"
 
 namespace camsim::config {
@@ -39,6 +42,20 @@ void parseObjectsSection(const CNode& n, json& out, SceneDesc& scene, ParseState
       const CNode f = r.child("file");
       if (!f.present()) f.fail("required key is missing: the OBJ file");
       s.meshPath = resolvePath(f, r.string("file", ""));
+    }
+    // The scaled shape must stay where single precision resolves it (kCoordinate_m): a size and
+    // a scale each within bounds can still multiply past it. (A mesh's extent is its file's.)
+    if (s.type != ShapeDesc::Type::Mesh) {
+      const double size = s.type == ShapeDesc::Type::Sphere ? 2.0 * s.radius_m
+                          : s.type == ShapeDesc::Type::Rectangle ? std::max(s.size_m.x, s.size_m.y)
+                                                                 : std::max({s.boxSize_m.x, s.boxSize_m.y, s.boxSize_m.z});
+      const glm::dvec3 t = glm::abs(s.transform.translate_m);
+      const double reach = std::max({t.x, t.y, t.z}) +
+                           size * std::max({s.transform.scale.x, s.transform.scale.y, s.transform.scale.z});
+      if (reach > kCoordinate_m.hi)
+        r.child("transform").fail(fmt::format("the scaled shape reaches {:.3g} m from the origin, beyond the {:g} m "
+                                              "single precision resolves (6 cm there)",
+                                              reach, kCoordinate_m.hi));
     }
     r.finish();
     scene.shapes.push_back(std::move(s));

@@ -2,23 +2,63 @@
 
 #include "core/input_file.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace camsim::config {
 
+namespace {
+
+// A YAML document marker: "---" or "..." at column 0, alone or followed by a space.
+bool isMarker(const std::string& line, const char* m) {
+  return line.compare(0, 3, m) == 0 && (line.size() == 3 || line[3] == ' ' || line[3] == '\t' || line[3] == '\r');
+}
+bool isBlankOrComment(const std::string& line) {
+  const size_t p = line.find_first_not_of(" \t\r");
+  return p == std::string::npos || line[p] == '#';
+}
+
+}  // namespace
+
 YAML::Node loadYamlDocument(const std::string& text, const std::string& name) {
-  std::vector<YAML::Node> docs;
+  YAML::Node root;
   try {
-    docs = YAML::LoadAll(text);
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw ConfigError(fmt::format("{}:{}:{}: YAML syntax error: {}", name, e.mark.line + 1, e.mark.column + 1, e.msg));
   }
-  if (docs.size() > 1) {
-    const YAML::Mark m = docs[1].Mark();
-    throw ConfigError(fmt::format("{}:{}:{}: a second YAML document (after '---'): a file holds one", name,
-                                  m.is_null() ? 1 : m.line + 1, m.is_null() ? 1 : m.column + 1));
+  // A second document: found by its markers (at column 0 they end any scalar, so the text shows
+  // them), not with YAML::LoadAll, which loops without end on some malformed input (yaml-cpp
+  // 0.7; found by fuzz_config).
+  bool content = false, ended = false;
+  int line = 0, firstContent = 0;
+  for (size_t p = 0; p <= text.size(); ++line) {
+    const size_t e = std::min(text.find('\n', p), text.size());
+    const std::string l = text.substr(p, e - p);
+    p = e + 1;
+    if (isMarker(l, "---")) {
+      if (content || ended) throw ConfigError(fmt::format("{}:{}:1: a second YAML document (after '---'): a file holds one", name, line + 1));
+      content = true;  // an explicit start of the first document
+      const std::string rest = l.substr(3);
+      if (isBlankOrComment(rest)) content = false;
+      continue;
+    }
+    if (isMarker(l, "...")) {
+      ended = true;
+      continue;
+    }
+    if (l.rfind('%', 0) == 0 && !content) continue;  // a directive
+    if (isBlankOrComment(l)) continue;
+    if (ended) throw ConfigError(fmt::format("{}:{}:1: a second YAML document (after '...'): a file holds one", name, line + 1));
+    if (!content && firstContent == 0) firstContent = line + 1;
+    content = true;
   }
-  return docs.empty() ? YAML::Node(YAML::NodeType::Null) : docs[0];
+  // yaml-cpp reads some malformed text (a line starting with ", 1]") as an empty document:
+  // text that is there but gave nothing is an error, not an empty config.
+  if (firstContent > 0 && (!root.IsDefined() || root.IsNull()))
+    throw ConfigError(fmt::format("{}:{}:1: YAML syntax error: the text parses to nothing (not a map of keys)", name,
+                                  firstContent));
+  return root.IsDefined() ? root : YAML::Node(YAML::NodeType::Null);
 }
 
 std::string readConfigText(const std::string& path, const std::string& what) {

@@ -103,14 +103,19 @@ void fileCases(std::vector<Case>& v) {
   v.push_back({"texture_jpeg_without_a_frame_header", "file",
                {{"scene.yaml", texScene}, {"t.png", std::string("\xFF\xD8\xFF\xE0\0\x10JFIF", 10) + std::string(64, '\0')}},
                "render scene.yaml --out out", 2, {"materials.m.albedo.image.file: ", "a damaged JPEG header"}});
+  // Text yaml-cpp reads as an empty document (found by fuzz_config): an error, not an empty scene.
+  v.push_back({"config_that_parses_to_nothing", "file", {{"scene.yaml", ", 1], focal_length_mm: 1}\nsensor: {a: 1}\n"}},
+               "render scene.yaml --out out", 2, {"scene.yaml:1:1: YAML syntax error: the text parses to nothing"}});
+  v.push_back({"config_second_document_after_an_end_marker", "file", {{"scene.yaml", std::string(kScene) + "...\nrender: {spp: 2}\n"}},
+               "render scene.yaml --out out", 2, {"scene.yaml:8:1: a second YAML document (after '...')"}});
   // Second documents.
   v.push_back({"config_holds_two_documents", "file", {{"scene.yaml", std::string(kScene) + "---\nrender: {spp: 4}\n"}},
-               "render scene.yaml --out out", 2, {"scene.yaml:8:1: a second YAML document"}});
+               "render scene.yaml --out out", 2, {"scene.yaml:7:1: a second YAML document"}});
   v.push_back({"config_holds_an_empty_second_document", "file", {{"scene.yaml", std::string(kScene) + "---\n---\n"}},
                "render scene.yaml --out out", 2, {"scene.yaml:", "a second YAML document"}});
   v.push_back({"preset_holds_two_documents", "file",
                {{"scene.yaml", "sensor: {preset: p.yaml}\n"}, {"p.yaml", "sensor: {adc_bits: 10}\n---\nsensor: {adc_bits: 12}\n"}},
-               "render scene.yaml --out out", 2, {"p.yaml:3:1: a second YAML document"}});
+               "render scene.yaml --out out", 2, {"p.yaml:2:1: a second YAML document"}});
   // An OBJ's mtllib names a FIFO: camsim reads no MTL file, so it neither blocks nor fails on
   // it; a mesh with no faces is still refused, naming the mesh.
   v.push_back({"mesh_mtllib_is_a_fifo", "file",

@@ -37,6 +37,7 @@ void overflowCases(std::vector<Case>& v) {
       {"sphere_radius_tiny", "objects.0.radius_m=1e-300", "out of range"},
       {"object_translated_far", "objects.0.transform.translate_m=[1e20,0,0]", "out of range"},
       {"object_scale_huge", "objects.0.transform.scale=1e300", "out of range"},
+      {"object_scaled_past_the_bounds", "objects.0.transform={scale: 1000000, translate_m: [900000, 0, 0]}", "the scaled shape reaches"},
       {"object_rotation_huge", "objects.0.transform.rotate_deg=[1e300,0,0]", "out of range"},
       {"sensor_size_overflows", "sensor={resolution_px: [16, 12], sensor_size_mm: [1e308, 1e308]}", "out of range"},
       {"pixel_pitch_huge", "sensor.pixel_pitch_um=1e300", "out of range"},

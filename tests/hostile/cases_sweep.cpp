@@ -33,9 +33,9 @@ void sweepCases(std::vector<Case>& v) {
                "sweep sweep.yaml --out out", 2, {"base: ", "is not a config"}});
   v.push_back({"base_holds_two_documents", "sweep",
                {{"b.yaml", "render: {spp: 1}\n---\nrender: {spp: 2}\n"}, {"sweep.yaml", std::string("base: b.yaml\n") + kAxis}},
-               "sweep sweep.yaml --out out", 2, {"b.yaml:3:1: a second YAML document"}});
+               "sweep sweep.yaml --out out", 2, {"b.yaml:2:1: a second YAML document"}});
   // The sweep file itself.
-  v.push_back(sweep("sweep_file_holds_two_documents", base + kAxis + "---\n" + kAxis, {"sweep.yaml:4:1: a second YAML document"}));
+  v.push_back(sweep("sweep_file_holds_two_documents", base + kAxis + "---\n" + kAxis, {"sweep.yaml:3:1: a second YAML document"}));
   v.push_back({"sweep_file_is_a_folder", "sweep", {{"d/x", ""}}, "sweep d --out out", 2, {"d:1:1: ", "is a folder"}});
   v.push_back({"sweep_file_is_a_fifo", "sweep", {}, "sweep pipe --out out", 2, {"pipe:1:1: ", "a FIFO"}, "mkfifo pipe"});
   v.push_back({"sweep_file_is_dev_zero", "sweep", {}, "sweep /dev/zero --out out", 2, {"/dev/zero:1:1: ", "a character device"}});

@@ -31,9 +31,16 @@ MeshData parseObjMesh(const std::string& text, const std::string& path, const Tr
   const Affine xf = Affine::from(transform);
   MeshData m;
   bool haveNormals = !a.normals.empty();
+  // Every index the faces name must exist (tinyobjloader does not check them): a normal or
+  // texture index past the end was read out of bounds (found by fuzz_obj).
   for (const auto& shape : reader.GetShapes())
-    for (const auto& idx : shape.mesh.indices)
+    for (const auto& idx : shape.mesh.indices) {
       if (idx.normal_index < 0) haveNormals = false;
+      if (idx.normal_index >= 0 && 3 * static_cast<size_t>(idx.normal_index) + 2 >= a.normals.size())
+        throw std::runtime_error("mesh '" + path + "': normal index out of range");
+      if (idx.texcoord_index >= 0 && 2 * static_cast<size_t>(idx.texcoord_index) + 1 >= a.texcoords.size())
+        throw std::runtime_error("mesh '" + path + "': texture coordinate index out of range");
+    }
 
   // One vertex per face corner: keeps mixed position/normal/uv indices simple. Corners that
   // share a position get bit-identical coordinates, so the mesh stays watertight.

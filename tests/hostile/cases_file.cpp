@@ -3,6 +3,7 @@
 // the file (and the key that named it) before anything is written; none blocks or fills memory.
 #include <cstdint>
 #include <iterator>
+#include <tuple>
 
 #include "hostile_case.h"
 
@@ -108,6 +109,14 @@ void fileCases(std::vector<Case>& v) {
                "render scene.yaml --out out", 2, {"scene.yaml:1:1: YAML syntax error: the text parses to nothing"}});
   v.push_back({"config_second_document_after_an_end_marker", "file", {{"scene.yaml", std::string(kScene) + "...\nrender: {spp: 2}\n"}},
                "render scene.yaml --out out", 2, {"scene.yaml:8:1: a second YAML document (after '...')"}});
+  // Face indices past the lists (found by fuzz_obj: the normal was read out of bounds).
+  for (const auto& [name, obj, why] : std::vector<std::tuple<const char*, const char*, const char*>>{
+           {"mesh_normal_index_out_of_range", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//2 2//1 3//1\n", "normal index out of range"},
+           {"mesh_texcoord_index_out_of_range", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/5 3/1\n", "texture coordinate index out of range"},
+           {"mesh_vertex_index_out_of_range", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", "index out of range"}})
+    v.push_back({name, "file",
+                 {{"scene.yaml", sceneWith("{m: {type: lambert}}", "[{shape: mesh, file: m.obj, material: m}]")}, {"m.obj", obj}},
+                 "render scene.yaml --out out", 2, {"objects.0.file", "m.obj", why}});
   // Second documents.
   v.push_back({"config_holds_two_documents", "file", {{"scene.yaml", std::string(kScene) + "---\nrender: {spp: 4}\n"}},
                "render scene.yaml --out out", 2, {"scene.yaml:7:1: a second YAML document"}});

@@ -114,8 +114,9 @@ TEST_P(Hostile, RefusedWithOneLineNamingTheCauseAndNothingWritten) {
 INSTANTIATE_TEST_SUITE_P(Cases, Hostile, ::testing::ValuesIn(allCases()),
                          [](const ::testing::TestParamInfo<Case>& i) { return std::string(i.param.name); });
 
-TEST(HostileCases, NamesAreUniqueAndEveryCategoryHasCases) {
+TEST(HostileCases, AtLeast120WithUniqueNamesAcrossEveryCategory) {
   const std::vector<Case> v = allCases();
+  EXPECT_GE(v.size(), 120u);
   std::vector<std::string> names;
   for (const auto& c : v) names.push_back(c.name);
   std::sort(names.begin(), names.end());

@@ -46,6 +46,15 @@ namespace {
   throw ConfigError(fmt::format("{}:{}:{}: {}: {}", file, m.line + 1, m.column + 1, path, msg));
 }
 
+// A map's child, or an undefined node when it is absent (or the node is no map). yaml-cpp's const
+// operator[] returns a node that throws when asked its type (found by fuzz_sweep).
+YAML::Node child(const YAML::Node& map, const std::string& key) {
+  if (map.IsMap())
+    for (auto it = map.begin(); it != map.end(); ++it)
+      if (it->first.IsScalar() && it->first.Scalar() == key) return it->second;
+  return YAML::Node(YAML::NodeType::Undefined);
+}
+
 std::string canonical(std::vector<Assignment> a) {
   std::sort(a.begin(), a.end());
   std::string s;
@@ -60,7 +69,7 @@ std::string scalarText(const YAML::Node& n) {
 }
 
 double number(const std::string& file, const YAML::Node& axis, const std::string& path, const char* key) {
-  const YAML::Node n = axis[key];
+  const YAML::Node n = child(axis, key);
   if (!n.IsDefined()) fail(file, axis, path, fmt::format("required key '{}' is missing", key));
   try {
     const double v = n.as<double>();
@@ -72,7 +81,7 @@ double number(const std::string& file, const YAML::Node& axis, const std::string
 }
 
 std::string keyOf(const std::string& file, const YAML::Node& axis, const std::string& path) {
-  const YAML::Node k = axis["key"];
+  const YAML::Node k = child(axis, "key");
   if (!k.IsDefined() || !k.IsScalar()) fail(file, axis, path, "required key 'key' (a dotted config path) is missing");
   return k.Scalar();
 }
@@ -85,15 +94,16 @@ std::vector<std::vector<Assignment>> expandAxis(const std::string& file, const Y
     if (std::find_if(std::begin(known), std::end(known), [&](const char* k) { return it->first.Scalar() == k; }) == std::end(known))
       fail(file, it->first, path + "." + it->first.Scalar(), "unknown key");
   }
-  const std::string kind = axis["kind"].IsDefined() ? axis["kind"].Scalar() : "grid";
+  const std::string kind = child(axis, "kind").IsDefined() ? child(axis, "kind").Scalar() : "grid";
+  if (child(axis, "kind").IsDefined() && !child(axis, "kind").IsScalar()) fail(file, axis, path + ".kind", "expected a string");
   std::vector<std::vector<Assignment>> out;
   if (kind == "grid") {
     const std::string key = keyOf(file, axis, path);
-    const YAML::Node v = axis["values"];
+    const YAML::Node v = child(axis, "values");
     if (!v.IsSequence() || v.size() == 0) fail(file, axis, path + ".values", "expected a non-empty list");
     for (const auto& e : v) out.push_back({{key, scalarText(e)}});
   } else if (kind == "zip") {
-    const YAML::Node keys = axis["keys"], values = axis["values"];
+    const YAML::Node keys = child(axis, "keys"), values = child(axis, "values");
     if (!keys.IsSequence() || keys.size() == 0) fail(file, axis, path + ".keys", "expected a list of dotted config paths");
     if (!values.IsSequence() || values.size() == 0) fail(file, axis, path + ".values", "expected a list of rows");
     for (size_t i = 0; i < values.size(); ++i) {
@@ -108,7 +118,7 @@ std::vector<std::vector<Assignment>> expandAxis(const std::string& file, const Y
     const std::string key = keyOf(file, axis, path);
     const double from = number(file, axis, path, "from"), to = number(file, axis, path, "to");
     const double countD = number(file, axis, path, "count");
-    if (countD < 1 || countD > 1e6 || countD != std::floor(countD)) fail(file, axis["count"], path + ".count", "expected an integer in [1, 1e6]");
+    if (countD < 1 || countD > 1e6 || countD != std::floor(countD)) fail(file, child(axis, "count"), path + ".count", "expected an integer in [1, 1e6]");
     const int count = static_cast<int>(countD);
     if (kind == "logspace" && !(from > 0 && to > 0)) fail(file, axis, path, "logspace needs from > 0 and to > 0");
     uint64_t seed = 1;
@@ -127,14 +137,25 @@ std::vector<std::vector<Assignment>> expandAxis(const std::string& file, const Y
       out.push_back({{key, kind == "logspace" ? fmt::format("{:.12g}", v) : fmt::format("{:.17g}", v)}});
     }
   } else {
-    fail(file, axis["kind"], path + ".kind", fmt::format("'{}' is not one of: grid, zip, linspace, logspace, random", kind));
+    fail(file, child(axis, "kind"), path + ".kind", fmt::format("'{}' is not one of: grid, zip, linspace, logspace, random", kind));
   }
   return out;
 }
 
 }  // namespace
 
+static Sweep parseSweepFileUnguarded(const std::string& path);
+
 Sweep parseSweepFile(const std::string& path) {
+  // Every YAML exception a malformed file can raise is the user's error, naming the file.
+  try {
+    return parseSweepFileUnguarded(path);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(fmt::format("{}:{}:{}: YAML error: {}", path, e.mark.line + 1, e.mark.column + 1, e.msg));
+  }
+}
+
+static Sweep parseSweepFileUnguarded(const std::string& path) {
   Sweep sw;
   sw.file = path;
   // Not const: a const yaml-cpp node answers a missing key with one that throws when asked its type.

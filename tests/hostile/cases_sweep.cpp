@@ -79,6 +79,11 @@ void sweepCases(std::vector<Case>& v) {
   v.push_back(sweep("axis_unknown_key", base + "axes: [{key: sensor.analogue_gain, values: [1], step: 2}]\n", {"axes[0].step: unknown key"}));
   v.push_back(sweep("axis_without_key", base + "axes: [{values: [1, 2]}]\n", {"axes[0]: required key 'key'"}));
   v.push_back(sweep("axis_empty_values", base + "axes: [{key: sensor.analogue_gain, values: []}]\n", {"axes[0].values: expected a non-empty list"}));
+  // A grid axis without values made yaml-cpp throw from a const lookup (found by fuzz_sweep).
+  v.push_back(sweep("axis_grid_without_values", base + "axes: [{key: sensor.analogue_gain, count: 11}]\n",
+                    {"axes[0].values: expected a non-empty list"}));
+  v.push_back(sweep("axis_kind_is_a_list", base + "axes: [{kind: [grid], key: sensor.analogue_gain, values: [1]}]\n",
+                    {"axes[0].kind: expected a string"}));
   v.push_back(sweep("axis_is_a_number", base + "axes: [3]\n", {"axes[0]: an axis is a map"}));
   v.push_back(sweep("zip_row_too_short", base + "axes: [{kind: zip, keys: [sensor.analogue_gain, sensor.exposure_time_ms], values: [[1]]}]\n",
                     {"axes[0].values[0]: expected 2 values in lockstep"}));

@@ -129,9 +129,8 @@ ExposedFrame exposeFrame(const Sensor& sensor, const IrradianceImage& image, uin
   if (image.width != sensor.width() || image.height != sensor.height() || image.bands != sensor.bands() ||
       image.E.size() != image.pixels() * static_cast<size_t>(image.bands))
     throw std::invalid_argument("exposeFrame: the irradiance image does not fit the sensor");
-  // An EXR from elsewhere (camsim expose) may hold anything: the sensor takes finite irradiance only.
-  requireFinite(image.E, image.width, image.bands, "sensor", "the irradiance it exposes",
-                "the irradiance image holds NaN or infinite values (from another program, or damaged)");
+  // The irradiance is checked where it is made (renderFrame) or read (readIrradianceInput), not
+  // again for every exposure of it (a sweep exposes each render twice per point).
   ExposedFrame f;
   f.raw = sensor.expose(image.E.data(), frameSeed, threads, electrons ? &f.electrons : nullptr);
   if (electrons)

@@ -206,7 +206,7 @@ class MapReader {
 
   double number(const std::string& key, double def, const Range& r) {
     const CNode c = child(key);
-    recordBound(c, r);
+    if (!c.present()) recordBound(c, r);  // a present key is recorded by checkedNumber
     const double v = c.present() ? checkedNumber(c, r) : def;
     out_[key] = v;
     return v;
@@ -270,7 +270,7 @@ class MapReader {
   template <int N>
   std::array<double, N> vector(const std::string& key, const std::array<double, N>& def, const Range& r) {
     const CNode c = child(key);
-    recordBound(c, r);
+    if (!c.present()) recordBound(c, r);  // present: each element through checkedNumber
     std::array<double, N> v = def;
     if (c.present()) v = toVector<N>(c, r);
     out_[key] = v;

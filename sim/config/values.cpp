@@ -1,10 +1,10 @@
 #include "sim/config/values.h"
 
 #include <filesystem>
-#include <fstream>
 #include <glm/geometric.hpp>
 #include <stdexcept>
 
+#include "core/input_file.h"
 #include "core/photometry.h"
 #include "core/units.h"
 
@@ -99,10 +99,13 @@ std::string resolvePath(const CNode& c, const std::string& file) {
   namespace fs = std::filesystem;
   fs::path p(file);
   if (p.is_relative()) p = fs::path(c.ctx->baseDir) / p;
-  std::error_code ec;
-  if (!fs::is_regular_file(p, ec)) c.fail(fmt::format("cannot open file '{}'", p.string()));
-  std::ifstream probe(p);
-  if (!probe) c.fail(fmt::format("cannot read file '{}'", p.string()));
+  // The same check as every input file camsim reads (a regular file within the mesh and image
+  // bound), here when the config is read, so a bad path fails before anything is built.
+  try {
+    checkInputFile(p.string(), kMaxMeshFileBytes, "file");
+  } catch (const InputFileError& e) {
+    c.fail(e.what());
+  }
   return p.string();
 }
 

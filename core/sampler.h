@@ -7,6 +7,8 @@
 #include <immintrin.h>
 #endif
 
+#include <bit>
+#include <cmath>
 #include <cstdint>
 #include <glm/vec2.hpp>
 
@@ -106,6 +108,31 @@ class Sampler {
   uint32_t nextU32() {
     if (used_ == 4) refill();
     return block_[used_++];
+  }
+  /// 64 random bits (two words).
+  uint64_t nextU64() {
+    const uint64_t hi = nextU32();
+    return hi << 32 | nextU32();
+  }
+  /// Uniform in [0, 1) on the grid of 2⁻⁵³ (two words): every double of that grid is equally likely.
+  double next53() { return static_cast<double>(nextU64() >> 11) * 0x1p-53; }
+  /// \brief Uniform in (0, 1) with a double's full resolution at every magnitude. The octave
+  /// [2^-(j+1), 2^-j) is chosen with probability 2^-(j+1), from the leading zeros of a random bit
+  /// string, and the 52 bits below its leading one are random; so P(u < q) = q to a relative
+  /// 2⁻⁵² for every q ≥ 2⁻⁹⁶⁰, where a 32-bit uniform resolves nothing below 2⁻³². Takes two
+  /// words, four when the first 12 bits are zero (probability 2⁻¹²).
+  double nextOpenFine() {
+    uint64_t w = nextU64();
+    int octaves = 0;
+    while (w == 0 && octaves < 896) {  // probability 2⁻⁶⁴ each
+      octaves += 64;
+      w = nextU64();
+    }
+    if (w == 0) return 0x1p-1000;
+    const int lz = std::countl_zero(w);
+    uint64_t m = w << lz;                        // leading one at bit 63
+    if (lz > 11) m |= nextU64() >> (64 - lz);    // refill the bits below the 53 kept
+    return std::ldexp(static_cast<double>(m >> 11), -(53 + lz + octaves));
   }
 
  private:

@@ -1,6 +1,9 @@
 // Triangle meshes from Wavefront OBJ files, through Debian's tinyobjloader.
 #include <tiny_obj_loader.h>
 
+#include <cmath>
+#include <cstdlib>
+#include <fmt/format.h>
 #include <glm/geometric.hpp>
 #include <stdexcept>
 
@@ -16,7 +19,43 @@ MeshData loadObjMesh(const std::string& path, const TransformDesc& transform) {
   return parseObjMesh(readInputFile(path, kMaxMeshFileBytes, "mesh"), path, transform);
 }
 
+namespace {
+
+// tinyobjloader reads a number it cannot parse ("nan", "1e400", "x") as 0 without a word: each
+// coordinate of a v, vn or vt line must be a finite number, or the mesh is refused with its line.
+void checkObjNumbers(const std::string& text, const std::string& path) {
+  size_t line = 0, pos = 0;
+  while (pos < text.size()) {
+    ++line;
+    size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    size_t i = text.find_first_not_of(" \t", pos);
+    if (i < end && text[i] == 'v' && i + 1 < end && (text[i + 1] == ' ' || text[i + 1] == '\t' ||
+                                                     ((text[i + 1] == 'n' || text[i + 1] == 't') && i + 2 < end &&
+                                                      (text[i + 2] == ' ' || text[i + 2] == '\t')))) {
+      i = text.find_first_of(" \t", i);
+      for (;;) {
+        i = text.find_first_not_of(" \t\r", i);
+        if (i >= end || text[i] == '#') break;
+        size_t j = text.find_first_of(" \t\r\n#", i);
+        if (j == std::string::npos || j > end) j = end;
+        const std::string tok = text.substr(i, j - i);
+        char* stop = nullptr;
+        const double x = std::strtod(tok.c_str(), &stop);
+        if (stop != tok.c_str() + tok.size() || !std::isfinite(x) || std::abs(x) > 3.4e38)
+          throw std::runtime_error(fmt::format("mesh '{}' line {}: '{}' is not a finite float", path, line,
+                                               tok.size() > 40 ? tok.substr(0, 40) + "…" : tok));
+        i = j;
+      }
+    }
+    pos = end + 1;
+  }
+}
+
+}  // namespace
+
 MeshData parseObjMesh(const std::string& text, const std::string& path, const TransformDesc& transform) {
+  checkObjNumbers(text, path);
   tinyobj::ObjReaderConfig cfg;
   cfg.triangulate = true;
   cfg.vertex_color = false;
@@ -51,6 +90,13 @@ MeshData parseObjMesh(const std::string& text, const std::string& path, const Tr
       const glm::dvec3 p(a.vertices[3 * idx.vertex_index], a.vertices[3 * idx.vertex_index + 1],
                          a.vertices[3 * idx.vertex_index + 2]);
       const glm::dvec3 w = xf.point(p);
+      // Placed in the world, every vertex stays where single precision resolves it; a vertex of
+      // 1e30 or nan would trip Embree or give non-finite hits.
+      if (!(std::abs(w.x) <= kWorldExtent_m && std::abs(w.y) <= kWorldExtent_m && std::abs(w.z) <= kWorldExtent_m))
+        throw std::runtime_error(fmt::format(
+            "mesh '{}': vertex {} ({:g}, {:g}, {:g}) lies at ({:.3g}, {:.3g}, {:.3g}) m in the world, beyond the "
+            "{:g} m from the origin that single precision resolves (6 cm there)",
+            path, idx.vertex_index + 1, p.x, p.y, p.z, w.x, w.y, w.z, kWorldExtent_m));
       m.positions.push_back(static_cast<float>(w.x));
       m.positions.push_back(static_cast<float>(w.y));
       m.positions.push_back(static_cast<float>(w.z));
@@ -62,6 +108,11 @@ MeshData parseObjMesh(const std::string& text, const std::string& path, const Tr
       if (haveNormals) {
         const glm::dvec3 n(a.normals[3 * idx.normal_index], a.normals[3 * idx.normal_index + 1],
                            a.normals[3 * idx.normal_index + 2]);
+        // A normal must have a direction: zero, nan or inf would make the shading non-finite.
+        const double len = glm::length(n);
+        if (!(len > 0.0 && len < 1e30))
+          throw std::runtime_error(fmt::format("mesh '{}': normal {} ({:g}, {:g}, {:g}) has no direction",
+                                               path, idx.normal_index + 1, n.x, n.y, n.z));
         m.normals.push_back(glm::vec3(xf.normal(n)));
       }
       m.indices.push_back(static_cast<unsigned>(m.indices.size()));

@@ -11,6 +11,10 @@
 
 namespace camsim {
 
+/// How far from the origin the scene may reach, in metres: single precision (the ray tracer's)
+/// still resolves 6 cm at 10⁶ m. Config positions and every mesh vertex in the world stay within.
+inline constexpr double kWorldExtent_m = 1e6;
+
 /// \brief Object-to-world placement: scale, then rotate about x, y, z (in that order), then translate.
 struct TransformDesc {
   glm::dvec3 translate_m{0.0};

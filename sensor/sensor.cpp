@@ -35,6 +35,20 @@ const char* cfaName(Cfa c) {
   return "mono";
 }
 
+Cfa cfaSeenFrom(Cfa c, int x0, int y0) {
+  if (c == Cfa::Mono) return c;
+  // Each pattern is a 2×2 block, row-major: an odd x0 swaps its columns, an odd y0 its rows.
+  const bool dx = (x0 & 1) != 0, dy = (y0 & 1) != 0;
+  switch (c) {
+    case Cfa::RGGB: return dx ? (dy ? Cfa::BGGR : Cfa::GRBG) : (dy ? Cfa::GBRG : Cfa::RGGB);
+    case Cfa::BGGR: return dx ? (dy ? Cfa::RGGB : Cfa::GBRG) : (dy ? Cfa::GRBG : Cfa::BGGR);
+    case Cfa::GRBG: return dx ? (dy ? Cfa::GBRG : Cfa::RGGB) : (dy ? Cfa::BGGR : Cfa::GRBG);
+    case Cfa::GBRG: return dx ? (dy ? Cfa::GRBG : Cfa::BGGR) : (dy ? Cfa::RGGB : Cfa::GBRG);
+    case Cfa::Mono: break;
+  }
+  return c;
+}
+
 double SensorDesc::darkCurrentAtTemperature_e_per_s() const {
   return darkCurrent_e_per_s * std::exp2((temperature_C - darkReferenceTemperature_C) / darkDoublingTemperature_C);
 }

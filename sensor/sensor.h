@@ -18,6 +18,10 @@ namespace camsim {
 enum class Cfa { Mono, RGGB, BGGR, GRBG, GBRG };
 /// The config and metadata name of a pattern: "mono", "RGGB", ...
 const char* cfaName(Cfa c);
+/// The pattern as seen from pixel (x0, y0) of a sensor whose pattern, seen from (0, 0), is c:
+/// a region of interest at an odd column or row starts on another colour (RGGB at x0 = 1 reads
+/// GRBG, at y0 = 1 GBRG, at both BGGR).
+Cfa cfaSeenFrom(Cfa c, int x0, int y0);
 
 /// \brief A sensor as its datasheet describes it, in SI units. Defaults: a generic 3.45 µm
 /// global-shutter CMOS of the IMX250 class.
@@ -76,8 +80,10 @@ class Sensor {
   Sensor(const SensorDesc& desc, const PixelArray& pixels, const WavelengthGrid& grid);
 
   const SensorDesc& desc() const { return desc_; }
-  /// CFA channel (0 = R or mono, 1 = G, 2 = B) at pixel (x, y).
+  /// CFA channel (0 = R or mono, 1 = G, 2 = B) at pixel (x, y) of the frame.
   int channelAt(int x, int y) const;
+  /// The frame's pattern as seen from its first pixel (the region of interest's origin).
+  Cfa frameCfa() const { return cfaSeenFrom(desc_.cfa, x0_, y0_); }
   /// Mean photo-electrons of one pixel (no dark current, no FPN) from its band irradiance.
   double meanPhotoElectrons(const float* E, int channel) const;
   /// Mean dark electrons per pixel during the exposure.

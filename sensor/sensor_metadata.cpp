@@ -12,7 +12,9 @@ nlohmann::json sensorMetadata(const Sensor& sensor, uint64_t frameSeed, const Ra
   for (uint16_t v : raw.dn) sum += v;
   return {{"model", "EMVA 1288 linear camera: mu_y = K(eta mu_p + mu_d) + black"},
           {"exposure_time_s", d.exposureTime_s},
-          {"cfa", cfaName(d.cfa)},
+          {"cfa", cfaName(sensor.frameCfa())},
+          {"cfa_means", "the pattern as seen from the frame's first pixel (the region of interest's origin)"},
+          {"cfa_of_full_sensor", cfaName(d.cfa)},
           {"system_gain_DN_per_e", d.systemGain_DN_per_e},
           {"analogue_gain", d.analogueGain},
           {"K_DN_per_e", d.K()},

@@ -16,6 +16,7 @@
 #include "render/render_metadata.h"
 #include "sensor/sensor.h"
 #include "sensor/sensor_metadata.h"
+#include "sim/cam/controls.h"
 #include "sim/exr_io.h"
 #include "sim/frame.h"
 #include "sim/finite_json.h"
@@ -90,6 +91,10 @@ void runSensorStage(const Config& cfg, const IrradianceImage& image, const Wavel
   sm["white_balance_gains"] = cr.whiteBalance;
   sm["colour_matrix_camera_to_srgb"] = cr.cameraToSrgb;
   meta["libcamera_controls"] = libcameraControls(cfg.sensor, cr);
+  // libcamera's properties of this frame: its pattern as seen from its first pixel.
+  meta["libcamera_properties"] = {
+      {"ColorFilterArrangement", cam::properties::colorFilterArrangementOf(sensor->frameCfa())},
+      {"ColorFilterArrangement_name", cfaName(sensor->frameCfa())}};
 }
 
 }  // namespace

@@ -124,7 +124,7 @@ void writeRawPreview(const std::string& path, const RawFrame& raw, const Sensor&
     cv::Mat m16;
     lin.convertTo(m16, CV_16UC1, 65535.0);
     cv::Mat rgb16;
-    cv::cvtColor(m16, rgb16, demosaicCode(sensor.desc().cfa));
+    cv::cvtColor(m16, rgb16, demosaicCode(sensor.frameCfa()));  // an odd ROI origin shifts it
     for (int y = 0; y < raw.height; ++y)
       for (int x = 0; x < raw.width; ++x) {
         const cv::Vec3w v = rgb16.at<cv::Vec3w>(y, x);

@@ -19,6 +19,7 @@ add_executable(camsim_tests
   test_docs.cpp
   test_furnace.cpp
   test_outputs.cpp
+  test_poisson.cpp
   test_radiometry.cpp
   test_scale.cpp
   test_sensor.cpp

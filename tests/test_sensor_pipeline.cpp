@@ -13,6 +13,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
+#include <tuple>
 
 #include "sim/exr_io.h"
 #include "sim/pipeline.h"
@@ -26,16 +27,21 @@ namespace fs = std::filesystem;
 
 fs::path tempDir(const std::string& name) { return test::tempDir("sp", name); }
 
-int runCli(const std::string& args, std::string* err = nullptr) {
+int runCli(const std::string& args, std::string* err = nullptr, std::string* out = nullptr) {
   const fs::path e = fs::temp_directory_path() / ("camsim_sp_err_" + std::to_string(::getpid()));
-  const int status = std::system((std::string(CAMSIM_EXE) + " " + args + " >/dev/null 2>" + e.string()).c_str());
-  if (err) {
-    std::ifstream f(e);
+  const fs::path o = fs::temp_directory_path() / ("camsim_sp_out_" + std::to_string(::getpid()));
+  const int status =
+      std::system((std::string(CAMSIM_EXE) + " " + args + " >" + (out ? o.string() : "/dev/null") + " 2>" + e.string()).c_str());
+  auto read = [](const fs::path& p) {
+    std::ifstream f(p);
     std::stringstream ss;
     ss << f.rdbuf();
-    *err = ss.str();
-  }
+    return ss.str();
+  };
+  if (err) *err = read(e);
+  if (out) *out = read(o);
   fs::remove(e);
+  fs::remove(o);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
@@ -348,6 +354,41 @@ TEST(Roi, ARegionOfInterestIsTheCropOfTheFullFrameBitForBit) {
   EXPECT_NE(err.find("sensor.roi_px: [80, 0, 40, 30] does not fit the 96×72 sensor"), std::string::npos) << err;
   EXPECT_EQ(runCli("render --out " + (d / "bad").string() + common + " --set sensor.roi_px=[0,0,41,30]", &err), 2);
   EXPECT_FALSE(fs::exists(d / "bad"));
+}
+
+
+TEST(Roi, AnOddOriginReadsThePatternFromTheRegionsFirstPixel) {
+  // The default scene's RGGB sensor seen from an odd column reads GRBG, from an odd row GBRG,
+  // from both BGGR. Metadata, libcamera's ColorFilterArrangement (in metadata.json and from the
+  // frame interface) and the preview's demosaic follow; away from its 1-px border (where the
+  // bilinear demosaic lacks neighbours) the ROI's preview equals the crop of the full frame's.
+  const fs::path d = tempDir("roi_cfa");
+  const std::string common = " --set sensor.resolution_px=[96,72] --set sensor.pixel_pitch_um=23 --set render.spp=2 --seed 5";
+  ASSERT_EQ(runCli("render --out " + (d / "full").string() + common), 0);
+  const cv::Mat pf = cv::imread((d / "full" / "preview.png").string());
+  ASSERT_FALSE(pf.empty());
+  const std::tuple<int, int, const char*, int> cases[] = {
+      {34, 18, "RGGB", 0}, {33, 18, "GRBG", 1}, {34, 17, "GBRG", 2}, {33, 17, "BGGR", 3}};
+  for (const auto& [x0, y0, name, libcameraValue] : cases) {
+    const std::string roi = fmt::format("[{},{},40,30]", x0, y0);
+    const fs::path out = d / fmt::format("roi_{}_{}", x0, y0);
+    ASSERT_EQ(runCli("render --out " + out.string() + common + " --set sensor.roi_px=" + roi), 0);
+    std::ifstream mf(out / "metadata.json");
+    const auto j = nlohmann::json::parse(mf);
+    EXPECT_EQ(j["sensor"]["cfa"], name) << roi;
+    EXPECT_EQ(j["sensor"]["cfa_of_full_sensor"], "RGGB") << roi;
+    EXPECT_EQ(j["libcamera_properties"]["ColorFilterArrangement"], libcameraValue) << roi;
+    const cv::Mat pr = cv::imread((out / "preview.png").string());
+    ASSERT_EQ(pr.cols, 40);
+    const cv::Rect inner(1, 1, 38, 28);
+    EXPECT_EQ(cv::norm(pr(inner), pf(cv::Rect(x0 + 1, y0 + 1, 38, 28)), cv::NORM_INF), 0.0) << roi;
+    // The frame interface's camera reports the same pattern.
+    const fs::path cfgFile = d / fmt::format("cam_{}_{}.yaml", x0, y0);
+    std::ofstream(cfgFile) << "sensor: {cfa: RGGB, resolution_px: [96, 72], roi_px: " << roi << "}\n";
+    std::string listing;
+    ASSERT_EQ(runCli("cameras " + cfgFile.string(), nullptr, &listing), 0);
+    EXPECT_NE(listing.find(std::string("  ") + name + "  raw S" + name), std::string::npos) << listing;
+  }
 }
 
 }  // namespace camsim

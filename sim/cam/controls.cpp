@@ -1,5 +1,7 @@
 #include "sim/cam/controls.h"
 
+#include "sensor/sensor.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -28,6 +30,17 @@ const Control<std::string> Model{{101, "Model", ControlType::String, 0}};
 const Control<Size> PixelArraySize{{102, "PixelArraySize", ControlType::Size, 0}};
 const Control<Size> UnitCellSize{{103, "UnitCellSize", ControlType::Size, 0}};
 const Control<int32_t> ColorFilterArrangement{{104, "ColorFilterArrangement", ControlType::Int32, 0}};
+
+int32_t colorFilterArrangementOf(Cfa c) {
+  switch (c) {
+    case Cfa::RGGB: return RGGB;
+    case Cfa::GRBG: return GRBG;
+    case Cfa::GBRG: return GBRG;
+    case Cfa::BGGR: return BGGR;
+    case Cfa::Mono: return MONO;
+  }
+  return MONO;
+}
 }  // namespace properties
 
 const std::vector<const ControlId*>& allControlIds() {

@@ -13,6 +13,10 @@
 
 #include "sim/cam/formats.h"
 
+namespace camsim {
+enum class Cfa;  // sensor/sensor.h
+}
+
 namespace camsim::cam {
 
 enum class ControlType { None, Bool, Int32, Int64, Float, String, Size, Int32Array, Int64Array, FloatArray };
@@ -59,6 +63,8 @@ extern const Control<std::string> Model;
 extern const Control<Size> PixelArraySize;
 extern const Control<Size> UnitCellSize;                  ///< nm
 extern const Control<int32_t> ColorFilterArrangement;     ///< ColorFilterArrangementEnum
+/// libcamera's ColorFilterArrangement value of a pattern (seen from the frame's first pixel).
+int32_t colorFilterArrangementOf(Cfa c);
 }  // namespace properties
 
 /// Every control and property we define, for lookup by name (the libcamera interop).

@@ -25,17 +25,6 @@ namespace {
 constexpr unsigned kDefaultBuffers = 4, kMaxBuffers = 16;
 constexpr int64_t kReadoutOverhead_us = 100;  ///< the frame takes at least exposure + this
 
-int32_t cfaProperty(Cfa c) {
-  switch (c) {
-    case Cfa::RGGB: return properties::RGGB;
-    case Cfa::GRBG: return properties::GRBG;
-    case Cfa::GBRG: return properties::GBRG;
-    case Cfa::BGGR: return properties::BGGR;
-    case Cfa::Mono: return properties::MONO;
-  }
-  return properties::MONO;
-}
-
 uint64_t boottimeNs() {
   timespec ts{};
   ::clock_gettime(CLOCK_BOOTTIME, &ts);
@@ -60,7 +49,8 @@ class SimCamera : public Camera {
     const SensorDesc& s = cfg_.sensor;
     width_ = cfg_.pixels.imageWidth();
     height_ = cfg_.pixels.imageHeight();
-    cfaOrder_ = cfaProperty(s.cfa);
+    // The frames' pattern, seen from their first pixel (a region of interest may start on an odd one).
+    cfaOrder_ = properties::colorFilterArrangementOf(cfaSeenFrom(s.cfa, cfg_.pixels.roiX0, cfg_.pixels.roiY0));
     const int bits = s.adcBits;
     native_ = rawFormat(cfaOrder_, bits, false);
     if (!native_) native_ = rawFormat(cfaOrder_, cfaOrder_ == properties::MONO ? 12 : 16, false);

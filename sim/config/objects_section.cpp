@@ -44,7 +44,7 @@ void parseObjectsSection(const CNode& n, json& out, SceneDesc& scene, ParseState
       s.meshPath = resolvePath(f, r.string("file", ""));
     }
     // The scaled shape must stay where single precision resolves it (kCoordinate_m): a size and
-    // a scale each within bounds can still multiply past it. (A mesh's extent is its file's.)
+    // a scale each within bounds can still multiply past it. (A mesh's vertices are checked as it loads, in scene/mesh_obj.cpp.)
     if (s.type != ShapeDesc::Type::Mesh) {
       const double size = s.type == ShapeDesc::Type::Sphere ? 2.0 * s.radius_m
                           : s.type == ShapeDesc::Type::Rectangle ? std::max(s.size_m.x, s.size_m.y)

@@ -127,7 +127,7 @@ class Range {
 // Bounds shared by many keys, each with its reason.
 /// Positions and translations: 10⁶ m (1000 km) from the origin, where single precision (the
 /// ray tracer's) still resolves 6 cm; Embree refuses rays from beyond about 1.8·10¹⁸ m.
-constexpr Range kCoordinate_m{-1e6, 1e6, false, false, "float32 resolves 6 cm at 10⁶ m (Embree)"};
+constexpr Range kCoordinate_m{-kWorldExtent_m, kWorldExtent_m, false, false, "float32 resolves 6 cm at 10⁶ m (Embree)"};
 /// A direction's components (normalised after): any scale whose length does not overflow.
 constexpr Range kDirection{-1e6, 1e6, false, false, "its length must not overflow"};
 /// Sizes and radii: 1 nm to 1000 km.

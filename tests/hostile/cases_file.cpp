@@ -113,10 +113,23 @@ void fileCases(std::vector<Case>& v) {
   for (const auto& [name, obj, why] : std::vector<std::tuple<const char*, const char*, const char*>>{
            {"mesh_normal_index_out_of_range", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//2 2//1 3//1\n", "normal index out of range"},
            {"mesh_texcoord_index_out_of_range", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/5 3/1\n", "texture coordinate index out of range"},
-           {"mesh_vertex_index_out_of_range", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", "index out of range"}})
+           {"mesh_vertex_index_out_of_range", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", "index out of range"},
+           // Vertices beyond the world single precision resolves, or not numbers; normals without a direction.
+           {"mesh_vertex_beyond_the_world", "v 0 0 0\nv 2e6 0 0\nv 0 1 0\nf 1 2 3\n", "vertex 2 (2e+06, 0, 0) lies at (2e+06, 0, -3) m"},
+           {"mesh_vertex_of_1e300", "v 0 0 0\nv 1 0 0\nv 0 1e300 0\nf 1 2 3\n", "line 3: '1e300' is not a finite float"},
+           {"mesh_vertex_of_1e30", "v 0 0 0\nv 1 0 0\nv 0 1e30 0\nf 1 2 3\n", "vertex 3 (0, 1e+30, 0) lies at (0, 1e+30, -3) m"},
+           {"mesh_vertex_is_not_a_number", "v 0 0 0\nv 1 0 0\nv 0 1.0x 0\nf 1 2 3\n", "line 3: '1.0x' is not a finite float"},
+           {"mesh_vertex_is_nan", "v 0 0 0\nv 1 0 0\nv 0 nan 0\nf 1 2 3\n", "line 3: 'nan' is not a finite float"},
+           {"mesh_normal_is_zero", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 0\nf 1//1 2//1 3//1\n", "normal 1 (0, 0, 0) has no direction"},
+           {"mesh_normal_is_nan", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 nan 1\nf 1//1 2//1 3//1\n", "line 4: 'nan' is not a finite float"}})
     v.push_back({name, "file",
-                 {{"scene.yaml", sceneWith("{m: {type: lambert}}", "[{shape: mesh, file: m.obj, material: m}]")}, {"m.obj", obj}},
+                 {{"scene.yaml", sceneWith("{m: {type: lambert}}", "[{shape: mesh, file: m.obj, material: m, transform: {translate_m: [0, 0, -3]}}]")}, {"m.obj", obj}},
                  "render scene.yaml --out out", 2, {"objects.0.file", "m.obj", why}});
+  // Each vertex within bounds, the transform within bounds, the placed mesh beyond the world.
+  v.push_back({"mesh_scaled_beyond_the_world", "file",
+               {{"scene.yaml", sceneWith("{m: {type: lambert}}", "[{shape: mesh, file: m.obj, material: m, transform: {scale: [1e5, 1e5, 1e5]}}]")},
+                {"m.obj", "v 0 0 0\nv 100 0 0\nv 0 1 0\nf 1 2 3\n"}},
+               "render scene.yaml --out out", 2, {"objects.0.file", "m.obj", "vertex 2 (100, 0, 0) lies at (1e+07, 0, 0) m"}});
   // Second documents.
   v.push_back({"config_holds_two_documents", "file", {{"scene.yaml", std::string(kScene) + "---\nrender: {spp: 4}\n"}},
                "render scene.yaml --out out", 2, {"scene.yaml:7:1: a second YAML document"}});

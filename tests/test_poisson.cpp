@@ -1,0 +1,243 @@
+// Poisson variates against independent references: the CDF as Boost.Math's regularized gamma
+// function (χ² tests of the pmf), closed forms for tiny means, and the uniforms they consume.
+#include <gtest/gtest.h>
+
+#include <boost/math/special_functions/gamma.hpp>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <vector>
+
+#include "core/random_variates.h"
+#include "core/sampler.h"
+
+using namespace camsim;
+
+namespace {
+
+// The χ² quantile at upper probability 10⁻⁴ by Wilson–Hilferty (good to a few % of the value
+// from 5 degrees of freedom): a fixed seed makes each test deterministic, and 10⁻⁴ keeps a
+// correct sampler from failing when seeds change.
+double chi2Critical(int dof) {
+  const double z = 3.719, h = 2.0 / (9.0 * dof);
+  return dof * std::pow(1.0 - h + z * std::sqrt(h), 3.0);
+}
+
+// P(X ≤ k) for X ~ Poisson(mu): Q(k + 1, μ), the regularized upper incomplete gamma function
+// (Boost.Math). Boost 1.74's series gives up beyond ~10⁹; there the Edgeworth expansion of the
+// lattice CDF with continuity correction, Φ(x) − φ(x)·(x² − 1)/(6√μ), x = (k + ½ − μ)/√μ, whose
+// next term is O(1/μ) (10⁻¹² at μ = 10¹², far below what 2·10⁵ draws resolve).
+double poissonCdf(double k, double mu) {
+  if (k < 0) return 0.0;
+  if (mu < 1e9) return boost::math::gamma_q(k + 1.0, mu);
+  const double x = (k + 0.5 - mu) / std::sqrt(mu);
+  const double phi = std::exp(-0.5 * x * x) / std::sqrt(2.0 * M_PI);
+  return 0.5 * std::erfc(-x / std::sqrt(2.0)) - phi * (x * x - 1.0) / (6.0 * std::sqrt(mu));
+}
+
+struct Chi2 {
+  double stat = 0;
+  int dof = 0;
+};
+
+// Draws n variates of mean mu and bins them in integer cells [lo_i, hi_i] chosen so that each
+// expects at least 20 counts, with open cells at both ends; the cell probabilities come from
+// the regularized gamma function.
+Chi2 chi2OfPoisson(double mu, int n, uint64_t seed) {
+  // Cell edges: single integers for small means, σ/3-wide ranges for large ones.
+  const double sd = std::sqrt(mu);
+  const double width = std::max(1.0, std::floor(sd / 3.0));
+  const double first = std::max(0.0, std::floor(mu - 6.0 * sd));
+  std::vector<double> upper;  // cell i holds (upper[i-1], upper[i]]
+  for (double e = first; e < mu + 6.0 * sd + width; e += width) upper.push_back(e);
+  std::vector<double> expect(upper.size() + 1);
+  double prev = 0.0;
+  for (size_t i = 0; i < upper.size(); ++i) {
+    const double c = poissonCdf(upper[i], mu);
+    expect[i] = (c - prev) * n;
+    prev = c;
+  }
+  expect.back() = (1.0 - prev) * n;
+  std::vector<double> seen(expect.size(), 0.0);
+  for (int i = 0; i < n; ++i) {
+    Sampler s(seed, static_cast<uint64_t>(i), 7);
+    const double k = poissonVariate(mu, s);
+    EXPECT_TRUE(k >= 0 && k == std::floor(k)) << mu;
+    const size_t cell = std::lower_bound(upper.begin(), upper.end(), k) - upper.begin();
+    seen[cell] += 1;
+  }
+  // Merge cells expecting fewer than 20 into their neighbour.
+  Chi2 r;
+  double e = 0, o = 0;
+  int cells = 0;
+  for (size_t i = 0; i < expect.size(); ++i) {
+    e += expect[i];
+    o += seen[i];
+    if (e >= 20.0 || i + 1 == expect.size()) {
+      if (e > 0) {
+        r.stat += (o - e) * (o - e) / e;
+        ++cells;
+      } else {
+        EXPECT_EQ(o, 0) << "a count where the pmf is zero, mu " << mu;
+      }
+      e = o = 0;
+    }
+  }
+  r.dof = cells - 1;
+  return r;
+}
+
+// A stand-in for the Sampler that hands out given uniforms, to find where the inversion switches.
+struct FixedUniform {
+  double u;
+  double nextOpenFine() { return u; }
+  double next53() { return u; }
+};
+
+// The measure of {u ∈ (0,1) : poissonVariate(mu, u) ≥ k} (the inversion is monotone in u, with
+// small u giving large k), by bisection on u to the resolution of a double.
+double measureOfAtLeast(double mu, double k) {
+  double lo = 0.0, hi = 1.0;  // variate(lo) ≥ k, variate(hi) < k
+  for (int i = 0; i < 2000 && std::nextafter(lo, 1.0) < hi; ++i) {
+    const double mid = lo > 0 ? std::sqrt(lo * hi) : hi * 0x1p-30;  // geometric, to reach 10⁻³⁰⁰
+    FixedUniform f{mid};
+    if (poissonVariate(mu, f) >= k) lo = mid; else hi = mid;
+    if (lo > 0 && hi / lo < 1.0 + 1e-15) break;
+  }
+  return hi;
+}
+
+}  // namespace
+
+TEST(Uniforms, FineUniformFillsEachOctaveWithItsShareAndKeepsFullResolutionInIt) {
+  // P(2^-(j+1) ≤ u < 2^-j) = 2^-(j+1) for a uniform; a 32-bit uniform has no values below 2⁻³²
+  // and only 32 − j significant bits in octave j. 2²² draws reach octave ~18.
+  const int n = 1 << 22;
+  std::vector<double> count(24, 0.0);
+  int shortMantissa = 0, deep = 0;
+  for (int i = 0; i < n; ++i) {
+    Sampler s(3, static_cast<uint64_t>(i), 1);
+    const double u = s.nextOpenFine();
+    ASSERT_TRUE(u > 0.0 && u < 1.0);
+    int e;
+    const double m = std::frexp(u, &e);  // u = m·2^e, m ∈ [0.5, 1): octave j = −e
+    count[std::min<int>(-e, 23)] += 1;
+    if (-e >= 11) {
+      ++deep;
+      // The mantissa's last 21 bits are zero only with probability 2⁻²¹ if it is full.
+      const uint64_t bits = static_cast<uint64_t>(std::ldexp(m, 53));
+      shortMantissa += (bits & ((1u << 21) - 1)) == 0;
+    }
+  }
+  double stat = 0;
+  int cells = 0;
+  for (int j = 0; j < 24; ++j) {
+    const double p = j < 23 ? std::ldexp(1.0, -(j + 1)) : std::ldexp(1.0, -23);
+    const double e = p * n;
+    if (e < 20) continue;
+    stat += (count[j] - e) * (count[j] - e) / e;
+    ++cells;
+  }
+  EXPECT_LT(stat, chi2Critical(cells - 1)) << cells << " octaves";
+  EXPECT_GT(deep, 1500);  // 2²²·2⁻¹¹ = 2048 expected
+  EXPECT_EQ(shortMantissa, 0);
+}
+
+TEST(Uniforms, FiftyThreeBitUniformUsesItsLowBits) {
+  // next53 lies on the 2⁻⁵³ grid and uses the bits below 2⁻³² (a 32-bit uniform does not).
+  int low = 0;
+  for (int i = 0; i < 10000; ++i) {
+    Sampler s(9, static_cast<uint64_t>(i), 2);
+    const double u = s.next53();
+    ASSERT_TRUE(u >= 0.0 && u < 1.0);
+    const double g = std::ldexp(u, 53);
+    ASSERT_EQ(g, std::floor(g));
+    low += std::fmod(g, 2097152.0) != 0.0;  // 2²¹: the bits below 2⁻³²
+  }
+  EXPECT_GT(low, 9990);
+}
+
+TEST(Poisson, TinyMeansGiveOneOrMoreWithProbabilityOneMinusExpMinusMu) {
+  // Sampling cannot check this at μ = 10⁻¹² (1% would take ~10¹⁶ draws), so it is checked in
+  // two exact parts: the set of uniforms that give k ≥ 1 has measure 1 − e^−μ (here), and the
+  // uniform puts measure q below q at every magnitude (the octave test above). Reference: the
+  // series 1 − e^−μ = μ − μ²/2 + μ³/6 − …, and P(k ≥ 2) = 1 − e^−μ(1 + μ) = μ²/2 − μ³/3 + μ⁴/8.
+  for (double mu : {1e-15, 1e-12, 1e-9, 1e-6, 1e-3}) {
+    const double p1 = mu - mu * mu / 2 + mu * mu * mu / 6 - mu * mu * mu * mu / 24;
+    EXPECT_NEAR(measureOfAtLeast(mu, 1) / p1, 1.0, 1e-12) << "mu " << mu;
+  }
+  for (double mu : {1e-6, 1e-4, 1e-2}) {
+    const double p2 = mu * mu / 2 - mu * mu * mu / 3 + mu * mu * mu * mu / 8 - std::pow(mu, 5) / 30;
+    EXPECT_NEAR(measureOfAtLeast(mu, 2) / p2, 1.0, 1e-6) << "mu " << mu;
+  }
+  // And at moderate means, every k's measure is the pmf (Boost's regularized gamma).
+  for (double mu : {0.1, 3.0, 11.9}) {
+    for (double k : {1.0, 2.0, 5.0, 10.0, 20.0}) {
+      // Inversion from below resolves tail probabilities to the 2⁻⁵³ of the CDF near 1, so a
+      // tail of 10⁻¹⁰ holds to ~10⁻⁶ relative; tails below 10⁻¹⁶ are not drawn at all.
+      const double tail = 1.0 - poissonCdf(k - 1, mu);
+      if (tail < 1e-12) continue;
+      EXPECT_NEAR(measureOfAtLeast(mu, k) / tail, 1.0, 1e-12 + 4.0 * 0x1p-53 / tail) << "mu " << mu << " k " << k;
+    }
+  }
+}
+
+TEST(Poisson, TinyMeansBySampling) {
+  // The end-to-end check where sampling can make it: μ = 10⁻³ over 4·10⁶ draws expects 3998
+  // counts of k ≥ 1 (sd 63) and 2.0 of k ≥ 2.
+  const int n = 4000000;
+  const double mu = 1e-3;
+  int one = 0, two = 0;
+  for (int i = 0; i < n; ++i) {
+    Sampler s(11, static_cast<uint64_t>(i), 5);
+    const double k = poissonVariate(mu, s);
+    one += k >= 1;
+    two += k >= 2;
+  }
+  const double e1 = n * -std::expm1(-mu);
+  EXPECT_NEAR(one, e1, 4.0 * std::sqrt(e1));
+  EXPECT_LE(two, 12);  // Poisson(2.0): P(≥ 13) < 10⁻⁶
+}
+
+TEST(Poisson, PmfPassesChiSquareAtEachMeanAndOnBothSidesOfEveryBranch) {
+  // Branches: inversion below 12, PTRS from 12 to 2⁵² (the old code switched to a normal at 10⁷).
+  const double means[] = {0.1, 5.0, 11.9, std::nextafter(12.0, 0.0), 12.0, 40.0, 1000.0, 1e5,
+                          1e7 - 1.0, 1e7, 1e12};
+  for (double mu : means) {
+    const Chi2 c = chi2OfPoisson(mu, 200000, 17);
+    EXPECT_LT(c.stat, chi2Critical(c.dof)) << "mu " << mu << " dof " << c.dof;
+    if (std::getenv("CAMSIM_VERBOSE")) std::printf("mu %.17g: chi2 %.1f on %d dof (critical %.1f)\n", mu, c.stat, c.dof, chi2Critical(c.dof));
+  }
+}
+
+TEST(Poisson, MomentsBeyondTheExactLimitFollowTheNormalBound) {
+  // Below and above 2⁵² (where the normal approximation takes over): mean and variance.
+  for (double mu : {std::nextafter(kPoissonExactLimit, 0.0), kPoissonExactLimit * 2.0, 1e20}) {
+    const int n = 100000;
+    double s = 0, s2 = 0;
+    for (int i = 0; i < n; ++i) {
+      Sampler smp(23, static_cast<uint64_t>(i), 3);
+      const double d = poissonVariate(mu, smp) - mu;  // exact: |d| ≪ 2⁵³ ulps of mu
+      s += d;
+      s2 += d * d;
+    }
+    const double mean = s / n, var = s2 / n - mean * mean;
+    EXPECT_NEAR(mean, 0.0, 4.0 * std::sqrt(mu / n) + 4.0 * std::ldexp(mu, -52)) << mu;
+    EXPECT_NEAR(var / mu, 1.0, 4.0 * std::sqrt(2.0 / n)) << mu;
+  }
+}
+
+TEST(Poisson, LogPmfHoldsToTenDigitsWhereThePlainFormLoses) {
+  // Reference: long double lgammal (64-bit mantissa), −μ + k·log μ − lgamma(k+1).
+  for (double mu : {12.0, 1e3, 1e6, 1e9}) {
+    for (double z : {-5.0, -1.0, 0.0, 0.5, 3.0, 6.0}) {
+      const double k = std::max(0.0, std::floor(mu + z * std::sqrt(mu)));
+      const long double ref = -static_cast<long double>(mu) + k * std::log(static_cast<long double>(mu)) -
+                              std::lgamma(static_cast<long double>(k) + 1.0L);
+      EXPECT_NEAR(poissonLogPmf(k, mu), static_cast<double>(ref), 1e-9 + 1e-19 * mu * std::log(mu) * 4)
+          << "mu " << mu << " k " << k;
+    }
+  }
+}

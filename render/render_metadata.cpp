@@ -4,6 +4,8 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "scene/scene.h"
+
 namespace camsim {
 
 using nlohmann::json;
@@ -104,6 +106,22 @@ json irradianceMetadata(const IrradianceImage& img, const BandValues& photopic) 
   return {{"mean_W_per_m2", npx > 0 ? sumE / npx : 0.0},
           {"max_W_per_m2", maxE},
           {"mean_illuminance_lux", npx > 0 ? sumY / npx : 0.0}};
+}
+
+json idsMetadata(const Scene& scene) {
+  json objects = json::array(), materials = json::array();
+  for (size_t i = 0; i < scene.objectCount(); ++i) {
+    const int o = static_cast<int>(i), m = scene.objectMaterial(o), l = scene.objectLight(o);
+    json e = {{"id", i + 1}, {"name", scene.objectName(o)}, {"kind", l >= 0 ? "area light" : "shape"}};
+    if (m >= 0) e["material_id"] = m + 1;
+    objects.push_back(std::move(e));
+  }
+  for (size_t i = 0; i < scene.materials().size(); ++i)
+    materials.push_back({{"id", i + 1}, {"name", scene.materials()[i].name()}});
+  return {{"none", 0},
+          {"channels", "irradiance.exr id.object and id.material (uint32): the first surface each pixel's centre ray hits"},
+          {"object", objects},
+          {"material", materials}};
 }
 
 }  // namespace camsim

@@ -22,4 +22,10 @@ nlohmann::json errorMetadata(const FrameJob& job, const RenderStats& stats);
 /// "irradiance": mean and largest focal-plane irradiance and the mean illuminance.
 nlohmann::json irradianceMetadata(const IrradianceImage& img, const BandValues& photopic);
 
+class Scene;
+/// \brief The table from the EXR's id.object and id.material values to names: id i + 1 is the
+/// scene's object or material i (0: nothing hit). Objects are the config's shapes in file order,
+/// then the geometry of area lights; materials are in the config's file order.
+nlohmann::json idsMetadata(const Scene& scene);
+
 }  // namespace camsim

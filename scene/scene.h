@@ -59,6 +59,10 @@ class Scene {
   bool hasEmissiveSurfaces() const { return hasEmissiveSurfaces_; }
   size_t objectCount() const { return objects_.size(); }
   const std::string& objectName(int i) const { return objects_[i].name; }
+  /// The light whose geometry object i is (an area light), or -1 for a shape of the config.
+  int objectLight(int i) const { return objects_[i].light; }
+  /// Object i's material index, or -1 (an area light's geometry).
+  int objectMaterial(int i) const { return objects_[i].material; }
   /// A conservative world-space extent of the scene's geometry (m).
   double extent() const { return extent_; }
 

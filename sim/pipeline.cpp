@@ -150,6 +150,7 @@ RunSummary runRender(const Config& cfg, const RunOptions& opts) {
   meta["rays"] = raysMetadata(stats);
   meta["error"] = errorMetadata(job, stats);
   meta["irradiance"] = irradianceMetadata(img, photopic);
+  meta["ids"] = idsMetadata(*job.scene);
   meta["outputs"] = outputs;
 
   finishRun(meta, clock, out, opts, t0);

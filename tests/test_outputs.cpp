@@ -160,6 +160,51 @@ lights:
   EXPECT_TRUE(fs::exists(d / "out" / "preview.png"));
 }
 
+TEST(Outputs, IdsTableNamesTheObjectAndMaterialEachPixelSees) {
+  // Materials in non-alphabetical file order ("zinc" before "alpha"), so a table sorted by name
+  // would swap them. The camera looks down at a sphere on a floor, an area light above out of
+  // view: the centre pixel sees the sphere, a corner the floor.
+  const fs::path d = tempDir("ids");
+  Config cfg = test::configFrom(R"(
+render: {spp: 1}
+camera: {position_m: [0, 0, 3], look_at_m: [0, 0, 0], up: [0, 1, 0]}
+sensor: {resolution_px: [16, 12], pixel_pitch_um: 40}
+materials:
+  zinc: {type: lambert, albedo: 0.3}
+  alpha: {type: lambert, albedo: 0.7}
+objects:
+  - {name: floor, shape: rectangle, size_m: [20, 20], material: alpha}
+  - {name: ball, shape: sphere, radius_m: 0.05, material: zinc, transform: {translate_m: [0, 0, 0.05]}}
+lights: [{name: panel, type: rectangle, size_m: [0.2, 0.2], power_W: 10, transform: {translate_m: [3, 0, 2.5]}}]
+)");
+  RunOptions opts;
+  opts.outDir = (d / "out").string();
+  runRender(cfg, opts);
+  const ExrChannels exr = readExr((d / "out" / "irradiance.exr").string());
+  std::ifstream mf(d / "out" / "metadata.json");
+  const nlohmann::json ids = nlohmann::json::parse(mf)["ids"];
+  auto objectName = [&](float id) -> std::string {
+    for (const auto& o : ids["object"]) if (o["id"] == static_cast<int>(id)) return o["name"];
+    return "?";
+  };
+  auto materialName = [&](float id) -> std::string {
+    for (const auto& o : ids["material"]) if (o["id"] == static_cast<int>(id)) return o["name"];
+    return "?";
+  };
+  const size_t centre = 6 * 16 + 8, corner = 0;
+  EXPECT_EQ(objectName(exr.channels.at("id.object")[centre]), "ball");
+  EXPECT_EQ(materialName(exr.channels.at("id.material")[centre]), "zinc");
+  EXPECT_EQ(objectName(exr.channels.at("id.object")[corner]), "floor");
+  EXPECT_EQ(materialName(exr.channels.at("id.material")[corner]), "alpha");
+  EXPECT_EQ(ids["none"], 0);
+  // Every object is listed, the light's geometry as an area light without a material.
+  ASSERT_EQ(ids["object"].size(), 3u);
+  EXPECT_EQ(ids["object"][2]["name"], "panel");
+  EXPECT_EQ(ids["object"][2]["kind"], "area light");
+  EXPECT_FALSE(ids["object"][2].contains("material_id"));
+  EXPECT_EQ(ids["object"][1]["material_id"], ids["material"][0]["id"]);  // ball → zinc, first in the file
+}
+
 TEST(Outputs, SwitchedOffOutputsAreNotComputed) {
   const fs::path d = tempDir("off");
   const Config cfg = test::configFrom(R"(

@@ -67,8 +67,11 @@ void ThinLens::rays(const CameraFrame& f, const double* __restrict__ x, const do
       xs = (x[i] - f.K.cx) * f.pixels.pitchX_m;
       ys = (y[i] - f.K.cy) * f.pixels.pitchY_m;
     }
-    // Irradiance weight of this stop sample: A·cos⁴θ/v², θ the angle of the sensor-to-stop ray.
-    const double r2 = (lx + xs) * (lx + xs) + (ly + ys) * (ly + ys) + v_ * v_;
+    // Irradiance weight of this stop sample: A·cos⁴θ/v², θ the angle of the ray from the stop
+    // to where the pixel really is — with distortion its distorted position, not that of the
+    // undistorted chief ray — as the pinhole's cos⁴ uses (docs/physics.md, "Natural vignetting").
+    const double px = (x[i] - f.K.cx) * f.pixels.pitchX_m, py = (y[i] - f.K.cy) * f.pixels.pitchY_m;
+    const double r2 = (lx + px) * (lx + px) + (ly + py) * (ly + py) + v_ * v_;
     weight[i] = static_cast<float>(apertureArea_ * v_ * v_ / (r2 * r2));
     // Toward the pixel's point on the plane in focus (or, focused at infinity, parallel to the
     // chief ray).

@@ -5,6 +5,8 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "scene/geometry.h"
 #include "test_util.h"
@@ -229,6 +231,63 @@ lights: [{{type: environment, radiance_W_per_sr_m2: 1}}]
     // Sky pixels near the axis (uniform radiance 1) sit at π/(4·Nw²), within the Monte Carlo
     // error of 64 stratified stop samples.
     EXPECT_NEAR(blockMean(img, 8, 6, 0) / (kPi / (4 * Nw * Nw)), 1.0, 0.02) << cam;
+  }
+}
+
+}  // namespace camsim
+
+namespace camsim {
+
+TEST(ThinLens, DistortedCornerIrradianceIsThePinholesAtSmallApertures) {
+  // A uniform sky (L = 1) through barrel distortion (k1 = −0.2) at f/16, 2 mm focal length,
+  // 48×36 pixels of 50 µm: the corner pixel sits at r_d/f = 0.73, where its undistorted chief
+  // ray is at 0.9 — cos⁴ of the two differ by 35 %. Both models take θ from the distorted
+  // radius (docs/physics.md): the pinhole gives π/(4N²)·cos⁴θ_d, the thin lens the integral of
+  // cos⁴θ/v² over its stop at the pixel's real position (quadrature here, exactThinLens). Each
+  // pixel is rendered alone (a 1×1 region of interest) at 1024 spp.
+  const std::string dist = "distortion: {model: brown_conrady, k1: -0.2}";
+  auto render = [&](bool thin, int px, int py, double& v, double& R) {
+    const test::Built b = test::build(fmt::format(R"(
+lights: [{{type: environment, radiance_W_per_sr_m2: 1}}]
+sensor: {{resolution_px: [48, 36], pixel_pitch_um: 50, roi_px: [{}, {}, 1, 1]}}
+render: {{spp: 1024, max_bounces: 0}}
+camera: {{model: {}, position_m: [0, 0, 0], look_at_m: [0, 1, 0], focal_length_mm: 2, f_number: 16, {}}}
+)", px, py, thin ? "thin_lens" : "pinhole", dist));
+    v = b.camera->imageDistance_m();
+    R = 0.5 * b.camera->apertureDiameter_m();
+    const IrradianceImage img = test::render(b, 1);
+    return std::pair{static_cast<double>(img.E[0]), std::sqrt(static_cast<double>(img.variance[0])) / img.E[0]};
+  };
+  // Each pixel averages over its 50 µm footprint: the references do too (8×8 midpoints).
+  auto overPixel = [](int px, int py, auto&& at) {
+    double s = 0.0;
+    for (int j = 0; j < 8; ++j)
+      for (int i = 0; i < 8; ++i) s += at((px - 23.5 + (i + 0.5) / 8 - 0.5) * 50e-6, (py - 17.5 + (j + 0.5) / 8 - 0.5) * 50e-6);
+    return s / 64.0;
+  };
+  for (const auto& [px, py] : {std::pair{0, 0}, std::pair{47, 35}, std::pair{0, 18}, std::pair{24, 18}}) {
+    double v = 0, R = 0;
+    const auto [eb, rb] = render(false, px, py, v, R);
+    const auto [ea, ra] = render(true, px, py, v, R);
+    const double pinhole = overPixel(px, py, [](double xs, double ys) {
+      const double t2 = (xs * xs + ys * ys) / (2e-3 * 2e-3);  // tan²θ_d
+      return kPi / (4.0 * 16.0 * 16.0) / ((1 + t2) * (1 + t2));
+    });
+    const double thin = overPixel(px, py, [&](double xs, double ys) { return exactThinLens(xs, ys, v, R); });
+    // Tolerance: 10⁻³. The render's own σ (1.7·10⁻³ at the corner for the pinhole) ignores the
+    // 32×32 strata of 1024 spp and is ~100× conservative for this smooth integrand; the
+    // stratified error is below 10⁻⁴, and 10⁻³ is still 350× smaller than the old thin lens's
+    // 35 % error at the corner.
+    EXPECT_NEAR(eb / pinhole, 1.0, 1e-3) << px << "," << py;
+    EXPECT_NEAR(ea / thin, 1.0, 1e-3) << px << "," << py;
+    // And the two models agree to their small-aperture difference, (R/v)² ≈ 10⁻³ by the
+    // references, which the renders reproduce.
+    EXPECT_NEAR(thin / pinhole, 1.0, 1.5e-3) << px << "," << py;
+    EXPECT_NEAR(ea / eb, thin / pinhole, 2e-3) << px << "," << py;
+    const double tolA = 4.0 * ra, tolB = 4.0 * rb;
+    if (std::getenv("CAMSIM_VERBOSE"))
+      std::printf("(%d,%d): pinhole %.6f thin %.6f (tol %.1e %.1e), lens/pinhole %.5f\n", px, py, eb / pinhole,
+                  ea / thin, tolB, tolA, ea / eb);
   }
 }
 

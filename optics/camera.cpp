@@ -1,5 +1,8 @@
 #include "optics/camera.h"
 
+#include <cmath>
+#include <limits>
+
 #include <stdexcept>
 
 namespace camsim {
@@ -44,6 +47,38 @@ Camera::Camera(const CameraDesc& cam, const PixelArray& pixels, const Wavelength
       throw std::invalid_argument("the fisheye (Kannala–Brandt) model needs model: pinhole");
     f.distortion.checkInvertible(K);
   }
+}
+
+double Camera::imageSideNA() const {
+  if (!samplesAperture()) return 0.5 / fNumber();
+  const double R = 0.5 * apertureDiameter_m(), v = imageDistance_m();
+  return R / std::sqrt(R * R + v * v);
+}
+
+double Camera::paraxialWorkingFNumber() const {
+  return samplesAperture() ? imageDistance_m() / apertureDiameter_m() : fNumber();
+}
+
+double Camera::entrancePupilDiameter_m() const {
+  if (samplesAperture()) return apertureDiameter_m();
+  const double na = imageSideNA();
+  return 2.0 * focalLength_m() * na / std::sqrt(1.0 - na * na);
+}
+
+namespace {
+// The object distance a thin lens of focal length f images at v (lens equation); +inf at v ≤ f.
+double objectDistance(double f, double v) { return v > f ? 1.0 / (1.0 / f - 1.0 / v) : std::numeric_limits<double>::infinity(); }
+}  // namespace
+
+double Camera::nearLimit_m(double coc_m) const {
+  const double A = entrancePupilDiameter_m(), v = imageDistance_m(), f = focalLength_m();
+  if (!(A > coc_m)) return f;  // a stop smaller than the blur circle: sharp from the lens on
+  return objectDistance(f, v * A / (A - coc_m));
+}
+
+double Camera::farLimit_m(double coc_m) const {
+  const double A = entrancePupilDiameter_m(), v = imageDistance_m(), f = focalLength_m();
+  return objectDistance(f, v * A / (A + coc_m));
 }
 
 CameraRay Camera::chiefRay(double x, double y) const {

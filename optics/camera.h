@@ -78,15 +78,33 @@ class Camera {
   double imageDistance_m() const { return lens([](const auto& m) { return m.imageDistance_m(); }); }
   double magnification() const { return lens([](const auto& m) { return m.magnification(); }); }
   double fNumber() const { return lens([](const auto& m) { return m.fNumber(); }); }
-  double workingFNumber() const { return fNumber() * (1.0 + magnification()); }
+  /// The image-side numerical aperture of the rendered cone, sin α: R/√(R² + v²) for the thin
+  /// lens's stop of radius R at distance v; 1/(2N) for the pinhole (its camera equation).
+  double imageSideNA() const;
+  /// The working f-number of what is rendered, 1/(2·NA): the on-axis irradiance is
+  /// π·L·T/(4·N_w²) = π·L·T·NA². With `f_number` (the sine condition) it is N(1+m); with
+  /// `aperture_diameter_mm` it is √(v² + R²)/(2R), a little above the paraxial v/D.
+  double workingFNumber() const { return 0.5 / imageSideNA(); }
+  /// The paraxial working f-number v/D of the thin lens (N for the pinhole).
+  double paraxialWorkingFNumber() const;
+  /// The stop's diameter (circle); a polygon has the circle's area. The thin lens's stop is its
+  /// entrance pupil.
   double apertureDiameter_m() const { return 2.0 * lens([](const auto& m) { return m.apertureRadius_m(); }); }
+  /// The entrance pupil's diameter: the thin lens's stop; for the pinhole, that of the thin lens
+  /// at infinity with its cone, 2f·tan α.
+  double entrancePupilDiameter_m() const;
+  /// Depth of field of the rendered aperture for a circle of confusion c: the object distances
+  /// whose blur A·|v_d − v|/v_d equals c, v_d = v·A/(A ± c) (far: +inf beyond the hyperfocal).
+  double nearLimit_m(double coc_m) const;
+  double farLimit_m(double coc_m) const;
   double apertureArea_m2() const { return lens([](const auto& m) { return m.apertureArea_m2(); }); }
   double focusDistance_m() const { return lens([](const auto& m) { return m.focusDistance_m(); }); }
   double focalLength_m() const { return desc_.focalLength_m; }
-  /// Hyperfocal distance for circle of confusion c: H = f²/(N·c) + f.
+  /// Hyperfocal distance for circle of confusion c, from the rendered entrance pupil D:
+  /// H = f·D/c + f (= f²/(N·c) + f when D = f/N).
   double hyperfocal_m(double coc_m) const {
     const double f = focalLength_m();
-    return f * f / (fNumber() * coc_m) + f;
+    return f * entrancePupilDiameter_m() / coc_m + f;
   }
 
  private:

@@ -36,26 +36,37 @@ json intrinsicsMetadata(const Camera& camera) {
 json cameraMetadata(const Camera& camera) {
   const PixelArray& px = camera.pixels();
   const CameraDesc& desc = camera.desc();
-  json c = {{"model", camera.samplesAperture() ? "thin_lens" : "pinhole"},
+  const bool thin = camera.samplesAperture();
+  auto distance = [](double d) { return std::isinf(d) ? json("infinity") : json(d); };
+  json c = {{"model", thin ? "thin_lens" : "pinhole"},
             {"focal_length_m", desc.focalLength_m},
             {"f_number", camera.fNumber()},
+            {"f_number_convention",
+             thin && desc.apertureDiameter_m
+                 ? "entrance pupil: camera.aperture_diameter_mm sets D, and f_number = f/D is paraxial (as pbrt, Blender "
+                   "and ISETCam take it)"
+                 : "radiometric: camera.f_number sets the image-side cone by the sine condition, sin(alpha) = 1/(2N(1+m))"},
+            {"entrance_pupil_diameter_m", camera.entrancePupilDiameter_m()},
+            {"image_side_numerical_aperture", camera.imageSideNA()},
+            {"working_f_number", camera.workingFNumber()},
+            {"working_f_number_means", "1/(2*NA) of the rendered cone: on-axis E = pi*L*T*NA^2 = pi*L*T/(4*N_w^2)"},
+            {"working_f_number_paraxial", camera.paraxialWorkingFNumber()},
             {"pixel_pitch_m", {px.pitchX_m, px.pitchY_m}},
             {"fill_factor", px.fillFactor},
             {"image_distance_m", camera.imageDistance_m()}};
-  if (camera.samplesAperture()) {
-    // Depth of field for a circle of confusion of two pixel pitches.
+  if (thin) {
+    // Depth of field of the rendered aperture, for a circle of confusion of two pixel pitches.
     const double coc = 2.0 * std::max(px.pitchX_m, px.pitchY_m);
-    c["focus_distance_m"] = std::isinf(camera.focusDistance_m()) ? json("infinity") : json(camera.focusDistance_m());
+    c["focus_distance_m"] = distance(camera.focusDistance_m());
     c["magnification"] = camera.magnification();
-    c["working_f_number"] = camera.workingFNumber();
-    c["aperture_diameter_m"] = camera.apertureDiameter_m();
     c["aperture_shape"] =
         desc.aperture == CameraDesc::Aperture::Polygon ? fmt::format("{}-blade polygon", desc.blades) : "circle";
-    c["circle_of_confusion_m"] = coc;
-    c["hyperfocal_distance_m"] = camera.hyperfocal_m(coc);
-    c["irradiance"] =
-        "E = integral over the stop of L*T*cos^4(theta)/v^2 dA (Monte Carlo); the stop follows the sine condition, "
-        "sin(alpha) = 1/(2N(1+m))";
+    c["depth_of_field"] = {{"circle_of_confusion_m", coc},
+                           {"near_m", camera.nearLimit_m(coc)},
+                           {"far_m", distance(camera.farLimit_m(coc))},
+                           {"hyperfocal_m", camera.hyperfocal_m(coc)},
+                           {"from", "the rendered entrance pupil D: blur D*|v_d - v|/v_d = circle of confusion"}};
+    c["irradiance"] = "E = integral over the stop of L*T*cos^4(theta)/v^2 dA (Monte Carlo)";
   } else {
     c["camera_equation"] = "E = pi*L*T*cos^4(theta)/(4*N^2)";
   }

@@ -8,6 +8,9 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include <nlohmann/json.hpp>
+
+#include "optics/camera_metadata.h"
 #include "scene/geometry.h"
 #include "test_util.h"
 
@@ -109,16 +112,19 @@ namespace {
 // Blur diameter of a small emissive sphere at distance d, from the second moment of the image:
 // for a uniform disk of diameter c, ⟨r²⟩ = c²/8; the sphere's own image (radius ρ) adds ρ²/2 and
 // the pixel box 2·p²/12.
-double measuredBlur(double N, double focus, double d, double& predicted) {
+// `N` is camera.f_number; with stopDiameter_mm > 0, camera.aperture_diameter_mm instead.
+double measuredBlur(double N, double focus, double d, double& predicted, double stopDiameter_mm = 0.0) {
   const double f = 0.02, pitch = 5e-6, radius = 0.002;
+  const std::string stop = stopDiameter_mm > 0 ? fmt::format("aperture_diameter_mm: {}", stopDiameter_mm)
+                                               : fmt::format("f_number: {}", N);
   const test::Built b = test::build(fmt::format(R"(
 render: {{spp: 256, max_bounces: 0}}
-camera: {{model: thin_lens, position_m: [0, 0, 0], look_at_m: [0, 1, 0], focal_length_mm: 20, f_number: {},
+camera: {{model: thin_lens, position_m: [0, 0, 0], look_at_m: [0, 1, 0], focal_length_mm: 20, {},
           focus_distance_m: {}}}
 sensor: {{resolution_px: [160, 160], pixel_pitch_um: 5}}
 materials: {{glow: {{type: emissive, radiance_W_per_sr_m2: 100}}}}
 objects: [{{shape: sphere, radius_m: {}, material: glow, transform: {{translate_m: [0, {}, 0]}}}}]
-)", N, focus, radius, d));
+)", stop, focus, radius, d));
   RenderStats st;
   const IrradianceImage img = test::render(b, 1, &st);
   double w = 0, mx = 0, my = 0;
@@ -160,23 +166,41 @@ TEST(ThinLens, DefocusBlurMatchesTheCircleOfConfusion) {
 
 TEST(ThinLens, DepthOfFieldLimitsBoundTheSharpRegion) {
   // With c₀ the acceptable blur, the near and far limits solve A·|v_d − v_s|/v_d = c₀:
-  // v_d = v_s·A/(A ± c₀). Inside them the measured blur stays below c₀; outside it exceeds it.
-  const double N = 2.0, focus = 1.0, f = 0.02, c0 = 60e-6;
-  const Config cfg = test::configFrom(fmt::format(
-      "camera: {{model: thin_lens, focal_length_mm: 20, f_number: {}, focus_distance_m: {}}}", N, focus));
-  const Camera cam(cfg.camera, cfg.pixels, WavelengthGrid());
-  const double A = cam.apertureDiameter_m(), vs = cam.imageDistance_m();
-  auto distance = [&](double v) { return 1.0 / (1.0 / f - 1.0 / v); };
-  const double nearLimit = distance(vs * A / (A - c0)), farLimit = distance(vs * A / (A + c0));
-  ASSERT_LT(nearLimit, focus);
-  ASSERT_GT(farLimit, focus);
-  double p;
-  EXPECT_LT(measuredBlur(N, focus, nearLimit * 1.08, p), c0);
-  EXPECT_GT(measuredBlur(N, focus, nearLimit * 0.92, p), c0);
-  EXPECT_LT(measuredBlur(N, focus, farLimit * 0.93, p), c0);
-  EXPECT_GT(measuredBlur(N, focus, farLimit * 1.10, p), c0);
-  // The hyperfocal distance in metadata follows H = f²/(N·c) + f.
-  EXPECT_NEAR(cam.hyperfocal_m(c0), f * f / (N * c0) + f, 1e-12);
+  // v_d = v_s·A/(A ± c₀), A the rendered stop. Inside them the measured blur stays below c₀;
+  // outside it exceeds it. Both conventions: f/2 by the sine condition (A = 2v·tan α, 1.6 %
+  // wider than f/N here) and a 10 mm stop given as aperture_diameter_mm.
+  const double focus = 1.0, f = 0.02, c0 = 60e-6;
+  for (const auto& [N, stop_mm] : {std::pair{2.0, 0.0}, std::pair{0.0, 10.0}}) {
+    const Config cfg = test::configFrom(fmt::format(
+        "camera: {{model: thin_lens, focal_length_mm: 20, {}, focus_distance_m: {}}}",
+        stop_mm > 0 ? fmt::format("aperture_diameter_mm: {}", stop_mm) : fmt::format("f_number: {}", N), focus));
+    const Camera cam(cfg.camera, cfg.pixels, WavelengthGrid());
+    const double A = cam.apertureDiameter_m(), vs = cam.imageDistance_m();
+    auto distance = [&](double v) { return 1.0 / (1.0 / f - 1.0 / v); };
+    const double nearLimit = distance(vs * A / (A - c0)), farLimit = distance(vs * A / (A + c0));
+    ASSERT_LT(nearLimit, focus);
+    ASSERT_GT(farLimit, focus);
+    // What metadata reports is these limits, of the rendered stop.
+    EXPECT_NEAR(cam.nearLimit_m(c0) / nearLimit, 1.0, 1e-12);
+    EXPECT_NEAR(cam.farLimit_m(c0) / farLimit, 1.0, 1e-12);
+    EXPECT_DOUBLE_EQ(cam.entrancePupilDiameter_m(), A);
+    double p;
+    EXPECT_LT(measuredBlur(N, focus, nearLimit * 1.08, p, stop_mm), c0) << N << " " << stop_mm;
+    EXPECT_GT(measuredBlur(N, focus, nearLimit * 0.92, p, stop_mm), c0) << N << " " << stop_mm;
+    EXPECT_LT(measuredBlur(N, focus, farLimit * 0.93, p, stop_mm), c0) << N << " " << stop_mm;
+    EXPECT_GT(measuredBlur(N, focus, farLimit * 1.10, p, stop_mm), c0) << N << " " << stop_mm;
+    // The hyperfocal distance H = f·A/c + f; with a fixed stop, focused there, the far limit
+    // is infinity (the sine condition's stop changes with the focus).
+    const double H = cam.hyperfocal_m(c0);
+    EXPECT_NEAR(H, f * A / c0 + f, 1e-12 * H);
+    if (stop_mm > 0) {
+      const Config atH = test::configFrom(fmt::format(
+          "camera: {{model: thin_lens, focal_length_mm: 20, aperture_diameter_mm: {}, focus_distance_m: {:.17g}}}", stop_mm, H));
+      const Camera camH(atH.camera, atH.pixels, WavelengthGrid());
+      EXPECT_GT(camH.farLimit_m(c0), 1e6 * H);
+      EXPECT_NEAR(camH.nearLimit_m(c0) / (0.5 * H), 1.0, 1e-9);  // exact thin lens: s_near = f(A + c)/(2c) = H/2
+    }
+  }
 }
 
 TEST(ThinLens, PolygonalStopHasTheCirclesArea) {
@@ -288,6 +312,61 @@ camera: {{model: {}, position_m: [0, 0, 0], look_at_m: [0, 1, 0], focal_length_m
     if (std::getenv("CAMSIM_VERBOSE"))
       std::printf("(%d,%d): pinhole %.6f thin %.6f (tol %.1e %.1e), lens/pinhole %.5f\n", px, py, eb / pinhole,
                   ea / thin, tolB, tolA, ea / eb);
+  }
+}
+
+}  // namespace camsim
+
+namespace camsim {
+
+TEST(ThinLens, BothApertureConventionsRenderTheirOwnConeAndMetadataSaysWhich) {
+  // f_number N sets the image-side cone by the sine condition: on-axis E = π·L/(4N²(1+m)²).
+  // aperture_diameter_mm D = f/N sets the entrance pupil, as pbrt, Blender and ISETCam do:
+  // E = π·L/(1 + 4(v/D)²) (ISETCam's oiCalculateIrradiance). At f/1.4 they differ by 13 % in
+  // light, at f/2.8 by 3 %. A 2×2 block of 1 µm pixels on the axis (cos⁴ = 1 − 10⁻¹²) under a
+  // uniform sky, L = 1.
+  for (double N : {1.4, 2.8}) {
+    for (const char* focus : {"infinity", "0.5"}) {
+      double e[2], na[2];
+      for (int conv = 0; conv < 2; ++conv) {
+        const std::string stop = conv == 0 ? fmt::format("f_number: {}", N) : fmt::format("aperture_diameter_mm: {:.17g}", 50.0 / N);
+        const test::Built b = test::build(fmt::format(R"(
+lights: [{{type: environment, radiance_W_per_sr_m2: 1}}]
+sensor: {{resolution_px: [2, 2], pixel_pitch_um: 1}}
+render: {{spp: 1024, max_bounces: 0}}
+camera: {{model: thin_lens, position_m: [0, 0, 0], look_at_m: [0, 1, 0], focal_length_mm: 50, {}, focus_distance_m: {}}}
+)", stop, focus));
+        const IrradianceImage img = test::render(b, 1);
+        double mean = 0, var = 0;
+        for (size_t p = 0; p < 4; ++p) {
+          mean += img.E[p] / 4.0;
+          var += img.variance[p] / 16.0;
+        }
+        const Camera& cam = *b.camera;
+        const double v = cam.imageDistance_m(), m = cam.magnification();
+        const double expected = conv == 0 ? kPi / (4.0 * N * N * (1 + m) * (1 + m))
+                                          : kPi / (1.0 + 4.0 * (v / (50e-3 / N)) * (v / (50e-3 / N)));
+        EXPECT_NEAR(mean / expected, 1.0, 4.0 * std::sqrt(var) / mean + 1e-4) << "f/" << N << " focus " << focus << " conv " << conv;
+        // Metadata: the rendered cone's NA gives the irradiance, π·NA²; the working f-number is 1/(2·NA).
+        const nlohmann::json md = cameraMetadata(cam);
+        na[conv] = md["image_side_numerical_aperture"];
+        EXPECT_NEAR(kPi * na[conv] * na[conv] / expected, 1.0, 1e-12);
+        EXPECT_NEAR(md["working_f_number"].get<double>() * 2.0 * na[conv], 1.0, 1e-12);
+        if (conv == 0) {
+          EXPECT_NEAR(md["working_f_number"].get<double>(), N * (1 + m), 1e-12 * N);
+          EXPECT_NE(md["f_number_convention"].get<std::string>().find("radiometric"), std::string::npos);
+        } else {
+          EXPECT_NEAR(md["entrance_pupil_diameter_m"].get<double>(), 50e-3 / N, 1e-15);
+          EXPECT_NEAR(md["working_f_number_paraxial"].get<double>(), v / (50e-3 / N), 1e-12);
+          EXPECT_NE(md["f_number_convention"].get<std::string>().find("entrance pupil"), std::string::npos);
+        }
+        e[conv] = mean;
+      }
+      // The two conventions' light ratio: (1 + 4N_w²)/(4N_w²), N_w = N(1+m) — 1.128 at f/1.4, 1.032 at f/2.8.
+      if (std::string(focus) == "infinity") {
+        EXPECT_NEAR(e[0] / e[1], (1 + 4 * N * N) / (4 * N * N), 4e-3) << N;
+      }
+    }
   }
 }
 

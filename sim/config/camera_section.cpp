@@ -53,7 +53,14 @@ void parseCameraSection(const CNode& n, json& out, CameraDesc& c, ParseState& st
   if (thin && !c.apertureDiameter_m && !(c.fNumber * (1.0 + magnification) > 0.5))
     (fn.present() ? fn : fl).fail(fmt::format("the working f-number N(1+m) = {:.3g} must exceed 0.5 (sin α < 1)",
                                               c.fNumber * (1.0 + magnification)));
-  st.workingFNumber = c.fNumber * (1.0 + magnification);
+  // The working f-number of the rendered cone, 1/(2·NA) (Camera::workingFNumber): N(1+m) by the
+  // sine condition; for a given stop D at image distance v, √(v² + (D/2)²)/D.
+  if (thin && c.apertureDiameter_m) {
+    const double v = c.focalLength_m * (1.0 + magnification), D = *c.apertureDiameter_m;
+    st.workingFNumber = std::sqrt(v * v + 0.25 * D * D) / D;
+  } else {
+    st.workingFNumber = c.fNumber * (1.0 + magnification);
+  }
   if (thin) {
     c.aperture = r.choice("aperture_shape", "circle", {"circle", "polygon"}) == "polygon" ? CameraDesc::Aperture::Polygon
                                                                                       : CameraDesc::Aperture::Circle;

@@ -70,9 +70,14 @@ json cameraMetadata(const Camera& camera) {
   } else {
     c["camera_equation"] = "E = pi*L*T*cos^4(theta)/(4*N^2)";
   }
-  c["diffraction"] = desc.diffraction
-                         ? json("Airy PSF of a circular stop at the working f-number, per band centre, FFT convolution")
-                         : json(false);
+  const bool polygonStop = thin && desc.aperture == CameraDesc::Aperture::Polygon;
+  c["diffraction"] =
+      desc.diffraction
+          ? json(fmt::format("{} of the stop at the working f-number 1/(2NA), per band centre, FFT convolution; the "
+                             "kernel is not renormalised (render metadata 'diffraction' gives the energy it holds)",
+                             polygonStop ? fmt::format("the squared Fourier transform of the {}-blade polygon", desc.blades)
+                                         : std::string("the Airy pattern")))
+          : json(false);
   return c;
 }
 

@@ -5,6 +5,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 
 #include "core/finite_check.h"
@@ -93,22 +94,97 @@ IrradianceImage renderIrradiance(const FrameJob& job, int threads, const TilePro
 
 }  // namespace
 
+StopShape stopShapeOf(const Camera& camera) {
+  const CameraDesc& d = camera.desc();
+  if (camera.samplesAperture() && d.aperture == CameraDesc::Aperture::Polygon) return {d.blades, d.bladeRotation_rad};
+  return {};
+}
+
+PixelArray FrameJob::renderArea() const {
+  const PixelArray& px = camera->pixels();
+  if (!diffraction || !px.hasRoi()) return px;
+  const WavelengthGrid& g = grid();
+  const StopShape stop = stopShapeOf(*camera);
+  int margin = 0;
+  for (int b = 0; b < g.bands(); ++b)
+    margin = std::max(margin, diffractionKernelRadius(g.centre_nm(b) * 1e-9, camera->workingFNumber(),
+                                                      std::min(px.pitchX_m, px.pitchY_m), stop, px.width, px.height));
+  PixelArray wide = px;
+  wide.roiX0 = std::max(0, px.roiX0 - margin);
+  wide.roiY0 = std::max(0, px.roiY0 - margin);
+  wide.roiWidth = std::min(px.width, px.roiX0 + px.roiWidth + margin) - wide.roiX0;
+  wide.roiHeight = std::min(px.height, px.roiY0 + px.roiHeight + margin) - wide.roiY0;
+  return wide;
+}
+
 int FrameJob::tileCount() const {
-  const int ts = sampling.tileSize, w = camera->intrinsics().width, h = camera->intrinsics().height;
+  const PixelArray area = renderArea();
+  const int ts = sampling.tileSize, w = area.imageWidth(), h = area.imageHeight();
   return ((w + ts - 1) / ts) * ((h + ts - 1) / ts);
 }
+
+namespace {
+
+// The w×h block at (x0, y0) of every layer of an image.
+IrradianceImage cropImage(const IrradianceImage& in, int x0, int y0, int w, int h) {
+  IrradianceImage out;
+  out.width = w;
+  out.height = h;
+  out.bands = in.bands;
+  const size_t n = static_cast<size_t>(w) * h;
+  auto crop = [&](const auto& src, auto& dst, int per) {
+    if (src.empty()) return;
+    dst.resize(n * per);
+    for (int y = 0; y < h; ++y)
+      std::copy_n(src.begin() + (static_cast<size_t>(y + y0) * in.width + x0) * per, static_cast<size_t>(w) * per,
+                  dst.begin() + static_cast<size_t>(y) * w * per);
+  };
+  crop(in.E, out.E, in.bands);
+  crop(in.variance, out.variance, 1);
+  crop(in.depth_m, out.depth_m, 1);
+  crop(in.normal, out.normal, 3);
+  crop(in.objectId, out.objectId, 1);
+  crop(in.materialId, out.materialId, 1);
+  crop(in.spp, out.spp, 1);
+  return out;
+}
+
+}  // namespace
 
 RenderedFrame renderFrame(const FrameJob& job, int threads, const TileProgress& progress) {
   RenderedFrame f;
   auto t0 = std::chrono::steady_clock::now();
-  f.image = renderIrradiance(job, threads, progress, f.stats);
+  // A region of interest with diffraction renders a margin as wide as the PSF, then crops it.
+  const PixelArray& px = job.camera->pixels();
+  const PixelArray area = job.renderArea();
+  const int mx = area.hasRoi() ? px.roiX0 - area.roiX0 : 0, my = area.hasRoi() ? px.roiY0 - area.roiY0 : 0;
+  const bool widened = area.imageWidth() != px.imageWidth() || area.imageHeight() != px.imageHeight();
+  FrameJob wide = job;
+  if (widened) {
+    wide.camera = std::make_shared<const Camera>(job.camera->desc(), area, job.grid());
+    if (wide.noiseBudget.enabled()) {
+      // The budget's CFA tile is seen from the image's first pixel: shift it by the margin.
+      const std::array<int, 4> t = job.noiseBudget.channelTile;
+      for (int y = 0; y < 2; ++y)
+        for (int x = 0; x < 2; ++x) wide.noiseBudget.channelTile[y * 2 + x] = t[((y - my) & 1) * 2 + ((x - mx) & 1)];
+    }
+  }
+  f.image = renderIrradiance(wide, threads, progress, f.stats);
   f.stages.emplace_back("render", secondsSince(t0));
   if (job.diffraction) {
-    // The Airy pattern of the stop at the working f-number, per band.
+    // The stop's PSF (Airy pattern or polygon transform) at the working f-number, per band.
     t0 = std::chrono::steady_clock::now();
-    const PixelArray& px = job.camera->pixels();
-    applyDiffraction(f.image.E, f.image.width, f.image.height, job.grid(), job.camera->workingFNumber(), px.pitchX_m,
-                     px.pitchY_m);
+    const DiffractionReport rep =
+        applyDiffraction(f.image.E, f.image.width, f.image.height, job.grid(), job.camera->workingFNumber(), px.pitchX_m,
+                         px.pitchY_m, stopShapeOf(*job.camera), px.width, px.height);
+    f.diffractionRadius_px = rep.kernelRadius_px;
+    f.diffractionKernelEnergy = rep.minKernelEnergy;
+    f.diffractionMarginX_px = mx;
+    f.diffractionMarginY_px = my;
+    if (widened) {
+      f.image = cropImage(f.image, mx, my, px.imageWidth(), px.imageHeight());
+      summariseError(f.image, f.stats);  // the frame's error, not the margin's
+    }
     f.stages.emplace_back("diffraction", secondsSince(t0));
   }
   // What the render hands on must be finite: float accumulation of extreme radiance overflows.

@@ -12,6 +12,7 @@
 #include "core/irradiance_image.h"
 #include "core/noise_budget.h"
 #include "optics/camera.h"
+#include "optics/diffraction.h"
 #include "render/sampling.h"
 #include "scene/scene.h"
 
@@ -27,8 +28,12 @@ struct FrameJob {
   NoiseBudget noiseBudget;   ///< when enabled: sample until the render's error is this small
 
   const WavelengthGrid& grid() const { return scene->grid(); }
-  /// Tiles of the frame (the unit of progress).
+  /// Tiles of the frame (the unit of progress), its diffraction margin included.
   int tileCount() const;
+  /// The pixels the sample loop renders: the camera's, or with diffraction and a region of
+  /// interest, the region widened by the PSF's radius (within the sensor), so that light from
+  /// just outside the region diffracts into it as it does in a full frame.
+  PixelArray renderArea() const;
 };
 
 /// Told after every tile, from worker threads: tiles done, pixel samples in them.
@@ -40,7 +45,14 @@ struct RenderedFrame {
   IrradianceImage image;
   RenderStats stats;
   std::vector<std::pair<std::string, double>> stages;
+  /// With diffraction: the kernel's radius, the least PSF energy a band's kernel held, and the
+  /// margin rendered around a region of interest (px, left/top; 0 without one).
+  int diffractionRadius_px = 0, diffractionMarginX_px = 0, diffractionMarginY_px = 0;
+  double diffractionKernelEnergy = 1.0;
 };
+
+/// The stop shape whose diffraction pattern a camera has: its polygon (thin lens with blades) or a circle.
+StopShape stopShapeOf(const Camera& camera);
 
 /// \brief Renders the job's frame on `threads` threads: the sample loop (fixed spp, or
 /// adaptive to a target error or a noise budget), the AOVs, then the focal-plane optics.

@@ -1,5 +1,7 @@
 #include "render/memory_model.h"
 
+#include <algorithm>
+
 namespace camsim {
 
 double estimatedFrameMemoryBytes(size_t pixels, int bands) {
@@ -9,12 +11,15 @@ double estimatedFrameMemoryBytes(size_t pixels, int bands) {
 
 double estimatedDiffractionBytes(int width, int height, int radius) {
   const double side = 2.0 * radius + 1.0;
-  return 4.0 * side * side + 6.0 * 4.0 * (static_cast<double>(width) + radius) * (static_cast<double>(height) + radius);
+  const double w = width + std::min(radius, width), h = height + std::min(radius, height);
+  return 4.0 * side * side + 6.0 * 4.0 * w * h;
 }
 
-double diffractionKernelEvaluations(int radius, int bands) {
-  const double side = 2.0 * radius + 1.0;
-  return 16.0 * side * side * bands;
+double diffractionKernelEvaluations(int nearCore, int core, int radius, bool polygon, int tailSub, int bands) {
+  auto square = [](double r) { return (2.0 * r + 1.0) * (2.0 * r + 1.0); };
+  const double R = radius, c = std::min<double>(core + 1, R), n = std::min<double>(nearCore, c);
+  const double tail = polygon ? std::max(0.0, square(R) - square(c)) * tailSub * tailSub : 0.0;
+  return (256.0 * square(n) + 16.0 * std::max(0.0, square(c) - square(n)) + tail) * bands;
 }
 
 }  // namespace camsim

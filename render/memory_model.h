@@ -18,9 +18,12 @@ double estimatedFrameMemoryBytes(size_t pixels, int bands);
 constexpr double kProgramMemoryBytes = 96.0 * 1048576.0;
 
 /// \brief Peak memory of the diffraction stage on a W×H image with a kernel of radius r px: the
-/// kernel (side² floats) and six padded DFT planes ((W + r) × (H + r) floats each).
+/// kernel (side² floats) and six padded DFT planes ((W + min(r, W)) × (H + min(r, H)) floats each).
 double estimatedDiffractionBytes(int width, int height, int radius);
-/// PSF evaluations the kernel takes: side² pixels × 16 sub-samples (256 near the core), per band.
-double diffractionKernelEvaluations(int radius, int bands);
+/// \brief Exact PSF evaluations (Bessel function or polygon transform) a kernel of radius
+/// `radius` px takes, per band, as optics/diffraction.cpp samples it: 256 per pixel within
+/// `nearCore` px of the centre (twice the central disc), 16 out to the core radius `core`, and
+/// for a polygon tailSub² in the tail beyond (a circle's tail is the cheap asymptotic series).
+double diffractionKernelEvaluations(int nearCore, int core, int radius, bool polygon, int tailSub, int bands);
 
 }  // namespace camsim

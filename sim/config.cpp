@@ -49,23 +49,36 @@ void checkDistortion(const Config& cfg, const ParseState& st) {
 }
 
 // A frame too large for the memory limit is refused before anything is allocated.
-// The Airy kernel holds 99% of the energy at the longest wavelength: at large f-numbers it can
-// dwarf the image. Its memory and its evaluations are bounded before anything is computed.
+// The diffraction kernel reaches 10× (a polygon 4×) the radius of 99 % of the Airy energy at the
+// longest wavelength, within the sensor's diagonal: at large f-numbers it can dwarf the image,
+// and a region of interest renders a margin that wide. Its memory and its evaluations are
+// bounded before anything is computed.
 void checkDiffractionSize(const Config& cfg, const ParseState& st, double limit) {
   if (!cfg.camera.diffraction || !st.diffraction) return;
   const double pitch = std::min(cfg.pixels.pitchX_m, cfg.pixels.pitchY_m);
-  const int r = airyRadius99(cfg.render.wavelengthMax_nm * 1e-9, st.workingFNumber, pitch);
-  const int W = cfg.pixels.imageWidth(), H = cfg.pixels.imageHeight();
-  const double bytes = estimatedFrameMemoryBytes(cfg.pixels.imagePixels(), bandsOf(cfg)) + estimatedDiffractionBytes(W, H, r);
-  const double evaluations = diffractionKernelEvaluations(r, bandsOf(cfg));
+  const double lambda = cfg.render.wavelengthMax_nm * 1e-9, N = st.workingFNumber;
+  const bool polygon = cfg.camera.model == CameraDesc::Model::ThinLens && cfg.camera.aperture == CameraDesc::Aperture::Polygon;
+  const StopShape stop{polygon ? cfg.camera.blades : 0, cfg.camera.bladeRotation_rad};
+  const int core = airyRadius99(lambda, N, pitch);
+  const int r = diffractionKernelRadius(lambda, N, pitch, stop, cfg.pixels.width, cfg.pixels.height);
+  // What is rendered: the image, widened by the kernel around a region of interest.
+  const PixelArray& px = cfg.pixels;
+  const int W = px.hasRoi() ? std::min(px.width, px.roiX0 + px.roiWidth + r) - std::max(0, px.roiX0 - r) : px.width;
+  const int H = px.hasRoi() ? std::min(px.height, px.roiY0 + px.roiHeight + r) - std::max(0, px.roiY0 - r) : px.height;
+  const double bytes = estimatedFrameMemoryBytes(static_cast<size_t>(W) * H, bandsOf(cfg)) + estimatedDiffractionBytes(W, H, r);
+  const int tailSub = std::clamp(static_cast<int>(std::ceil(2.0 * std::max(px.pitchX_m, px.pitchY_m) / (lambda * N))), 2, 6);
+  const double pmax = std::max(px.pitchX_m, px.pitchY_m);
+  const int nearCore = static_cast<int>(std::ceil((2.0 * 2.44 * lambda * N + 2.0 * pmax) / pitch));
+  const double evaluations = diffractionKernelEvaluations(nearCore, core, r, polygon, tailSub, bandsOf(cfg));
   // About 100 s on one core: f/64 at 3.45 µm and 16 bands took 7.8·10⁷ evaluations in 75 s.
   constexpr double kMaxEvaluations = 1e8;
   if (bytes > limit || evaluations > kMaxEvaluations)
     st.diffraction->fail(fmt::format(
         "at working f/{:.4g} the Airy pattern holds 99% of its energy within {} px ({:.3g} mm at {:g} nm): a kernel of "
-        "{}×{} px, {:.1f} GiB with the frame (render.memory_limit_MiB = {:g}) and {:.3g} PSF evaluations (at most {:.0e}); "
-        "use a smaller f-number, a coarser pixel pitch or fewer bands",
-        st.workingFNumber, r, r * pitch * 1e3, cfg.render.wavelengthMax_nm, 2 * r + 1, 2 * r + 1, bytes / 1073741824.0,
+        "{}×{} px{}, {:.1f} GiB with the {}×{} px rendered (render.memory_limit_MiB = {:g}) and {:.3g} PSF evaluations "
+        "(at most {:.0e}); use a smaller f-number, a coarser pixel pitch or fewer bands",
+        N, core, core * pitch * 1e3, cfg.render.wavelengthMax_nm, 2 * r + 1, 2 * r + 1,
+        polygon ? fmt::format(" ({}-blade polygon)", cfg.camera.blades) : std::string(), bytes / 1073741824.0, W, H,
         cfg.render.memoryLimit_MiB, evaluations, kMaxEvaluations));
 }
 

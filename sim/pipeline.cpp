@@ -148,6 +148,15 @@ RunSummary runRender(const Config& cfg, const RunOptions& opts) {
   meta["sampling"] = samplingMetadata(job, frame, opts.threads);
   meta["sampling"]["max_bounces_source"] = cfg.render.maxBounces < 0 ? "auto" : "render.max_bounces";
   meta["rays"] = raysMetadata(stats);
+  if (job.diffraction)
+    meta["diffraction"] = {
+        {"kernel_radius_px", frame.diffractionRadius_px},
+        {"kernel_energy_min", frame.diffractionKernelEnergy},
+        {"kernel_energy_means", "the least fraction of the PSF's energy a band's kernel held; the rest falls beyond it "
+                                "(off the sensor, or beyond 10x the radius of 99 % of the Airy energy)"},
+        {"roi_margin_px", {frame.diffractionMarginX_px, frame.diffractionMarginY_px}},
+        {"roi_margin_means", "columns and rows rendered left of and above a region of interest so that light from "
+                             "outside it diffracts in, as in a full frame (cropped off)"}};
   meta["error"] = errorMetadata(job, stats);
   meta["irradiance"] = irradianceMetadata(img, photopic);
   meta["ids"] = idsMetadata(*job.scene);

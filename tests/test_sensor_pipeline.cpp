@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -389,6 +390,38 @@ TEST(Roi, AnOddOriginReadsThePatternFromTheRegionsFirstPixel) {
     ASSERT_EQ(runCli("cameras " + cfgFile.string(), nullptr, &listing), 0);
     EXPECT_NE(listing.find(std::string("  ") + name + "  raw S" + name), std::string::npos) << listing;
   }
+}
+
+
+TEST(Roi, WithDiffractionTheRegionIsStillTheCropOfTheFullFrame) {
+  // Diffraction spreads light across the region's border: camsim renders a margin as wide as
+  // the PSF around the region and crops it off. At f/2.8, 5 µm pixels, the kernel reaches 90 px
+  // at 730 nm; the region [100, 80, 40, 30] of a 256×192 sensor gets 90 px left, right and
+  // below and 80 above (the sensor's edge). Equal to the full frame's crop to FFT round-off
+  // (float DFTs of other sizes: 10⁻⁵ of the band's peak); zero-padding at the region's border,
+  // as before, was off by up to half the value there.
+  const fs::path d = tempDir("roi_diffraction");
+  const std::string common = " --set sensor.resolution_px=[256,192] --set sensor.pixel_pitch_um=5 --set render.spp=1"
+                             " --set camera.diffraction=true --set sensor.enabled=false --seed 3";
+  ASSERT_EQ(runCli("render --out " + (d / "full").string() + common), 0);
+  ASSERT_EQ(runCli("render --out " + (d / "roi").string() + common + " --set sensor.roi_px=[100,80,40,30]"), 0);
+  const ExrChannels full = readExr((d / "full" / "irradiance.exr").string());
+  const ExrChannels roi = readExr((d / "roi" / "irradiance.exr").string());
+  ASSERT_EQ(roi.width, 40);
+  for (const auto& [name, plane] : roi.channels) {
+    if (name.rfind("E.b", 0) != 0) continue;
+    const std::vector<float>& f = full.channels.at(name);
+    const float peak = *std::max_element(f.begin(), f.end());
+    double worst = 0;
+    for (int y = 0; y < 30; ++y)
+      for (int x = 0; x < 40; ++x)
+        worst = std::max(worst, static_cast<double>(std::abs(plane[y * 40 + x] - f[(y + 80) * 256 + (x + 100)])));
+    EXPECT_LT(worst, 1e-5 * peak) << name;
+  }
+  std::ifstream mf(d / "roi" / "metadata.json");
+  const auto j = nlohmann::json::parse(mf);
+  EXPECT_EQ(j["diffraction"]["roi_margin_px"], nlohmann::json({90, 80}));
+  EXPECT_EQ(j["diffraction"]["kernel_radius_px"], 90);
 }
 
 }  // namespace camsim

@@ -65,12 +65,13 @@ void overflowCases(std::vector<Case>& v) {
   // The diffraction kernel at f/1000: 8583² px and 1.9·10¹⁰ PSF evaluations, refused at once.
   v.push_back({"diffraction_kernel_at_f1000", "overflow", {scene},
                "render scene.yaml --out out --set camera.f_number=1000 --set camera.diffraction=true "
-               "--set sensor.pixel_pitch_um=3.45 --set render.bands=16", 2,
+               "--set sensor.pixel_pitch_um=3.45 --set sensor.resolution_px=[640,480] --set render.bands=16", 2,
                {"camera.diffraction: at working f/1000 the Airy pattern", "PSF evaluations"}});
   v.push_back({"diffraction_kernel_beyond_the_memory_limit", "overflow", {scene},
-               "render scene.yaml --out out --set camera.f_number=2000 --set camera.diffraction=true "
-               "--set render.memory_limit_MiB=16",
-               2, {"camera.diffraction: ", "render.memory_limit_MiB = 16"}});
+               "render scene.yaml --out out --set camera.f_number=16 --set camera.diffraction=true "
+               "--set sensor.resolution_px=[1000,750] --set sensor.pixel_pitch_um=3.45 --set render.bands=1 "
+               "--set render.memory_limit_MiB=100",
+               2, {"camera.diffraction: ", "render.memory_limit_MiB = 100"}});
 }
 
 }  // namespace camsim::hostile

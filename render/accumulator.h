@@ -14,10 +14,10 @@ namespace camsim {
 struct Welford {
   double mean = 0.0, m2 = 0.0;
   int n = 0;
-  void add(double x, int count) {  // count: samples including x
-    n = count;
+  void add(double x) {
+    ++n;
     const double delta = x - mean;
-    mean += delta / count;
+    mean += delta / n;
     m2 += delta * (x - mean);
   }
   /// Variance of the mean after n samples.
@@ -31,6 +31,11 @@ struct Accumulator {
   std::vector<Welford> welford;    ///< per pixel, total irradiance
   std::vector<Welford> electrons;  ///< per pixel, expected electrons (noise budget only)
   std::vector<uint8_t> active;     ///< pixels still sampling
+  /// With adaptive sampling: pixel p takes samples quotaStart … quotaStart + quota[p] − 1 only
+  /// (its quota, fixed before those samples by a pilot pass). Empty: no quota.
+  std::vector<uint32_t> quota;
+  int quotaStart = 0;
+  bool sampling(size_t p, int s) const { return active[p] && (quota.empty() || s - quotaStart < static_cast<int>(quota[p])); }
 
   /// Per pixel: the mean irradiance per band and the variance of the mean of its total, over
   /// the samples it took (its Welford count).

@@ -14,17 +14,26 @@
 
 namespace camsim {
 
-/// \brief Whether a pixel of `acc` has converged after `done` samples: its relative standard
-/// error at most settings.targetRelativeError (or no signal after a full batch), or, under a
-/// noise budget, its standard error in expected electrons at most fraction·√(μe + μd + σr²).
-bool pixelConverged(const Accumulator& acc, size_t p, int done, const SamplingSettings& settings,
-                    const NoiseBudget* budget);
+/// The samples of the pilot's first pass, and the least any pixel's quota holds: max(2, min(spp, max_spp)).
+int pilotSamples(const SamplingSettings& settings);
 
-/// \brief Samples the tiles adaptively into `acc` (strata sized for settings.maxSpp): a first
-/// pass of max(2, spp) samples, then passes that double the count over the pixels still
-/// active, until all have converged, or max_spp, or the next pass would pass max_seconds.
-/// Random numbers stay keyed by (pixel, sample index), so without a time cap the result is
-/// deterministic. Returns why it stopped: "target reached", "max_spp" or "max_seconds".
+/// \brief Whether a pixel of `acc` meets its target on its own samples: relative standard error
+/// at most settings.targetRelativeError (or no signal at all), or under a noise budget a
+/// standard error in expected electrons at most fraction·√(μe + μd + σr²).
+bool pixelConverged(const Accumulator& acc, size_t p, const SamplingSettings& settings, const NoiseBudget* budget);
+
+/// \brief Samples the tiles adaptively into `acc`, without bias, in two phases.
+/// 1. A pilot (its own accumulator, then discarded): samples 0 … max_spp − 1 in passes of
+///    doubling size from max(2, spp), each pixel until pixelConverged on its own samples.
+/// 2. Each pixel's quota of fresh samples (indices max_spp on): as many as the pilot's variance
+///    says the target needs, at least the pilot's first pass and at most max_spp, in passes of
+///    doubling size. The estimate averages the quota's samples only; their number does not
+///    depend on them, so the estimate is unbiased (stopping on the running estimate itself
+///    biased it low). The cost is about twice the samples of that biased rule.
+/// A max_seconds cap ends either phase between passes. Strata are sized for 2·max_spp samples;
+/// random numbers stay keyed by (pixel, sample index), so without a time cap the result is
+/// deterministic. Returns why it stopped: "target reached", "max_spp" (some pixel needed more)
+/// or "max_seconds".
 const char* sampleAdaptively(const TileRenderer& renderer, const std::vector<Tile>& tiles, const SamplingSettings& settings,
                              const NoiseBudget* budget, int threads, Accumulator& acc, std::vector<RayCounts>& counts,
                              std::chrono::steady_clock::time_point start);

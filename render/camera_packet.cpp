@@ -30,9 +30,10 @@ CameraRayGenerator::CameraRayGenerator(const Camera& camera, uint64_t seed, int 
   }
   lensStride_ = 7919;  // a prime; stepped up until coprime with the cell count
   while (std::gcd(lensStride_, static_cast<uint64_t>(cells)) != 1) lensStride_ += 2;
+
 }
 
-void CameraRayGenerator::strataRotation(const Tile& t, std::vector<uint32_t>& rotation) const {
+void CameraRayGenerator::strataRotation(const Tile& t, std::vector<uint32_t>& rotation, uint32_t stream) const {
   const int npx = t.pixels();
   rotation.resize(2 * static_cast<size_t>(npx));  // pixel strata, then aperture strata
   const uint32_t cells = static_cast<uint32_t>(strataX_ * strataY_);
@@ -44,7 +45,7 @@ void CameraRayGenerator::strataRotation(const Tile& t, std::vector<uint32_t>& ro
       ctr[0][i] = static_cast<uint32_t>(pix);
       ctr[1][i] = static_cast<uint32_t>(pix >> 32);
       ctr[2][i] = 0xFFFFFFFFu;
-      ctr[3][i] = 0u;
+      ctr[3][i] = stream;
     }
     philox4x32x10Lanes(ctr, static_cast<uint32_t>(seed_), static_cast<uint32_t>(seed_ >> 32), out);
     for (int i = 0; i < kPacketSize && k0 + i < npx; ++i) {

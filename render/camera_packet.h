@@ -64,7 +64,9 @@ class CameraRayGenerator {
   /// Per-pixel rotation of the stratum order (pixel strata, then aperture strata): with
   /// spp < strata every stratum is equally likely to be used, so the footprint is sampled
   /// without bias.
-  void strataRotation(const Tile& t, std::vector<uint32_t>& rotation) const;
+  /// `stream` gives independent rotations (adaptive sampling's second phase takes stream 1, so
+  /// which strata its samples use does not depend on those the pilot used).
+  void strataRotation(const Tile& t, std::vector<uint32_t>& rotation, uint32_t stream = 0) const;
   /// Fills the camera rays of pixels k0..k0+15 of a tile for sample s (lanes past the tile are
   /// masked off). Each lane's sampler continues into the integrator.
   void fill(const Tile& t, int k0, int s, const uint32_t* rotation, CameraPacket& cp) const;

@@ -62,7 +62,7 @@ IrradianceImage renderIrradiance(const FrameJob& job, int threads, const TilePro
   const NoiseBudget* budget = job.noiseBudget.enabled() ? &job.noiseBudget : nullptr;
   const bool adaptive = s.targetRelativeError > 0.0 || budget;
   // Adaptive sampling sizes the strata for the most samples any pixel may take.
-  const TileRenderer renderer(scene, camera, s, adaptive ? s.maxSpp : s.spp, integrator, budget, img);
+  const TileRenderer renderer(scene, camera, s, adaptive ? 2 * s.maxSpp : s.spp, integrator, budget, img);
   Accumulator acc(img.pixels(), img.bands, budget != nullptr);
   std::vector<RayCounts> counts(tiles.size());
   std::vector<uint64_t> aov(tiles.size(), 0);

@@ -24,11 +24,12 @@ TileRenderer::TileRenderer(const Scene& scene, const Camera& camera, const Sampl
     : scene_(scene), camera_(camera), s_(s), integrator_(integrator), budget_(budget && budget->enabled() ? budget : nullptr),
       img_(img), rays_(camera, s.seed, strataSpp) {}
 
-void TileRenderer::renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& acc, RayCounts& counts) const {
+void TileRenderer::renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& acc, RayCounts& counts,
+                              uint32_t strataStream) const {
   EmbreeScene::setFlushDenormals();
   const int tw = t.width(), npx = t.pixels(), nb = img_.bands;
   std::vector<uint32_t> rotation;
-  rays_.strataRotation(t, rotation);
+  rays_.strataRotation(t, rotation, strataStream);
   auto global = [&](int k) { return static_cast<size_t>(t.y0 + k / tw) * img_.width + (t.x0 + k % tw); };
   bool any = false;
   for (int k = 0; k < npx && !any; ++k) any = acc.active[global(k)] != 0;
@@ -39,7 +40,7 @@ void TileRenderer::renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& 
       rays_.fill(t, k0, s, rotation.data(), cp);
       int live = 0;
       for (int i = 0; i < cp.lanes; ++i) {
-        if (!acc.active[global(k0 + i)]) cp.valid[i] = 0;
+        if (!acc.sampling(global(k0 + i), s)) cp.valid[i] = 0;
         live += cp.valid[i] != 0;
       }
       if (live == 0) continue;
@@ -62,14 +63,14 @@ void TileRenderer::renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& 
           acc.sum[p * nb + b] += E[b];
           total += E[b];
         }
-        acc.welford[p].add(total, s + 1);
+        acc.welford[p].add(total);
         if (budget_) {
           // The sample in expected electrons of this pixel's channel: Σ_b E_b·w_b.
           const int x = static_cast<int>(p % img_.width), y = static_cast<int>(p / img_.width);
           const BandValues& w = budget_->weightsAt(x, y);
           double e = 0.0;
           for (int b = 0; b < nb; ++b) e += static_cast<double>(E[b]) * w[b];
-          acc.electrons[p].add(e, s + 1);
+          acc.electrons[p].add(e);
         }
       }
     }

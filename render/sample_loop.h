@@ -26,7 +26,7 @@ class TileRenderer {
 
   /// Samples [sBegin, sEnd) of the tile's active pixels into `acc`: the whole of a fixed-spp
   /// render, or one pass of adaptive sampling.
-  void renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& acc, RayCounts& counts) const;
+  void renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& acc, RayCounts& counts, uint32_t strataStream = 0) const;
   /// Depth, normal and ids of the tile's pixels from one unjittered chief ray through each
   /// pixel centre.
   void aovs(const Tile& t, uint64_t& aovRays) const;

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -83,6 +84,10 @@ std::vector<std::pair<glm::dvec3, glm::dvec3>> poses(double distance) {
 
 // fx, fy, cx, cy within 0.5% and the first two radial coefficients within 0.01.
 void expectRecovered(const cv::Mat& K, const cv::Mat& dist, double fx, double cx, double cy, double k1, double k2) {
+  if (std::getenv("CAMSIM_VERBOSE"))
+    std::printf("fx %.5f fy %.5f cx %.5f cy %.5f (ratios) k1 %+.4f k2 %+.4f (differences)\n", K.at<double>(0, 0) / fx,
+                K.at<double>(1, 1) / fx, K.at<double>(0, 2) / cx, K.at<double>(1, 2) / cy, dist.at<double>(0) - k1,
+                dist.at<double>(1) - k2);
   EXPECT_NEAR(K.at<double>(0, 0) / fx, 1.0, 0.005);
   EXPECT_NEAR(K.at<double>(1, 1) / fx, 1.0, 0.005);
   EXPECT_NEAR(K.at<double>(0, 2) / cx, 1.0, 0.005);

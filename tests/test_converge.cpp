@@ -124,7 +124,16 @@ lights:
       ++nNoisy;
     }
   }
-  EXPECT_GE(static_cast<double>(reached) / lit, 0.99) << st.adaptiveStop;
+  // The reported error (of the quota's fresh samples) sits about the target: their count comes
+  // from the pilot's variance, so half land a little above it, half below.
+  std::vector<double> ratio;
+  for (size_t p = 0; p < img.pixels(); ++p)
+    if (img.totalIrradiance(p) > 0) ratio.push_back(std::sqrt(img.variance[p]) / img.totalIrradiance(p) / 0.04);
+  std::sort(ratio.begin(), ratio.end());
+  const double median = ratio[ratio.size() / 2], p95 = ratio[ratio.size() * 95 / 100];
+  if (std::getenv("CAMSIM_VERBOSE")) std::printf("reached %zu of %zu; median %.3f p95 %.3f\n", reached, lit, median, p95);
+  EXPECT_NEAR(median, 1.0, 0.1) << st.adaptiveStop;
+  EXPECT_LT(p95, 1.25) << st.adaptiveStop;
   ASSERT_GT(nBright, 0);
   ASSERT_GT(nNoisy, 0);
   EXPECT_GT(sppNoisy / nNoisy, 2.0 * sppBright / nBright) << "noisy pixels get more samples";
@@ -213,6 +222,84 @@ lights: [{type: environment, radiance_W_per_sr_m2: 0.005}]
   const double f2 = 0.3 * 0.3, stat = 3.0 * std::sqrt(2.0 / 640.0);
   EXPECT_LT(vb / vr, 1.0 + f2 + stat) << "budgeted " << vb << " reference " << vr << " mean spp " << meanSpp;
   EXPECT_GT(vb / vr, 1.0 - stat);
+}
+
+}  // namespace camsim
+
+namespace camsim {
+
+TEST(Adaptive, FrameAndRegionMeansAgreeWithAFixedRenderOverSeeds) {
+  // A diffuse floor, a box and a sphere under a square area light (direct light, MIS). Adaptive
+  // to 5 % over 12 seeds against one fixed 4096-spp render: the frame mean and each quadrant's
+  // mean must agree within their estimated errors (Σ pixel variances), seed by seed and pooled
+  // over the seeds. Stopping each pixel on its own running estimate read 0.2–0.55 % low on such
+  // scenes; the pooled σ here is about 0.05 %. The noise budget takes the same route (4 seeds).
+  const std::string scene = R"(
+camera: {position_m: [0, -1, 1.5], look_at_m: [0, 0, 0], focal_length_mm: 8}
+sensor: {resolution_px: [48, 36], pixel_pitch_um: 66, exposure_time_ms: 2, read_noise_e: 2, full_well_e: 1e9}
+materials: {m: {type: lambert, albedo: 0.5}}
+objects:
+  - {shape: rectangle, size_m: [10, 10], material: m}
+  - {shape: box, size_m: [0.05, 2, 0.6], material: m, transform: {translate_m: [0.0, 0.0, 0.3]}}
+  - {shape: sphere, radius_m: 0.2, material: m, transform: {translate_m: [0.4, 0.2, 0.2]}}
+lights:
+  - {type: rectangle, size_m: [1, 1], radiance_W_per_sr_m2: 5, transform: {rotate_deg: [180, 0, 0], translate_m: [-1.5, 0, 2]}}
+)";
+  // Means and their variances over the frame and its four quadrants.
+  struct Regions {
+    double mean[5] = {0, 0, 0, 0, 0}, var[5] = {0, 0, 0, 0, 0};
+  };
+  auto regions = [](const IrradianceImage& img) {
+    Regions r;
+    double n[5] = {0, 0, 0, 0, 0};
+    for (int y = 0; y < img.height; ++y)
+      for (int x = 0; x < img.width; ++x) {
+        const size_t p = static_cast<size_t>(y) * img.width + x;
+        for (int k : {0, 1 + (y * 2 / img.height) * 2 + x * 2 / img.width}) {
+          r.mean[k] += img.totalIrradiance(p);
+          r.var[k] += img.variance[p];
+          n[k] += 1;
+        }
+      }
+    for (int k = 0; k < 5; ++k) {
+      r.mean[k] /= n[k];
+      r.var[k] /= n[k] * n[k];
+    }
+    return r;
+  };
+  const test::Built ref = test::build(scene + "render: {spp: 4096, max_bounces: 0, seed: 999}\n");
+  const Regions R = regions(test::render(ref, 2));
+  for (const bool budget : {false, true}) {
+    const test::Built b = test::build(scene + (budget ? "render: {spp: 16, max_bounces: 0, noise_budget: 0.2, max_spp: 2048}\n"
+                                                      : "render: {spp: 16, max_bounces: 0, target_relative_error: 0.05, max_spp: 2048}\n"));
+    const Sensor sensor(b.cfg.sensor, b.cfg.pixels, b.grid);
+    const int seeds = budget ? 4 : 12;
+    double pooled[5] = {0, 0, 0, 0, 0}, pooledVar[5] = {0, 0, 0, 0, 0};
+    for (int seed = 1; seed <= seeds; ++seed) {
+      FrameJob job = b.job;
+      job.sampling.seed = seed;
+      if (budget) job.noiseBudget = sensor.noiseBudget(0.2);
+      const Regions A = regions(test::render(job, 2));
+      for (int k = 0; k < 5; ++k) {
+        const double sigma = std::sqrt(A.var[k] + R.var[k]);
+        // Per seed 5σ: a pixel's samples are a run of consecutive strata (a band across the
+        // pixel, as the strata are ordered row by row), so in the penumbra a region's error is
+        // skewed and its σ a little low; the pooled check below is the 4σ one.
+        EXPECT_LT(std::abs(A.mean[k] - R.mean[k]), 5.0 * sigma) << "budget " << budget << " seed " << seed << " region " << k;
+        if (std::getenv("CAMSIM_VERBOSE")) std::printf("  seed %d region %d: z %+.2f\n", seed, k, (A.mean[k] - R.mean[k]) / sigma);
+        pooled[k] += (A.mean[k] - R.mean[k]) / seeds;
+        pooledVar[k] += A.var[k] / (seeds * seeds);
+      }
+    }
+    for (int k = 0; k < 5; ++k) {
+      const double sigma = std::sqrt(pooledVar[k] + R.var[k]);
+      EXPECT_LT(std::abs(pooled[k]), 4.0 * sigma) << "budget " << budget << " region " << k << ": pooled difference "
+                                                  << pooled[k] / R.mean[k] * 100 << " % of the mean";
+      if (std::getenv("CAMSIM_VERBOSE"))
+        std::printf("budget %d region %d: pooled %+.4f %% (sigma %.4f %%)\n", budget, k, 100 * pooled[k] / R.mean[k],
+                    100 * sigma / R.mean[k]);
+    }
+  }
 }
 
 }  // namespace camsim

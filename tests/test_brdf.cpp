@@ -88,13 +88,19 @@ TEST(Brdf, NormalisedPhongSpecularAlbedoIsKsAtNormalIncidenceAndNeverMore) {
 }
 
 TEST(Brdf, PhongDiffusePlusSpecularNeverExceedsOne) {
+  // The two-lobe material itself (kd = 0.6, ks = 0.4, n = 50), integrated in a frame around its
+  // mirror direction (which resolves the lobe; the smooth diffuse part integrates as well):
+  // kd + ks = 1 at normal incidence, never more, and never less than the diffuse lobe's kd
+  // (Lambert's albedo, the same at every angle).
   const Material m(phong(0.6, 0.4, 50.0), kGrey);
   for (double th : {0.0, 30.0, 60.0, 85.0}) {
     const glm::dvec3 wo = incidence(th);
-    const double diffuse = directionalAlbedo(Material(lambert(0.6), kGrey), wo, {0, 0, 1});
-    const double spec = directionalAlbedo(Material(phong(0.0, 0.4, 50.0), kGrey), wo, {-wo.x, -wo.y, wo.z});
-    EXPECT_LE(diffuse + spec, 1.0 + 2e-3) << "theta " << th;
-    (void)m;
+    const double a = directionalAlbedo(m, wo, {-wo.x, -wo.y, wo.z});
+    if (th == 0.0) {
+      EXPECT_NEAR(a, 1.0, 2e-3);
+    }
+    EXPECT_LE(a, 1.0 + 2e-3) << "theta " << th;
+    EXPECT_GE(a, 0.6 - 2e-3) << "theta " << th;
   }
 }
 

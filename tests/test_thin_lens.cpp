@@ -67,11 +67,20 @@ lights: [{{type: environment, radiance_W_per_sr_m2: {}}}]
       const double onAxis = kPi * L * T / (4.0 * N * N * (1 + m) * (1 + m));
       EXPECT_NEAR(blockMean(img, 32, 24) / onAxis, 1.0, 0.01) << "N " << N << " m " << m;
       // Off axis (pixel (60, 24): θ ≈ 8–11°): the exact thin-lens integral within 1%, and the
-      // camera equation's cos⁴θ within 1% once the aperture is not very fast.
+      // camera equation's cos⁴θ within 1% once the aperture is not very fast (at f/1.4 the
+      // finite stop departs from cos⁴θ by more).
       const Intrinsics& K = b.camera->intrinsics();
       const double xs = (60 - K.cx) * 60e-6, v = b.camera->imageDistance_m();
       const double exact = L * T * exactThinLens(xs, 0.0, v, 0.5 * b.camera->apertureDiameter_m());
       EXPECT_NEAR(blockMean(img, 60, 24) / exact, 1.0, 0.01) << "N " << N << " m " << m;
+      // And at every f-number the closed form for a point parallel to a uniform disc (the stop,
+      // radius R at distance v, seen from x off axis; the configuration factor of Howell's
+      // catalogue): E/(L·T) = (π/2)·[1 − (v² + x² − R²)/√((v² + x² + R²)² − 4x²R²)].
+      const double R = 0.5 * b.camera->apertureDiameter_m();
+      const double disc = L * T * 0.5 * kPi *
+                          (1.0 - (v * v + xs * xs - R * R) / std::sqrt(std::pow(v * v + xs * xs + R * R, 2) - 4 * xs * xs * R * R));
+      EXPECT_NEAR(blockMean(img, 60, 24) / disc, 1.0, 0.01) << "N " << N << " m " << m;
+      EXPECT_NEAR(exact / disc, 1.0, 1e-4) << "N " << N << " m " << m;  // the quadrature agrees with it
       if (N >= 2.8) {
         const double c = v / std::sqrt(v * v + xs * xs);
         EXPECT_NEAR(blockMean(img, 60, 24) / (onAxis * std::pow(c, 4)), 1.0, 0.01) << "N " << N << " m " << m;

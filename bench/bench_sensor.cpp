@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <vector>
 
@@ -36,13 +37,13 @@ int main(int argc, char** argv) {
   d.systemGain_DN_per_e = 0.4;
   d.blackLevel_DN = 64.0;
   const size_t n = static_cast<size_t>(W) * H;
-  // A ramp of irradiance from dark to saturation, so every Poisson regime is exercised.
+  // A ramp from dark to far beyond saturation, so every Poisson regime is exercised: column 0
+  // is dark, then the mean photo-electrons rise logarithmically from 10⁻³ to 10⁸ per pixel
+  // (inversion below 12, PTRS above; the full well of 10⁴ clips the top three decades).
   IrradianceImage image;
   image.width = W, image.height = H, image.bands = bands;
   std::vector<float>& E = image.E;
   E.resize(n * bands);
-  for (size_t p = 0; p < n; ++p)
-    for (int b = 0; b < bands; ++b) E[p * bands + b] = static_cast<float>(2e-2 * (p % W) / W / bands);
   const auto t0 = std::chrono::steady_clock::now();
   PixelArray pixels;
   pixels.width = W;
@@ -50,6 +51,15 @@ int main(int argc, char** argv) {
   pixels.pitchX_m = pixels.pitchY_m = 3.45e-6;
   const Sensor sensor(d, pixels, grid);
   const double setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // Electrons per unit irradiance, flat over the bands, of the greenest channel.
+  std::vector<float> unit(bands, 1.0f / bands);
+  const double ePerIrradiance = sensor.meanPhotoElectrons(unit.data(), 1);
+  for (size_t p = 0; p < n; ++p) {
+    const int x = static_cast<int>(p % W);
+    const double mean_e = x == 0 ? 0.0 : std::pow(10.0, -3.0 + 11.0 * (x - 1) / (W - 2));
+    for (int b = 0; b < bands; ++b) E[p * bands + b] = static_cast<float>(mean_e / ePerIrradiance / bands);
+  }
+  const double lo = sensor.meanPhotoElectrons(&E[1 * bands], 1), hi = sensor.meanPhotoElectrons(&E[(W - 1) * bands], 1);
   std::vector<float> copy(E.size());
   double bestSensor = 1e30, bestCopy = 1e30;
   uint64_t check = 0;
@@ -65,6 +75,7 @@ int main(int argc, char** argv) {
   }
   fmt::print("sensor stage: {}x{} RGGB, {} band{}, all noise terms on, {} thread{}, best of {}\n", W, H, bands,
              bands == 1 ? "" : "s", threads, threads == 1 ? "" : "s", repeats);
+  fmt::print("  ramp: column 0 dark, then {:.3g} to {:.3g} mean photo-electrons (green), full well {:g}\n", lo, hi, d.fullWell_e);
   fmt::print("  sensor setup (band weights, PRNU and DSNU maps): {:.3f} s\n", setup);
   fmt::print("  sensor expose: {:.3f} s = {:.1f} Mpixel/s\n", bestSensor, n / bestSensor * 1e-6);
   fmt::print("  memcpy of the input frame ({:.0f} MB): {:.3f} s = {:.1f} Mpixel/s\n",

@@ -22,6 +22,7 @@ constexpr uint32_t kTemporalStream = 0x53450001u;
 constexpr uint32_t kFpnStream = 0x53450002u;
 constexpr uint32_t kRowStream = 0x53450003u;
 constexpr uint32_t kColumnStream = 0x53450004u;
+constexpr uint32_t kDefectStream = 0x53450005u;
 }  // namespace
 
 const char* cfaName(Cfa c) {
@@ -97,6 +98,22 @@ Sensor::Sensor(const SensorDesc& desc, const PixelArray& pixels, const Wavelengt
         }
     });
   }
+  if (desc_.defects.any()) {
+    // Each pixel's defect from one uniform of the sensor seed, keyed by its sensor coordinates
+    // (a region of interest sees the same map): dead below the dead fraction, then hot, then stuck.
+    defects_.assign(n, kNoDefect);
+    const auto& df = desc_.defects;
+    for (int y = 0; y < height_; ++y)
+      for (int x = 0; x < width_; ++x) {
+        Sampler s(desc_.seed, keyOf(x, y), kDefectStream);
+        const double u = s.next53();
+        uint8_t d = kNoDefect;
+        if (u < df.deadFraction) d = kDead;
+        else if (u < df.deadFraction + df.hotFraction) d = kHot;
+        else if (u < df.deadFraction + df.hotFraction + df.stuckFraction) d = kStuck;
+        defects_[static_cast<size_t>(y) * width_ + x] = d;
+      }
+  }
   if (desc_.readNoiseTukey) tukeyInvStd_ = 1.0 / tukeyLambdaStdDev(desc_.tukeyLambda);
 }
 
@@ -122,7 +139,10 @@ std::vector<std::string> Sensor::stages() const {
   if (desc_.noise.fullWell) s.push_back("full_well");
   if (desc_.noise.read && desc_.readNoise_e > 0.0) s.push_back(desc_.readNoiseTukey ? "read_noise_tukey" : "read_noise");
   if (desc_.noise.rowColumn && (desc_.rowNoise_e > 0.0 || desc_.columnNoise_e > 0.0)) s.push_back("row_column_noise");
-  s.insert(s.end(), {"gain", "black_level", "adc"});
+  s.push_back("gain");
+  if (desc_.noise.read && desc_.readNoisePostGain_e > 0.0) s.push_back("read_noise_post_gain");
+  if (!defects_.empty()) s.push_back("pixel_defects");
+  s.insert(s.end(), {"black_level", "adc"});
   return s;
 }
 
@@ -134,7 +154,8 @@ NoiseBudget Sensor::noiseBudget(double fraction) const {
   b.electronsPerIrradiance = weights_;
   b.darkElectrons = darkElectrons_;
   const double read = desc_.noise.read ? desc_.readNoise_e : 0.0;
-  b.readVariance_e2 = read * read;
+  const double post = desc_.noise.read ? desc_.readNoisePostGain_e / desc_.analogueGain : 0.0;
+  b.readVariance_e2 = read * read + post * post;  // input-referred
   return b;
 }
 
@@ -166,6 +187,11 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
   const double maxDn = std::ldexp(1.0, desc_.adcBits) - 1.0;
   const bool shot = desc_.noise.shot;
   const bool read = desc_.noise.read && desc_.readNoise_e > 0.0;
+  const bool postRead = desc_.noise.read && desc_.readNoisePostGain_e > 0.0;
+  // In electrons before K = K₁·g, post-gain noise of σ_post e⁻ (at g = 1) is σ_post/g.
+  const double postSigma_e = desc_.readNoisePostGain_e / desc_.analogueGain;
+  const double hotElectrons = desc_.defects.hotDarkCurrent_e_per_s * desc_.exposureTime_s;
+  const double stuckDn = desc_.defects.stuckDN < 0.0 ? maxDn : std::min(desc_.defects.stuckDN, maxDn);
   const bool rowCol = desc_.noise.rowColumn && (desc_.rowNoise_e > 0.0 || desc_.columnNoise_e > 0.0);
   // Row and column noise: one temporal draw per row and per column of this frame.
   std::vector<float> rowOff, colOff;
@@ -186,13 +212,15 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
     for (int y = r.begin(); y != r.end(); ++y)
       for (int x = 0; x < width_; ++x) {
         const size_t p = static_cast<size_t>(y) * width_ + x;
-        double mu = meanPhotoElectrons(E + p * bands_, channelAt(x, y));
-        if (meanElectrons) (*meanElectrons)[p] = static_cast<float>(mu + darkElectrons_);
+        const uint8_t defect = defects_.empty() ? uint8_t{kNoDefect} : defects_[p];
+        double mu = defect == kDead ? 0.0 : meanPhotoElectrons(E + p * bands_, channelAt(x, y));
+        const double dark = darkElectrons_ + (defect == kHot ? hotElectrons : 0.0);
+        if (meanElectrons) (*meanElectrons)[p] = static_cast<float>(mu + dark);
         if (!prnuGain_.empty()) mu *= prnuGain_[p];  // PRNU scales the photo-response (η)
         Sampler s(frameSeed, keyOf(x, y), kTemporalStream);
         // Photo- and dark electrons; shot noise is Poisson (or off: the expectation).
         double e = shot ? poissonVariate(mu, s) : mu;
-        if (darkElectrons_ > 0.0) e += shot ? poissonVariate(darkElectrons_, s) : darkElectrons_;
+        if (dark > 0.0) e += shot ? poissonVariate(dark, s) : dark;
         if (!dsnu_.empty()) e += dsnu_[p];
         bool clipped = false;
         if (desc_.noise.fullWell && e >= desc_.fullWell_e) {
@@ -203,8 +231,10 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
           e += desc_.readNoise_e * (desc_.readNoiseTukey ? tukeyLambdaVariate(desc_.tukeyLambda, tukeyInvStd_, s)
                                                          : normalVariate(s));
         if (rowCol) e += rowOff[y] + colOff[x];
-        // Gain, black level, ADC: round to the nearest code and clip to [0, 2^bits − 1].
-        const double y_dn = std::nearbyint(K * e + black);
+        if (postRead) e += postSigma_e * normalVariate(s);
+        // Gain, black level, ADC: round to the nearest code and clip to [0, 2^bits − 1]. A
+        // stuck pixel reads its code whatever it collected.
+        const double y_dn = defect == kStuck ? stuckDn : std::nearbyint(K * e + black);
         f.dn[p] = static_cast<uint16_t>(std::clamp(y_dn, 0.0, maxDn));
         clippedPerRow[y] += clipped || y_dn >= maxDn;
       }

@@ -42,6 +42,16 @@ struct SensorDesc {
   double dsnu_e = 0.0;                       ///< dark signal non-uniformity, rms
   double prnu = 0.0;                         ///< photo-response non-uniformity, rms fraction
   double fullWell_e = 10000.0;
+  /// Read noise added after the analogue gain (output-referred), e⁻ rms at analogue gain 1: the
+  /// DN variance is K₁²·(g²·σ_read² + σ_post²), so the input-referred noise falls as g rises.
+  double readNoisePostGain_e = 0.0;
+  /// Pixel defects at these rates, the map fixed by the sensor seed (off: 0).
+  struct Defects {
+    double hotFraction = 0.0, deadFraction = 0.0, stuckFraction = 0.0;
+    double hotDarkCurrent_e_per_s = 1e4;  ///< a hot pixel's extra dark current
+    double stuckDN = -1.0;                ///< a stuck pixel's code; < 0: the ADC's top code
+    bool any() const { return hotFraction > 0.0 || deadFraction > 0.0 || stuckFraction > 0.0; }
+  } defects;
   double systemGain_DN_per_e = 0.1;          ///< K at analogue gain 1 (conversion gain × ADC)
   double analogueGain = 1.0;
   int adcBits = 12;
@@ -104,6 +114,9 @@ class Sensor {
   /// PRNU gain and DSNU offset maps (empty when off).
   const std::vector<float>& prnuGain() const { return prnuGain_; }
   const std::vector<float>& dsnuOffset_e() const { return dsnu_; }
+  /// The defect of each frame pixel: 0 none, else one of these (empty when defects are off).
+  enum Defect : uint8_t { kNoDefect = 0, kHot = 1, kDead = 2, kStuck = 3 };
+  const std::vector<uint8_t>& defectMap() const { return defects_; }
 
  private:
   SensorDesc desc_;
@@ -113,6 +126,7 @@ class Sensor {
   std::vector<BandValues> weights_;  // per channel
   double darkElectrons_ = 0.0;
   std::vector<float> prnuGain_, dsnu_;
+  std::vector<uint8_t> defects_;
   double tukeyInvStd_ = 1.0;
 };
 

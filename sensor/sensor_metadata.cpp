@@ -1,10 +1,46 @@
 #include "sensor/sensor_metadata.h"
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "sensor/sensor.h"
 
 namespace camsim {
+
+namespace {
+
+// The defect map: counts, and each defective pixel as [x, y] of the frame (up to 100 000).
+nlohmann::json defectsMetadata(const Sensor& sensor) {
+  const std::vector<uint8_t>& map = sensor.defectMap();
+  if (map.empty()) return false;
+  const auto& df = sensor.desc().defects;
+  nlohmann::json hot = nlohmann::json::array(), dead = nlohmann::json::array(), stuck = nlohmann::json::array();
+  size_t counts[4] = {0, 0, 0, 0}, listed = 0;
+  constexpr size_t kMaxListed = 100000;
+  const int w = sensor.width();
+  for (size_t p = 0; p < map.size(); ++p) {
+    if (!map[p]) continue;
+    ++counts[map[p]];
+    if (++listed > kMaxListed) continue;
+    const nlohmann::json xy = {static_cast<int>(p % w), static_cast<int>(p / w)};
+    (map[p] == Sensor::kHot ? hot : map[p] == Sensor::kDead ? dead : stuck).push_back(xy);
+  }
+  return {{"hot_fraction", df.hotFraction},
+          {"dead_fraction", df.deadFraction},
+          {"stuck_fraction", df.stuckFraction},
+          {"hot_dark_current_e_per_s", df.hotDarkCurrent_e_per_s},
+          {"stuck_DN", df.stuckDN < 0 ? std::ldexp(1.0, sensor.desc().adcBits) - 1.0 : df.stuckDN},
+          {"hot_count", counts[Sensor::kHot]},
+          {"dead_count", counts[Sensor::kDead]},
+          {"stuck_count", counts[Sensor::kStuck]},
+          {"map_means", "frame pixel [x, y] of each defect, fixed by sensor_seed; listed up to 100000"},
+          {"listed_all", listed <= kMaxListed},
+          {"hot", hot},
+          {"dead", dead},
+          {"stuck", stuck}};
+}
+
+}  // namespace
 
 nlohmann::json sensorMetadata(const Sensor& sensor, uint64_t frameSeed, const RawFrame& raw) {
   const SensorDesc& d = sensor.desc();
@@ -23,6 +59,9 @@ nlohmann::json sensorMetadata(const Sensor& sensor, uint64_t frameSeed, const Ra
           {"full_well_e", d.fullWell_e},
           {"read_noise_e", d.readNoise_e},
           {"read_noise_shape", d.readNoiseTukey ? "tukey_lambda" : "gaussian"},
+          {"read_noise_post_gain_e", d.readNoisePostGain_e},
+          {"read_noise_input_referred_e",
+           std::sqrt(d.readNoise_e * d.readNoise_e + std::pow(d.readNoisePostGain_e / d.analogueGain, 2))},
           {"row_noise_e", d.rowNoise_e},
           {"column_noise_e", d.columnNoise_e},
           {"dsnu_e", d.dsnu_e},
@@ -36,7 +75,8 @@ nlohmann::json sensorMetadata(const Sensor& sensor, uint64_t frameSeed, const Ra
           {"raw_convention", "raw.png: 16-bit greyscale PNG, DN in the low adc_bits bits (not shifted), rows top to bottom"},
           {"mean_DN", raw.dn.empty() ? 0.0 : sum / raw.dn.size()},
           {"saturated_fraction", raw.dn.empty() ? 0.0 : static_cast<double>(raw.saturated) / raw.dn.size()},
-          {"saturated_means", "clipped at the full well or at the ADC's top code"}};
+          {"saturated_means", "clipped at the full well or at the ADC's top code"},
+          {"defects", defectsMetadata(sensor)}};
 }
 
 }  // namespace camsim

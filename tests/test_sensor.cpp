@@ -330,3 +330,89 @@ TEST(QeCurves, GenericColourCurvesPeakWhereBayerFiltersPassAndStayPhysical) {
 }
 
 }  // namespace camsim
+
+namespace camsim {
+
+TEST(Sensor, PostGainReadNoiseMakesInputReferredNoiseFallAsGainRises) {
+  // Dark frames (no light, no dark current): the DN variance of a frame pair is
+  // K₁²·(g²·σ_pre² + σ_post²) + 1/12 (the ADC's rounding), K₁ the system gain at g = 1 (ISETCam's
+  // and real CMOS's split). Input-referred, √(σ_pre² + σ_post²/g²) falls toward σ_pre as g
+  // rises. 256×256 px: the variance's sampling error is √(2/N) = 0.55 %; tolerance 4×.
+  SensorDesc d = testSensor();
+  d.darkCurrent_e_per_s = 0.0;
+  d.readNoise_e = 1.5;
+  d.readNoisePostGain_e = 6.0;
+  d.systemGain_DN_per_e = 0.25;
+  d.blackLevel_DN = 400.0;
+  const int W = 256, H = 256;
+  const std::vector<float> dark(static_cast<size_t>(W) * H, 0.0f);
+  double previous = 1e30;
+  for (double g : {1.0, 2.0, 4.0, 8.0}) {
+    d.analogueGain = g;
+    const Sensor s(d, test::pixelArray(W, H, kArea), kLine);
+    const Stats st = pairStats(s.expose(dark.data(), 21, 2, nullptr), s.expose(dark.data(), 22, 2, nullptr));
+    const double K1 = d.systemGain_DN_per_e;
+    const double expected = K1 * K1 * (g * g * 1.5 * 1.5 + 6.0 * 6.0) + 1.0 / 12.0;
+    EXPECT_NEAR(st.var / expected, 1.0, 4.0 * std::sqrt(2.0 / (W * H))) << "gain " << g;
+    const double inputReferred = std::sqrt(st.var - 1.0 / 12.0) / (K1 * g);
+    EXPECT_NEAR(inputReferred / std::sqrt(1.5 * 1.5 + 36.0 / (g * g)), 1.0, 4.0 * std::sqrt(2.0 / (W * H))) << "gain " << g;
+    EXPECT_LT(inputReferred, previous);
+    previous = inputReferred;
+    // The noise budget counts it input-referred.
+    EXPECT_NEAR(s.noiseBudget(0.1).readVariance_e2, 1.5 * 1.5 + 36.0 / (g * g), 1e-12);
+  }
+}
+
+TEST(Sensor, DefectsFollowTheirRatesAndTheSensorSeedAndReadAsTheirKindSays) {
+  // 1 % hot (extra 10⁵ e⁻/s, 100 e⁻ in 1 ms), 0.5 % dead (no photo-response), 0.2 % stuck at
+  // 3000 DN, on 256×256 px under a flat field of 2000 e⁻. Counts are binomial (4σ); the map is
+  // the sensor seed's, the same in every frame; the kinds read their closed forms.
+  SensorDesc d = testSensor();
+  d.defects.hotFraction = 0.01;
+  d.defects.deadFraction = 0.005;
+  d.defects.stuckFraction = 0.002;
+  d.defects.hotDarkCurrent_e_per_s = 1e5;
+  d.defects.stuckDN = 3000;
+  const int W = 256, H = 256;
+  const size_t n = static_cast<size_t>(W) * H;
+  const Sensor s(d, test::pixelArray(W, H, kArea), kLine);
+  const std::vector<uint8_t>& map = s.defectMap();
+  ASSERT_EQ(map.size(), n);
+  size_t count[4] = {0, 0, 0, 0};
+  for (uint8_t m : map) ++count[m];
+  for (const auto& [kind, rate] : {std::pair{Sensor::kHot, 0.01}, std::pair{Sensor::kDead, 0.005}, std::pair{Sensor::kStuck, 0.002}})
+    EXPECT_NEAR(static_cast<double>(count[kind]), rate * n, 4.0 * std::sqrt(rate * (1 - rate) * n)) << int(kind);
+  // Another sensor seed, another map; the same seed, the same map.
+  SensorDesc other = d;
+  other.seed = 7;
+  EXPECT_NE(Sensor(other, test::pixelArray(W, H, kArea), kLine).defectMap(), map);
+  EXPECT_EQ(Sensor(d, test::pixelArray(W, H, kArea), kLine).defectMap(), map);
+  // Under light: stuck pixels read 3000 exactly; dead ones the dark level (20 e⁻ of dark current,
+  // K = 0.5: black + 10 DN); hot ones K·(2000 + 20 + 100) + black; the rest K·2020 + black.
+  const std::vector<float> E(n, static_cast<float>(irradianceFor(2000.0 / 0.5)));
+  const RawFrame f = s.expose(E.data(), 5, 2, nullptr);
+  double sum[4] = {0, 0, 0, 0};
+  for (size_t p = 0; p < n; ++p) {
+    sum[map[p]] += f.dn[p];
+    if (map[p] == Sensor::kStuck) {
+      EXPECT_EQ(f.dn[p], 3000) << p;
+    }
+  }
+  const double K = d.K(), black = d.blackLevel_DN;
+  // Each mean's error: √((K²(μ + σr²) + 1/12)/count); 5σ.
+  auto tol = [&](double mu, size_t c) { return 5.0 * std::sqrt((K * K * (mu + 16.0) + 1.0 / 12.0) / c); };
+  EXPECT_NEAR(sum[Sensor::kNoDefect] / count[Sensor::kNoDefect], K * 2020 + black, tol(2020, count[Sensor::kNoDefect]));
+  EXPECT_NEAR(sum[Sensor::kHot] / count[Sensor::kHot], K * 2120 + black, tol(2120, count[Sensor::kHot]));
+  EXPECT_NEAR(sum[Sensor::kDead] / count[Sensor::kDead], K * 20 + black, tol(20, count[Sensor::kDead]));
+  // A region of interest sees the same defects where it lies.
+  PixelArray roi = test::pixelArray(W, H, kArea);
+  roi.roiX0 = 64;
+  roi.roiY0 = 32;
+  roi.roiWidth = 100;
+  roi.roiHeight = 50;
+  const Sensor sr(d, roi, kLine);
+  for (int y = 0; y < 50; ++y)
+    for (int x = 0; x < 100; ++x) ASSERT_EQ(sr.defectMap()[y * 100 + x], map[(y + 32) * W + (x + 64)]);
+}
+
+}  // namespace camsim

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <set>
 #include <sstream>
 #include <tuple>
 
@@ -422,6 +423,34 @@ TEST(Roi, WithDiffractionTheRegionIsStillTheCropOfTheFullFrame) {
   const auto j = nlohmann::json::parse(mf);
   EXPECT_EQ(j["diffraction"]["roi_margin_px"], nlohmann::json({90, 80}));
   EXPECT_EQ(j["diffraction"]["kernel_radius_px"], 90);
+}
+
+
+TEST(SensorPipeline, DefectMapInMetadataIsWhereTheRawFrameShowsThem) {
+  // Stuck pixels at code 4000 on a dim frame: metadata's sensor.defects.stuck lists exactly the
+  // pixels of raw.png that read 4000 (no other pixel comes near it).
+  const fs::path d = tempDir("defects");
+  ASSERT_EQ(runCli("render --out " + (d / "out").string() +
+                   " --set sensor.resolution_px=[64,48] --set render.spp=1 --set sensor.exposure_time_ms=0.1"
+                   " --set 'sensor.defects={stuck_fraction: 0.01, stuck_DN: 4000, hot_fraction: 0.01}'"),
+            0);
+  std::ifstream mf(d / "out" / "metadata.json");
+  const auto j = nlohmann::json::parse(mf)["sensor"]["defects"];
+  const cv::Mat raw = cv::imread((d / "out" / "raw.png").string(), cv::IMREAD_UNCHANGED);
+  std::set<std::pair<int, int>> listed, seen;
+  for (const auto& xy : j["stuck"]) listed.insert({xy[0].get<int>(), xy[1].get<int>()});
+  for (int y = 0; y < raw.rows; ++y)
+    for (int x = 0; x < raw.cols; ++x)
+      if (raw.at<uint16_t>(y, x) == 4000) seen.insert({x, y});
+  EXPECT_EQ(listed, seen);
+  EXPECT_EQ(j["stuck_count"].get<size_t>(), listed.size());
+  EXPECT_GT(listed.size(), 5u);
+  EXPECT_EQ(j["hot"].size(), j["hot_count"].get<size_t>());
+  bool stage = false;
+  std::ifstream mf2(d / "out" / "metadata.json");
+  const nlohmann::json all = nlohmann::json::parse(mf2);
+  for (const auto& s : all["sensor"]["stages"]) stage |= s == "pixel_defects";
+  EXPECT_TRUE(stage);
 }
 
 }  // namespace camsim

@@ -174,6 +174,7 @@ void parseSensorSection(const CNode& n, json& out, PixelArray& f, SensorDesc& sd
   sd.readNoiseTukey = r.choice("read_noise_shape", sd.readNoiseTukey ? "tukey_lambda" : "gaussian",
                                {"gaussian", "tukey_lambda"}) == "tukey_lambda";
   sd.tukeyLambda = r.number("tukey_lambda", sd.tukeyLambda, Range{-0.45, 10.0});
+  sd.readNoisePostGain_e = r.number("read_noise_post_gain_e", sd.readNoisePostGain_e, kNoise_e);
   sd.rowNoise_e = r.number("row_noise_e", sd.rowNoise_e, kNoise_e);
   sd.columnNoise_e = r.number("column_noise_e", sd.columnNoise_e, kNoise_e);
   sd.dsnu_e = r.number("dsnu_e", sd.dsnu_e, kNoise_e);
@@ -191,6 +192,25 @@ void parseSensorSection(const CNode& n, json& out, PixelArray& f, SensorDesc& sd
     sd.frameSeed = static_cast<uint64_t>(r.integer("frame_seed", 0, 0, std::numeric_limits<long long>::max()));
   else
     out["frame_seed"] = "render.seed";
+  {
+    // Pixel defects: rates of hot, dead and stuck pixels (their sum at most 1).
+    constexpr Range kPixelFraction{0.0, 1.0, false, false, "a fraction of the pixels"};
+    const CNode dn = r.child("defects");
+    MapReader dr(dn, out["defects"]);
+    auto& df = sd.defects;
+    df.hotFraction = dr.number("hot_fraction", df.hotFraction, kPixelFraction);
+    df.deadFraction = dr.number("dead_fraction", df.deadFraction, kPixelFraction);
+    df.stuckFraction = dr.number("stuck_fraction", df.stuckFraction, kPixelFraction);
+    df.hotDarkCurrent_e_per_s = dr.number("hot_dark_current_e_per_s", df.hotDarkCurrent_e_per_s, Range{0.0, 1e9, false, false, "10⁹ e⁻/s fills any full well in 1 ms"});
+    const CNode sdn = dr.child("stuck_DN");
+    if (sdn.present()) df.stuckDN = dr.number("stuck_DN", 0.0, Range{0.0, 65535.0, false, false, "a code of the ADC (checked)"});
+    else out["defects"]["stuck_DN"] = "top code";
+    if (df.stuckDN > std::ldexp(1.0, sd.adcBits) - 1.0)
+      sdn.fail(fmt::format("above the largest code of a {}-bit ADC", sd.adcBits));
+    if (df.hotFraction + df.deadFraction + df.stuckFraction > 1.0)
+      dn.fail("hot_fraction + dead_fraction + stuck_fraction exceeds 1");
+    dr.finish();
+  }
   {
     MapReader nr(r.child("noise"), out["noise"]);
     auto& sw = sd.noise;

@@ -117,8 +117,10 @@ TEST(Sensor, PhotonCountMatchesTheEmvaClosedForm) {
 
 TEST(Sensor, MeanAndVarianceFollowTheLinearModelFromDarkToSaturation) {
   // μy = K(η·μp + μd) + black; σy² = K²σd² + σq² + K(μy − μy.dark), σd² = σread² + μd, σq² = 1/12.
+  // 320×320 px: the variance of a frame pair is known to √(2/N) = 0.44 %, so the 4σ tolerance
+  // is 1.8 %, inside EMVA 1288's 2 %.
   const SensorDesc d = testSensor();
-  const int W = 64, H = 64;
+  const int W = 320, H = 320;
   const Sensor s(d, test::pixelArray(W, H, kArea), kLine);
   const double K = d.K(), mud = 20.0, sd2 = d.readNoise_e * d.readNoise_e + mud;
   const double darkMean = K * mud + d.blackLevel_DN;

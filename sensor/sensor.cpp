@@ -117,6 +117,17 @@ Sensor::Sensor(const SensorDesc& desc, const PixelArray& pixels, const Wavelengt
   if (desc_.readNoiseTukey) tukeyInvStd_ = 1.0 / tukeyLambdaStdDev(desc_.tukeyLambda);
 }
 
+const std::array<double, 9>& Sensor::crosstalkKernel(int x, int y) const {
+  if (desc_.crosstalk.size() == 1) return desc_.crosstalk[0];
+  // R, Gr, Gb, B: the site of the pixel in the sensor's 2×2 pattern, by its colour and row.
+  const int c = channelAt(x, y);
+  if (c == 0) return desc_.crosstalk[0];
+  if (c == 2) return desc_.crosstalk[3];
+  // A green pixel shares its row with red (Gr) or with blue (Gb).
+  const int neighbour = channelAt(x ^ 1, y);
+  return desc_.crosstalk[neighbour == 0 ? 1 : 2];
+}
+
 int Sensor::channelAt(int x, int y) const {
   // Channel of each 2×2 position, row-major: R = 0, G = 1, B = 2.
   static constexpr int kPattern[5][4] = {{0, 0, 0, 0}, {0, 1, 1, 2}, {2, 1, 1, 0}, {1, 0, 2, 1}, {1, 2, 0, 1}};
@@ -142,6 +153,7 @@ std::vector<std::string> Sensor::stages() const {
   s.push_back("gain");
   if (desc_.noise.read && desc_.readNoisePostGain_e > 0.0) s.push_back("read_noise_post_gain");
   if (!defects_.empty()) s.push_back("pixel_defects");
+  if (!desc_.crosstalk.empty()) s.insert(s.begin() + 2, "crosstalk");
   s.insert(s.end(), {"black_level", "adc"});
   return s;
 }
@@ -208,15 +220,54 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
     }
   }
   std::vector<uint32_t> clippedPerRow(height_, 0);
+  tbb::task_arena arena(std::max(1, threads));
+  // Each pixel's mean photo-electrons: its own response (η, PRNU); a dead pixel has none.
+  auto generated = [&](int x, int y) {
+    const size_t p = static_cast<size_t>(y) * width_ + x;
+    if (!defects_.empty() && defects_[p] == kDead) return 0.0;
+    double mu = meanPhotoElectrons(E + p * bands_, channelAt(x, y));
+    if (!prnuGain_.empty()) mu *= prnuGain_[p];  // PRNU scales the photo-response (η)
+    return mu;
+  };
+  // Crosstalk moves photo-charge to the neighbours before it is counted: the mean each pixel
+  // collects is Σ over its neighbours of their kernel's fraction of their charge. Splitting a
+  // Poisson count among neighbours leaves independent Poisson counts (thinning), so drawing
+  // Poisson on the collected means is exact. Charge from beyond the frame is not there.
+  std::vector<double> collected;
+  if (!desc_.crosstalk.empty()) {
+    const size_t n = static_cast<size_t>(width_) * height_;
+    std::vector<double> gen(n);
+    arena.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<int>(0, height_, 8), [&](const tbb::blocked_range<int>& r) {
+        for (int y = r.begin(); y != r.end(); ++y)
+          for (int x = 0; x < width_; ++x) gen[static_cast<size_t>(y) * width_ + x] = generated(x, y);
+      });
+    });
+    collected.assign(n, 0.0);
+    arena.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<int>(0, height_, 8), [&](const tbb::blocked_range<int>& r) {
+        for (int y = r.begin(); y != r.end(); ++y)
+          for (int x = 0; x < width_; ++x) {
+            double c = 0.0;
+            for (int dy = -1; dy <= 1; ++dy)
+              for (int dx = -1; dx <= 1; ++dx) {
+                const int sx = x - dx, sy = y - dy;  // the source whose (dx, dy) neighbour this is
+                if (sx < 0 || sy < 0 || sx >= width_ || sy >= height_) continue;
+                c += crosstalkKernel(sx, sy)[(dy + 1) * 3 + (dx + 1)] * gen[static_cast<size_t>(sy) * width_ + sx];
+              }
+            collected[static_cast<size_t>(y) * width_ + x] = c;
+          }
+      });
+    });
+  }
   auto rows = [&](const tbb::blocked_range<int>& r) {
     for (int y = r.begin(); y != r.end(); ++y)
       for (int x = 0; x < width_; ++x) {
         const size_t p = static_cast<size_t>(y) * width_ + x;
         const uint8_t defect = defects_.empty() ? uint8_t{kNoDefect} : defects_[p];
-        double mu = defect == kDead ? 0.0 : meanPhotoElectrons(E + p * bands_, channelAt(x, y));
+        const double mu = collected.empty() ? generated(x, y) : collected[p];
         const double dark = darkElectrons_ + (defect == kHot ? hotElectrons : 0.0);
         if (meanElectrons) (*meanElectrons)[p] = static_cast<float>(mu + dark);
-        if (!prnuGain_.empty()) mu *= prnuGain_[p];  // PRNU scales the photo-response (η)
         Sampler s(frameSeed, keyOf(x, y), kTemporalStream);
         // Photo- and dark electrons; shot noise is Poisson (or off: the expectation).
         double e = shot ? poissonVariate(mu, s) : mu;
@@ -239,7 +290,6 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
         clippedPerRow[y] += clipped || y_dn >= maxDn;
       }
   };
-  tbb::task_arena arena(std::max(1, threads));
   arena.execute([&] { tbb::parallel_for(tbb::blocked_range<int>(0, height_, 8), rows); });
   for (uint32_t c : clippedPerRow) f.saturated += c;
   return f;

@@ -2,6 +2,7 @@
 // following the EMVA 1288 linear camera model.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -45,6 +46,10 @@ struct SensorDesc {
   /// Read noise added after the analogue gain (output-referred), e⁻ rms at analogue gain 1: the
   /// DN variance is K₁²·(g²·σ_read² + σ_post²), so the input-referred noise falls as g rises.
   double readNoisePostGain_e = 0.0;
+  /// Crosstalk: per CFA site (R, Gr, Gb, B; one kernel for mono), the 3×3 fractions of a pixel's
+  /// photo-charge that its neighbours at (dx, dy) ∈ {−1, 0, 1}² collect, row-major, each kernel
+  /// summing to 1 (charge is conserved). Empty: off.
+  std::vector<std::array<double, 9>> crosstalk;
   /// Pixel defects at these rates, the map fixed by the sensor seed (off: 0).
   struct Defects {
     double hotFraction = 0.0, deadFraction = 0.0, stuckFraction = 0.0;
@@ -92,6 +97,8 @@ class Sensor {
   const SensorDesc& desc() const { return desc_; }
   /// CFA channel (0 = R or mono, 1 = G, 2 = B) at pixel (x, y) of the frame.
   int channelAt(int x, int y) const;
+  /// The crosstalk kernel of the pixel at frame (x, y): its CFA site's.
+  const std::array<double, 9>& crosstalkKernel(int x, int y) const;
   /// The frame's pattern as seen from its first pixel (the region of interest's origin).
   Cfa frameCfa() const { return cfaSeenFrom(desc_.cfa, x0_, y0_); }
   /// Mean photo-electrons of one pixel (no dark current, no FPN) from its band irradiance.

@@ -76,7 +76,12 @@ nlohmann::json sensorMetadata(const Sensor& sensor, uint64_t frameSeed, const Ra
           {"mean_DN", raw.dn.empty() ? 0.0 : sum / raw.dn.size()},
           {"saturated_fraction", raw.dn.empty() ? 0.0 : static_cast<double>(raw.saturated) / raw.dn.size()},
           {"saturated_means", "clipped at the full well or at the ADC's top code"},
-          {"defects", defectsMetadata(sensor)}};
+          {"defects", defectsMetadata(sensor)},
+          {"crosstalk", d.crosstalk.empty() ? nlohmann::json(false)
+                        : nlohmann::json({{"kernels", d.crosstalk},
+                                          {"kernels_means", d.crosstalk.size() == 1
+                                                                ? "one 3x3 kernel (row-major, centre 4) for every pixel"
+                                                                : "3x3 kernels (row-major, centre 4) of the R, Gr, Gb and B sites"}})}};
 }
 
 }  // namespace camsim

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <tuple>
 #include <cmath>
 #include <numeric>
 #include <vector>
@@ -415,6 +417,96 @@ TEST(Sensor, DefectsFollowTheirRatesAndTheSensorSeedAndReadAsTheirKindSays) {
   const Sensor sr(d, roi, kLine);
   for (int y = 0; y < 50; ++y)
     for (int x = 0; x < 100; ++x) ASSERT_EQ(sr.defectMap()[y * 100 + x], map[(y + 32) * W + (x + 64)]);
+}
+
+}  // namespace camsim
+
+namespace camsim {
+
+TEST(Sensor, CrosstalkMovesChargeToTheNeighboursAndConservesIt) {
+  // An asymmetric kernel (more charge to the right and down, centre 0.8): one lit pixel's
+  // neighbours collect exactly their fractions of its charge, and the frame keeps all of it.
+  SensorDesc d = testSensor();
+  d.darkCurrent_e_per_s = 0.0;
+  d.noise.shot = false;
+  d.noise.read = false;
+  d.fullWell_e = 1e9;
+  const std::array<double, 9> k = {0.005, 0.01, 0.015, 0.02, 0.8, 0.06, 0.01, 0.05, 0.03};
+  d.crosstalk = {k};
+  const int W = 32, H = 24;
+  const Sensor s(d, test::pixelArray(W, H, kArea), kLine);
+  std::vector<float> E(static_cast<size_t>(W) * H, 0.0f);
+  E[10 * W + 12] = static_cast<float>(irradianceFor(1000.0 / 0.5));  // 1000 e⁻ generated
+  std::vector<float> e;
+  s.expose(E.data(), 1, 2, &e);
+  double total = 0.0;
+  for (float v : e) total += v;
+  EXPECT_NEAR(total, 1000.0, 1e-3);
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx)
+      EXPECT_NEAR(e[(10 + dy) * W + 12 + dx], 1000.0 * k[(dy + 1) * 3 + dx + 1], 1e-3) << dx << "," << dy;
+  EXPECT_EQ(e[10 * W + 14], 0.0f);
+}
+
+TEST(Sensor, CrosstalkKernelsFollowTheBayerSites) {
+  // RGGB with a different kernel per site: a lit R pixel spreads by R's kernel, a lit B pixel by
+  // B's, a Gr and a Gb pixel by theirs.
+  SensorDesc d = testSensor();
+  d.cfa = Cfa::RGGB;
+  d.qe = {Spectrum::constant(0.5), Spectrum::constant(0.5), Spectrum::constant(0.5)};
+  d.darkCurrent_e_per_s = 0.0;
+  d.noise.shot = false;
+  d.noise.read = false;
+  d.fullWell_e = 1e9;
+  auto centreAndRight = [](double right) {
+    std::array<double, 9> k{};
+    k[4] = 1.0 - right;
+    k[5] = right;
+    return k;
+  };
+  d.crosstalk = {centreAndRight(0.1), centreAndRight(0.2), centreAndRight(0.3), centreAndRight(0.4)};  // R, Gr, Gb, B
+  const int W = 16, H = 16;
+  const Sensor s(d, test::pixelArray(W, H, kArea), kLine);
+  // (4, 4) is R, (5, 4) Gr, (4, 5) Gb, (5, 5) B in RGGB.
+  for (const auto& [x, y, right] : {std::tuple{4, 4, 0.1}, std::tuple{5, 4, 0.2}, std::tuple{4, 5, 0.3}, std::tuple{5, 5, 0.4}}) {
+    std::vector<float> E(static_cast<size_t>(W) * H, 0.0f);
+    E[y * W + x] = static_cast<float>(irradianceFor(1000.0 / 0.5));
+    std::vector<float> e;
+    s.expose(E.data(), 1, 2, &e);
+    EXPECT_NEAR(e[y * W + x + 1], 1000.0 * right, 1e-3) << x << "," << y;
+    EXPECT_NEAR(e[y * W + x], 1000.0 * (1 - right), 1e-3) << x << "," << y;
+  }
+}
+
+TEST(Sensor, CrosstalkKeepsShotNoisePoissonAndTheBorderLosesItsOutsideInflow) {
+  // A flat field with crosstalk: inside, each pixel collects as much as it gives, and the
+  // collected charge is still Poisson (thinning), so the EMVA pair variance K²(μ + σr²) + 1/12
+  // holds (4σ of √(2/N)); at the left edge no charge arrives from beyond the frame:
+  // μ·(1 − Σ of the kernel's right column).
+  SensorDesc d = testSensor();
+  d.darkCurrent_e_per_s = 0.0;
+  const std::array<double, 9> k = {0.01, 0.02, 0.01, 0.03, 0.84, 0.03, 0.01, 0.04, 0.01};
+  d.crosstalk = {k};
+  const int W = 256, H = 256;
+  const Sensor s(d, test::pixelArray(W, H, kArea), kLine);
+  const std::vector<float> E(static_cast<size_t>(W) * H, static_cast<float>(irradianceFor(2000.0 / 0.5)));
+  const RawFrame a = s.expose(E.data(), 3, 2, nullptr), b = s.expose(E.data(), 4, 2, nullptr);
+  // The interior (one pixel in from every edge).
+  RawFrame ia, ib;
+  for (const RawFrame* f : {&a, &b}) {
+    RawFrame& o = f == &a ? ia : ib;
+    for (int y = 1; y < H - 1; ++y)
+      for (int x = 1; x < W - 1; ++x) o.dn.push_back(f->dn[y * W + x]);
+  }
+  const Stats st = pairStats(ia, ib);
+  const double K = d.K();
+  const double n = ia.dn.size();
+  EXPECT_NEAR(st.mean, K * 2000.0 + d.blackLevel_DN, 4.0 * std::sqrt((K * K * 2016.0 + 1.0 / 12.0) / (2.0 * n)));
+  EXPECT_NEAR(st.var / (K * K * (2000.0 + 16.0) + 1.0 / 12.0), 1.0, 4.0 * std::sqrt(2.0 / n));
+  std::vector<float> e;
+  s.expose(E.data(), 5, 2, &e);
+  EXPECT_NEAR(e[100 * W + 0], 2000.0 * (1.0 - (k[2] + k[5] + k[8])), 1e-2);
+  EXPECT_NEAR(e[100 * W + 100], 2000.0, 1e-2);
 }
 
 }  // namespace camsim

@@ -1,6 +1,7 @@
 // The config's sensor section: the pixel array, a preset, the EMVA 1288 model's parameters, the noise switches.
 #include "sim/config/sections.h"
 
+#include <cmath>
 #include <filesystem>
 
 #include "core/input_file.h"
@@ -192,6 +193,44 @@ void parseSensorSection(const CNode& n, json& out, PixelArray& f, SensorDesc& sd
     sd.frameSeed = static_cast<uint64_t>(r.integer("frame_seed", 0, 0, std::numeric_limits<long long>::max()));
   else
     out["frame_seed"] = "render.seed";
+  {
+    // Crosstalk: a 3×3 kernel for every site, or per Bayer site {r, gr, gb, b}; each sums to 1.
+    const CNode ct = r.child("crosstalk");
+    auto kernel = [&](const CNode& k, json& o) {
+      if (!k.y.IsSequence() || k.y.size() != 3)
+        k.fail("expected a 3×3 kernel: three rows of three fractions [[..], [.., centre, ..], [..]]");
+      std::array<double, 9> v{};
+      o = json::array();
+      for (int row = 0; row < 3; ++row) {
+        CNode e = k;
+        e.y.reset(k.y[row]);
+        e.path = fmt::format("{}[{}]", k.path, row);
+        const auto three = MapReader::toVector<3>(e, Range{0.0, 1.0, false, false, "a fraction of the charge"});
+        for (int c = 0; c < 3; ++c) v[row * 3 + c] = three[c];
+        o.push_back(three);
+      }
+      double sum = 0.0;
+      for (double x : v) sum += x;
+      if (std::abs(sum - 1.0) > 1e-6)
+        k.fail(fmt::format("the fractions sum to {:.9g}: crosstalk moves charge, so they must sum to 1", sum));
+      return v;
+    };
+    sd.crosstalk.clear();
+    if (ct.present() && ct.y.IsMap()) {
+      if (sd.cfa == Cfa::Mono) ct.fail("a mono sensor takes one 3×3 kernel, not one per Bayer site");
+      MapReader cr(ct, out["crosstalk"]);
+      for (const char* site : {"r", "gr", "gb", "b"}) {
+        const CNode k = cr.child(site);
+        if (!k.present()) k.fail("required key is missing: the kernel of this Bayer site");
+        sd.crosstalk.push_back(kernel(k, out["crosstalk"][site]));
+      }
+      cr.finish();
+    } else if (ct.present() && !ct.y.IsNull()) {
+      sd.crosstalk.push_back(kernel(ct, out["crosstalk"]));
+    } else {
+      out["crosstalk"] = "off";
+    }
+  }
   {
     // Pixel defects: rates of hot, dead and stuck pixels (their sum at most 1).
     constexpr Range kPixelFraction{0.0, 1.0, false, false, "a fraction of the pixels"};

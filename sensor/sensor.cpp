@@ -221,29 +221,27 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
   }
   std::vector<uint32_t> clippedPerRow(height_, 0);
   tbb::task_arena arena(std::max(1, threads));
-  // Each pixel's mean photo-electrons: its own response (η, PRNU); a dead pixel has none.
-  auto generated = [&](int x, int y) {
+  // Each pixel's mean photo-electrons: its own response (η, and PRNU when asked); a dead pixel has none.
+  auto generated = [&](int x, int y, bool prnu) {
     const size_t p = static_cast<size_t>(y) * width_ + x;
     if (!defects_.empty() && defects_[p] == kDead) return 0.0;
     double mu = meanPhotoElectrons(E + p * bands_, channelAt(x, y));
-    if (!prnuGain_.empty()) mu *= prnuGain_[p];  // PRNU scales the photo-response (η)
+    if (prnu && !prnuGain_.empty()) mu *= prnuGain_[p];  // PRNU scales the photo-response (η)
     return mu;
   };
   // Crosstalk moves photo-charge to the neighbours before it is counted: the mean each pixel
   // collects is Σ over its neighbours of their kernel's fraction of their charge. Splitting a
   // Poisson count among neighbours leaves independent Poisson counts (thinning), so drawing
   // Poisson on the collected means is exact. Charge from beyond the frame is not there.
-  std::vector<double> collected;
-  if (!desc_.crosstalk.empty()) {
+  auto collect = [&](bool prnu) {
     const size_t n = static_cast<size_t>(width_) * height_;
-    std::vector<double> gen(n);
+    std::vector<double> gen(n), collected(n, 0.0);
     arena.execute([&] {
       tbb::parallel_for(tbb::blocked_range<int>(0, height_, 8), [&](const tbb::blocked_range<int>& r) {
         for (int y = r.begin(); y != r.end(); ++y)
-          for (int x = 0; x < width_; ++x) gen[static_cast<size_t>(y) * width_ + x] = generated(x, y);
+          for (int x = 0; x < width_; ++x) gen[static_cast<size_t>(y) * width_ + x] = generated(x, y, prnu);
       });
     });
-    collected.assign(n, 0.0);
     arena.execute([&] {
       tbb::parallel_for(tbb::blocked_range<int>(0, height_, 8), [&](const tbb::blocked_range<int>& r) {
         for (int y = r.begin(); y != r.end(); ++y)
@@ -259,15 +257,22 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
           }
       });
     });
+    return collected;
+  };
+  std::vector<double> collected, collectedMean;  // with PRNU; without (the expectation electrons.exr holds)
+  if (!desc_.crosstalk.empty()) {
+    collected = collect(true);
+    if (meanElectrons) collectedMean = prnuGain_.empty() ? collected : collect(false);
   }
   auto rows = [&](const tbb::blocked_range<int>& r) {
     for (int y = r.begin(); y != r.end(); ++y)
       for (int x = 0; x < width_; ++x) {
         const size_t p = static_cast<size_t>(y) * width_ + x;
         const uint8_t defect = defects_.empty() ? uint8_t{kNoDefect} : defects_[p];
-        const double mu = collected.empty() ? generated(x, y) : collected[p];
+        const double mu = collected.empty() ? generated(x, y, true) : collected[p];
         const double dark = darkElectrons_ + (defect == kHot ? hotElectrons : 0.0);
-        if (meanElectrons) (*meanElectrons)[p] = static_cast<float>(mu + dark);
+        if (meanElectrons)  // expected electrons before temporal noise and PRNU
+          (*meanElectrons)[p] = static_cast<float>((collected.empty() ? generated(x, y, false) : collectedMean[p]) + dark);
         Sampler s(frameSeed, keyOf(x, y), kTemporalStream);
         // Photo- and dark electrons; shot noise is Poisson (or off: the expectation).
         double e = shot ? poissonVariate(mu, s) : mu;

@@ -12,6 +12,7 @@
 #include <OpenEXR/ImfVersion.h>
 #include <OpenEXR/ImfThreading.h>
 #include <fmt/format.h>
+#include <fstream>
 
 #include <algorithm>
 #include <cstring>
@@ -84,7 +85,40 @@ namespace {
 
 // The header alone, read before the library opens the file (which reads the line offset table
 // the header's size implies): a small file can claim a huge image.
+// Each header attribute's declared size against what the file holds: OpenEXR allocates a
+// vector attribute's claimed size before reading it (fuzz_exr: a 5 KB file claiming a 2 GB
+// float vector spent 13 s filling it).
+void checkExrAttributes(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  f.seekg(0, std::ios::end);
+  const long long size = f.tellg();
+  f.seekg(8);
+  auto readName = [&](const char* what) {
+    std::string s;
+    for (char c; f.get(c);) {
+      if (c == '\0') return s;
+      if (s.size() >= 255) throw InputFileError(fmt::format("an attribute {} in the header is longer than 255 bytes", what));
+      s.push_back(c);
+    }
+    throw InputFileError("the header ends inside an attribute's name");
+  };
+  for (int count = 0;; ++count) {
+    const std::string name = readName("name");
+    if (name.empty()) return;  // the end of the header
+    const std::string type = readName("type");
+    int32_t bytes = 0;
+    if (!f.read(reinterpret_cast<char*>(&bytes), 4)) throw InputFileError("the header ends inside attribute '" + name + "'");
+    const long long remaining = size - static_cast<long long>(f.tellg());
+    if (bytes < 0 || bytes > remaining)
+      throw InputFileError(fmt::format("header attribute '{}' ({}) claims {} bytes, but the file holds {} more", name,
+                                       type, bytes, remaining));
+    f.seekg(bytes, std::ios::cur);
+    if (count > 100000) throw InputFileError("the header holds more than 100 000 attributes");
+  }
+}
+
 void checkExrHeader(const std::string& path, double memoryLimit_MiB) {
+  checkExrAttributes(path);
   Imf::StdIFStream is(path.c_str());
   char magicAndVersion[8];
   is.read(magicAndVersion, 8);

@@ -174,6 +174,14 @@ void fileCases(std::vector<Case>& v) {
   v.push_back({"expose_an_electrons_exr", "file", {}, expose8, 2, {"x.exr: not a camsim irradiance EXR"},
                "{camsim} render --out r --set sensor.resolution_px=[8,8] --set render.spp=1 --set output.electrons_exr=true "
                ">/dev/null 2>&1 && mv r/electrons.exr x.exr && rm -r r"});
+  // A header attribute claiming more bytes than the file holds (fuzz_exr: OpenEXR filled a 2 GB
+  // float vector for a 5 KB file): refused before the library reads the header.
+  v.push_back({"expose_exr_attribute_claims_2_GB", "file",
+               {{"x.exr", std::string("\x76\x2f\x31\x01\x02\x00\x00\x00", 8) + std::string("camsim.band_lower_nm\0floatvector\0", 33) +
+                              std::string("\xff\xff\xff\x7f", 4) + std::string(64, '\0')}},
+               "expose x.exr --out out", 2,
+               {"x.exr: cannot read the irradiance EXR: header attribute 'camsim.band_lower_nm' (floatvector) claims "
+                "2147483647 bytes, but the file holds 64 more"}});
   // An EXR whose header claims 30000 × 30000 px: refused from the header, before allocating.
   v.push_back({"expose_exr_header_claims_a_huge_image", "file", {}, "expose big.exr --out out", 2,
                {"big.exr: cannot read the irradiance EXR", "30000x30000 px", "render.memory_limit_MiB"},

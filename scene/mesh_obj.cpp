@@ -39,12 +39,15 @@ void checkObjNumbers(const std::string& text, const std::string& path) {
         if (i >= end || text[i] == '#') break;
         size_t j = text.find_first_of(" \t\r\n#", i);
         if (j == std::string::npos || j > end) j = end;
-        const std::string tok = text.substr(i, j - i);
+        // strtod reads in place (the text ends in a NUL) and stops at the token's end if the
+        // whole token is a number; only an error copies it.
         char* stop = nullptr;
-        const double x = std::strtod(tok.c_str(), &stop);
-        if (stop != tok.c_str() + tok.size() || !std::isfinite(x) || std::abs(x) > 3.4e38)
+        const double x = std::strtod(text.c_str() + i, &stop);
+        if (stop != text.c_str() + j || !std::isfinite(x) || std::abs(x) > 3.4e38) {
+          const std::string tok = text.substr(i, j - i);
           throw std::runtime_error(fmt::format("mesh '{}' line {}: '{}' is not a finite float", path, line,
                                                tok.size() > 40 ? tok.substr(0, 40) + "…" : tok));
+        }
         i = j;
       }
     }

@@ -269,10 +269,12 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
       for (int x = 0; x < width_; ++x) {
         const size_t p = static_cast<size_t>(y) * width_ + x;
         const uint8_t defect = defects_.empty() ? uint8_t{kNoDefect} : defects_[p];
-        const double mu = collected.empty() ? generated(x, y, true) : collected[p];
+        // Without crosstalk: the pixel's own mean, once; PRNU scales it for the noise draw only.
+        const double own = collected.empty() ? generated(x, y, false) : 0.0;
+        const double mu = collected.empty() ? (prnuGain_.empty() ? own : own * prnuGain_[p]) : collected[p];
         const double dark = darkElectrons_ + (defect == kHot ? hotElectrons : 0.0);
         if (meanElectrons)  // expected electrons before temporal noise and PRNU
-          (*meanElectrons)[p] = static_cast<float>((collected.empty() ? generated(x, y, false) : collectedMean[p]) + dark);
+          (*meanElectrons)[p] = static_cast<float>((collected.empty() ? own : collectedMean[p]) + dark);
         Sampler s(frameSeed, keyOf(x, y), kTemporalStream);
         // Photo- and dark electrons; shot noise is Poisson (or off: the expectation).
         double e = shot ? poissonVariate(mu, s) : mu;

@@ -25,8 +25,9 @@ bool BandValues::isZero() const {
   return true;
 }
 
-WavelengthGrid::WavelengthGrid(double min_nm, double max_nm, int bands) {
-  if (bands < 1 || bands > kMaxBands || !(max_nm > min_nm))
+WavelengthGrid::WavelengthGrid(double min_nm, double max_nm, int bands, double reference_max_nm)
+    : referenceMax_nm_(reference_max_nm) {
+  if (bands < 1 || bands > kMaxBands || !(max_nm > min_nm) || !(reference_max_nm > min_nm) || reference_max_nm > max_nm)
     throw std::invalid_argument("WavelengthGrid: bad range or band count");
   edges_nm_.resize(bands + 1);
   for (int i = 0; i <= bands; ++i) edges_nm_[i] = min_nm + (max_nm - min_nm) * i / bands;
@@ -58,10 +59,10 @@ double integrate(double a, double b, F&& f) {
 
 struct Evaluator {
   double nm;
-  double operator()(const Spectrum::Constant& c) const { return c.value; }
+  double operator()(const Spectrum::Constant& c) const { return nm >= c.from_nm && nm <= c.to_nm ? c.value : 0.0; }
   double operator()(const Spectrum::Tabulated& t) const {
-    if (nm <= t.nm.front()) return t.value.front();
-    if (nm >= t.nm.back()) return t.value.back();
+    if (nm < t.nm.front() || nm > t.nm.back()) return 0.0;
+    if (nm == t.nm.back()) return t.value.back();
     const auto it = std::upper_bound(t.nm.begin(), t.nm.end(), nm);
     const size_t i = static_cast<size_t>(it - t.nm.begin()) - 1;
     const double f = (nm - t.nm[i]) / (t.nm[i + 1] - t.nm[i]);
@@ -96,26 +97,50 @@ double planckRadiance(double nm, double temperature_K) {
   return perMetre * 1e-9;  // per nm
 }
 
-bool Spectrum::isFlat() const { return std::holds_alternative<Constant>(kind_) ||
-                                      (std::holds_alternative<Tabulated>(kind_) && [&] {
-                                        const auto& t = std::get<Tabulated>(kind_);
-                                        return std::all_of(t.value.begin(), t.value.end(),
-                                                           [&](double x) { return x == t.value.front(); });
-                                      }()); }
+bool Spectrum::isFlatOver(double a_nm, double b_nm) const {
+  if (const auto* c = std::get_if<Constant>(&kind_)) return c->from_nm <= a_nm && c->to_nm >= b_nm;
+  if (const auto* t = std::get_if<Tabulated>(&kind_)) {
+    // Piecewise linear: flat over [a, b] when its ends and every sample between are one value.
+    if (t->nm.front() > a_nm || t->nm.back() < b_nm) return false;
+    // (Interpolation rounds: equal to 1e-12 relative is equal.)
+    const double v = eval(a_nm);
+    const auto same = [v](double x) { return std::abs(x - v) <= 1e-12 * std::max(1.0, std::abs(v)); };
+    if (!same(eval(b_nm))) return false;
+    for (size_t i = 0; i < t->nm.size(); ++i)
+      if (t->nm[i] > a_nm && t->nm[i] < b_nm && !same(t->value[i])) return false;
+    return true;
+  }
+  return false;
+}
+
+std::pair<double, double> Spectrum::support() const {
+  if (const auto* c = std::get_if<Constant>(&kind_)) return {c->from_nm, c->to_nm};
+  if (const auto* t = std::get_if<Tabulated>(&kind_)) return {t->nm.front(), t->nm.back()};
+  if (const auto* m = std::get_if<Monochromatic>(&kind_)) return {m->wavelength_nm, m->wavelength_nm};
+  if (std::holds_alternative<CieD65>(kind_))
+    return {cie::kTableStart_nm, cie::kTableStart_nm + cie::kTableStep_nm * (cie::kTableSize - 1)};
+  return {0.0, 1e300};
+}
 
 double Spectrum::eval(double nm) const { return std::visit(Evaluator{nm}, kind_); }
 
 double Spectrum::integral(double a_nm, double b_nm) const {
   if (const auto* m = std::get_if<Monochromatic>(&kind_))
     return (m->wavelength_nm >= a_nm && m->wavelength_nm < b_nm) ? 1.0 : 0.0;
-  if (const auto* c = std::get_if<Constant>(&kind_)) return c->value * (b_nm - a_nm);
+  if (const auto* c = std::get_if<Constant>(&kind_))
+    return c->value * std::max(0.0, std::min(b_nm, c->to_nm) - std::max(a_nm, c->from_nm));
+  // Integrate only where the spectrum is, so the ends of a table fall on quadrature nodes.
+  const auto [lo, hi] = support();
+  a_nm = std::max(a_nm, lo);
+  b_nm = std::min(b_nm, hi);
   return integrate(a_nm, b_nm, [&](double nm) { return eval(nm); });
 }
 
 double Spectrum::weightedIntegral(double a_nm, double b_nm, double (*weight)(double)) const {
   if (const auto* m = std::get_if<Monochromatic>(&kind_))
     return (m->wavelength_nm >= a_nm && m->wavelength_nm < b_nm) ? weight(m->wavelength_nm) : 0.0;
-  return integrate(a_nm, b_nm, [&](double nm) { return eval(nm) * weight(nm); });
+  const auto [lo, hi] = support();
+  return integrate(std::max(a_nm, lo), std::min(b_nm, hi), [&](double nm) { return eval(nm) * weight(nm); });
 }
 
 BandValues Spectrum::bandAverages(const WavelengthGrid& grid) const {
@@ -129,7 +154,8 @@ BandValues Spectrum::bandAverages(const WavelengthGrid& grid) const {
 
 BandValues Spectrum::bandFractions(const WavelengthGrid& grid) const {
   BandValues out(grid.bands());
-  const double total = integral(grid.min_nm(), grid.max_nm());
+  const double total = isMonochromatic() ? integral(grid.min_nm(), grid.max_nm())
+                                         : integral(grid.referenceMin_nm(), grid.referenceMax_nm());
   if (!(total > 0.0)) return out;
   for (int b = 0; b < grid.bands(); ++b)
     out[b] = static_cast<float>(integral(grid.lower_nm(b), grid.upper_nm(b)) / total);

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <string>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -45,11 +46,15 @@ struct BandValues {
   bool isZero() const;
 };
 
-/// \brief The bands a render carries: n contiguous intervals [edge_i, edge_{i+1}] in nm.
+/// \brief The bands a render carries: n contiguous intervals [edge_i, edge_{i+1}] in nm, and
+/// the reference range over which emitters' radiometric quantities are totals: the grid itself,
+/// or its lower part [min, reference_max] when the grid reaches beyond where the config's
+/// quantities are defined (an automatic grid following a sensor's near-infrared response).
 class WavelengthGrid {
  public:
   WavelengthGrid() : WavelengthGrid(380.0, 730.0, 1) {}
-  WavelengthGrid(double min_nm, double max_nm, int bands);
+  WavelengthGrid(double min_nm, double max_nm, int bands) : WavelengthGrid(min_nm, max_nm, bands, max_nm) {}
+  WavelengthGrid(double min_nm, double max_nm, int bands, double reference_max_nm);
 
   int bands() const { return static_cast<int>(edges_nm_.size()) - 1; }
   double lower_nm(int b) const { return edges_nm_[b]; }
@@ -57,9 +62,12 @@ class WavelengthGrid {
   double centre_nm(int b) const { return 0.5 * (edges_nm_[b] + edges_nm_[b + 1]); }
   double min_nm() const { return edges_nm_.front(); }
   double max_nm() const { return edges_nm_.back(); }
+  double referenceMin_nm() const { return edges_nm_.front(); }
+  double referenceMax_nm() const { return referenceMax_nm_; }
 
  private:
   std::vector<double> edges_nm_;
+  double referenceMax_nm_ = 730.0;
 };
 
 /// \brief A continuous spectral shape S(λ), as the config describes it.
@@ -67,8 +75,12 @@ class WavelengthGrid {
 /// absolute scale comes from the light's radiometric or photometric quantity.
 class Spectrum {
  public:
-  struct Constant { double value = 1.0; };
-  struct Tabulated { std::vector<double> nm, value; };   ///< linear interpolation, held flat outside
+  /// A constant value over [from_nm, to_nm] (everywhere by default), zero outside: an emitter's
+  /// constant spectrum is equal energy over the radiometric reference range only.
+  struct Constant { double value = 1.0; double from_nm = 0.0, to_nm = 1e300; };
+  /// Linear interpolation between the samples, zero outside them: a table says nothing of the
+  /// wavelengths it does not cover, and is never held flat beyond its ends.
+  struct Tabulated { std::vector<double> nm, value; };
   struct Blackbody { double temperature_K = 6500.0; };   ///< Planck's law, relative
   struct CieD65 {};
   struct CieA {};
@@ -80,8 +92,8 @@ class Spectrum {
   Spectrum(Kind kind) : kind_(std::move(kind)) {}  // NOLINT: implicit by design
   static Spectrum constant(double v) { return Spectrum(Constant{v}); }
 
-  /// True when S(λ) does not vary with wavelength; a scene of flat spectra renders one band.
-  bool isFlat() const;
+  /// True when S(λ) does not vary with wavelength over [a, b]; a scene of flat spectra renders one band.
+  bool isFlatOver(double a_nm, double b_nm) const;
   bool isMonochromatic() const { return std::holds_alternative<Monochromatic>(kind_); }
   /// S at one wavelength (0 for a line away from its wavelength).
   double eval(double nm) const;
@@ -92,9 +104,13 @@ class Spectrum {
 
   /// Band averages (1/Δλ)∫_band S dλ: for reflectances and transmittances.
   BandValues bandAverages(const WavelengthGrid& grid) const;
-  /// The fraction of ∫_grid S dλ that falls in each band (sums to 1): to spread an emitter's
-  /// total radiometric quantity over the bands.
+  /// ∫_band S dλ / ∫_reference S dλ in each band: to spread an emitter's radiometric
+  /// quantity, a total over the reference range, over the bands (the bands inside the reference
+  /// range sum to 1; a grid reaching beyond it carries the emitter's power there too). A line
+  /// puts 1 in the band holding it.
   BandValues bandFractions(const WavelengthGrid& grid) const;
+  /// The table's or the bounded constant's support [lo, hi], or [0, ∞) when unbounded.
+  std::pair<double, double> support() const;
   /// Largest value over [a, b]: to check reflectances ≤ 1.
   double maxOver(double a_nm, double b_nm) const;
 

@@ -34,8 +34,12 @@ void appendRectangle(MeshData& m, const Affine& xf, const glm::dvec3& centre, co
   for (unsigned i : idx) m.indices.push_back(base + i);
 }
 
-bool spectrumIsFlat(const Spectrum& s) { return s.isFlat(); }
-bool textureIsFlat(const TextureDesc& t) {
+struct FlatCheck {
+  double a, b;
+  bool operator()(const Spectrum& s) const { return s.isFlatOver(a, b); }
+};
+
+bool textureIsFlat(const TextureDesc& t, const FlatCheck& spectrumIsFlat) {
   switch (t.kind) {
     case TextureDesc::Kind::Uniform: return spectrumIsFlat(t.value);
     case TextureDesc::Kind::Checker: return spectrumIsFlat(t.a) && spectrumIsFlat(t.b);
@@ -49,9 +53,10 @@ bool textureIsFlat(const TextureDesc& t) {
 
 }  // namespace
 
-bool sceneIsGrey(const SceneDesc& desc) {
+bool sceneIsGrey(const SceneDesc& desc, double min_nm, double max_nm) {
+  const FlatCheck spectrumIsFlat{min_nm, max_nm};
   for (const auto& m : desc.materials) {
-    if (!textureIsFlat(m.albedo) || !spectrumIsFlat(m.specular)) return false;
+    if (!textureIsFlat(m.albedo, spectrumIsFlat) || !spectrumIsFlat(m.specular)) return false;
     if (m.type == MaterialDesc::Type::Emissive && !spectrumIsFlat(m.emission)) return false;
   }
   for (const auto& l : desc.lights)

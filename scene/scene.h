@@ -99,7 +99,8 @@ class Scene {
   double extent_ = 0.0;
 };
 
-/// Smallest grid that renders the scene exactly: one band when every spectrum is flat.
-bool sceneIsGrey(const SceneDesc& desc);
+/// Smallest grid that renders the scene exactly: one band when every spectrum is flat over
+/// [min, max] nm.
+bool sceneIsGrey(const SceneDesc& desc, double min_nm = 380.0, double max_nm = 730.0);
 
 }  // namespace camsim

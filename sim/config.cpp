@@ -3,6 +3,8 @@
 // order of the sections and the checks that span them.
 #include "sim/config.h"
 
+#include "sim/spectral_reach.h"
+
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
@@ -112,6 +114,30 @@ void checkPrincipalPoint(const Config& cfg, const ParseState& st) {
                                       W, H, W - 0.5, H - 0.5));
 }
 
+// The automatic grid's upper edge, in steps of the default band width (so that the visible bands
+// keep their edges and extending the grid only adds bands); then every reflectance table must
+// cover the grid, since a table is zero where it has no samples.
+void resolveWavelengthGrid(Config& cfg, const ParseState& st) {
+  RenderDesc& d = cfg.render;
+  const double step = (d.referenceMax_nm - d.wavelengthMin_nm) / 16.0;
+  if (d.wavelengthMaxAuto) {
+    const double limit = std::min(kReachMax_nm, d.referenceMax_nm + (kMaxBands - 16) * step);
+    d.wavelengthMax_nm = automaticWavelengthMax(cfg.scene, cfg.sensor, cfg.camera.transmittance, d.referenceMax_nm, step, limit);
+  }
+  const double lo = d.wavelengthMin_nm, hi = d.wavelengthMax_nm;
+  for (const auto& t : st.ctx.reflectanceTables)
+    if (t.lo > lo + 1e-9 || t.hi < hi - 1e-9)
+      throw ConfigError(fmt::format(
+          "{}: {}: the table covers {}–{} nm but the render's wavelength grid is {}–{} nm{}; a table is zero where it "
+          "has no samples, which would blacken the surface there: extend the table{}",
+          t.where, t.path, t.lo, t.hi, lo, hi,
+          d.wavelengthMaxAuto && hi > d.referenceMax_nm
+              ? fmt::format(" (render.wavelength_max_nm is auto and reaches {} nm because the sensor's QE × IR-cut "
+                            "responds there to the lights)", hi)
+              : "",
+          d.wavelengthMaxAuto && hi > d.referenceMax_nm ? ", give sensor.ir_cut, or set render.wavelength_max_nm" : ""));
+}
+
 }  // namespace
 
 Config parseRoot(const YAML::Node& root, Context& ctx) {
@@ -134,6 +160,7 @@ Config parseRoot(const YAML::Node& root, Context& ctx) {
   parseLightsSection(r.child("lights"), out["lights"], cfg.scene);
   parseCameraSection(r.child("camera"), out["camera"], cfg.camera, st);
   parseSensorSection(r.child("sensor"), out["sensor"], cfg.pixels, cfg.sensor, cfg.sensorEnabled, st);
+  resolveWavelengthGrid(cfg, st);
   checkPrincipalPoint(cfg, st);
   checkMemory(cfg, top, st);
   checkDistortion(cfg, st);
@@ -192,7 +219,13 @@ int resolveMaxBounces(const Config& cfg) {
 }
 
 int bandsOf(const Config& cfg) {
-  return cfg.render.bands ? cfg.render.bands : (sceneIsGrey(cfg.scene) ? 1 : 16); }
+  const RenderDesc& d = cfg.render;
+  if (d.bands) return d.bands;
+  if (sceneIsGrey(cfg.scene, d.wavelengthMin_nm, d.wavelengthMax_nm)) return 1;
+  // 16 over the reference range, and as many more of the same width as the grid reaches beyond.
+  const double step = (d.referenceMax_nm - d.wavelengthMin_nm) / 16.0;
+  return std::min(kMaxBands, 16 + static_cast<int>(std::lround((d.wavelengthMax_nm - d.referenceMax_nm) / step)));
+}
 
 double estimatedMemoryBytes(const Config& cfg) { return estimatedFrameMemoryBytes(cfg.pixels.imagePixels(), bandsOf(cfg)); }
 

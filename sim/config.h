@@ -17,6 +17,9 @@
 
 namespace camsim {
 
+/// The reference range's upper edge, and the automatic grid's least upper edge, nm.
+inline constexpr double kAutoReferenceMax_nm = 730.0;
+
 struct RenderDesc {
   int spp = 16;                 ///< samples per pixel
   int maxBounces = -1;          ///< -1: chosen from the scene (see resolveMaxBounces)
@@ -24,7 +27,11 @@ struct RenderDesc {
   uint64_t seed = 1;
   int bands = 0;                ///< 0: one band for a grey scene, else 16
   double wavelengthMin_nm = 380.0;
-  double wavelengthMax_nm = 730.0;
+  double wavelengthMax_nm = 730.0;   ///< the grid's upper edge, resolved (see wavelengthMaxAuto)
+  /// render.wavelength_max_nm: auto (the grid reaches as far as the sensor sees the lights,
+  /// radiometric quantities being totals over [min, 730] nm) or given (grid and reference range).
+  bool wavelengthMaxAuto = true;
+  double referenceMax_nm = 730.0;    ///< upper edge of the radiometric reference range
   int tileSize_px = 16;
   double targetRelativeError = 0.0;  ///< adaptive sampling to this relative std. error (0: off)
   int maxSpp = 1024;                 ///< adaptive sampling: most samples per pixel

@@ -7,7 +7,7 @@
 namespace camsim {
 
 WavelengthGrid wavelengthGridOf(const Config& cfg) {
-  return WavelengthGrid(cfg.render.wavelengthMin_nm, cfg.render.wavelengthMax_nm, bandsOf(cfg));
+  return WavelengthGrid(cfg.render.wavelengthMin_nm, cfg.render.wavelengthMax_nm, bandsOf(cfg), cfg.render.referenceMax_nm);
 }
 
 namespace {

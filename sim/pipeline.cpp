@@ -24,6 +24,7 @@
 #include "sim/preview.h"
 #include "sim/progress.h"
 #include "sim/raw_preview.h"
+#include "sim/spectral_reach.h"
 #include "sim/stage_clock.h"
 
 namespace camsim {
@@ -31,6 +32,33 @@ namespace camsim {
 using nlohmann::json;
 
 namespace {
+
+// Where the grid's upper edge came from, the range radiometric inputs are totals over, and how
+// much of each channel's signal lies outside the grid; a warning when that is more than 1 %.
+void addSpectralReach(json& g, const Config& cfg, const WavelengthGrid& grid) {
+  const RenderDesc& d = cfg.render;
+  g["max_source"] = d.wavelengthMaxAuto ? "auto: as far as the sensor's QE × IR-cut (through the lens) sees the lights (at most 0.1 % of any light's signal beyond)"
+                                        : "render.wavelength_max_nm";
+  g["radiometric_reference_nm"] = {grid.referenceMin_nm(), grid.referenceMax_nm()};
+  const SignalOutside out = signalOutsideGrid(cfg.scene, cfg.sensor, cfg.camera.transmittance, grid.min_nm(), grid.max_nm());
+  const std::vector<std::string> names = cfg.sensor.qe.size() == 3 ? std::vector<std::string>{"R", "G", "B"}
+                                                                    : std::vector<std::string>{"mono"};
+  json f = json::object(), from = json::object();
+  for (size_t c = 0; c < out.fraction.size() && c < names.size(); ++c) {
+    f[names[c]] = out.fraction[c];
+    if (!out.worst[c].empty()) from[names[c]] = out.worst[c];  // absent when nothing lies outside
+    if (out.fraction[c] > 0.01)
+      spdlog::warn("{:.1f} % of the {} channel's signal from {} falls outside the {:g}–{:g} nm wavelength grid and is not "
+                   "simulated{}",
+                   100.0 * out.fraction[c], names[c], out.worst[c], grid.min_nm(), grid.max_nm(),
+                   d.wavelengthMaxAuto ? " (the automatic grid stops at 64 bands)" : ": raise render.wavelength_max_nm, or set it to auto");
+  }
+  g["signal_outside_grid"] = f;
+  g["signal_outside_grid_from"] = from;
+  g["signal_outside_grid_means"] =
+      "per channel, the largest share of any light's signal (QE x IR-cut x lens transmittance x photons of its spectrum, 200-2500 nm, "
+      "reflectances taken as flat) that lies outside the grid and is not simulated";
+}
 
 // Writes metadata.json (timed, with the run's wall time) and moves every output into place.
 void finishRun(json& meta, StageClock& clock, OutputDir& out, const RunOptions& opts,
@@ -145,6 +173,7 @@ RunSummary runRender(const Config& cfg, const RunOptions& opts) {
   meta["camera"] = cameraMetadata(camera);
   meta["wavelength_grid"] = wavelengthGridMetadata(
       grid, cfg.render.bands ? "render.bands" : (grid.bands() == 1 ? "every spectrum is flat" : "the scene has non-flat spectra"));
+  addSpectralReach(meta["wavelength_grid"], cfg, grid);
   meta["sampling"] = samplingMetadata(job, frame, opts.threads);
   meta["sampling"]["max_bounces_source"] = cfg.render.maxBounces < 0 ? "auto" : "render.max_bounces";
   meta["rays"] = raysMetadata(stats);

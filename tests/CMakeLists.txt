@@ -23,6 +23,7 @@ add_executable(camsim_tests
   test_radiometry.cpp
   test_scale.cpp
   test_sensor.cpp
+  test_nir.cpp
   test_sensor_pipeline.cpp
   test_spectrum.cpp
   test_sweep.cpp

@@ -56,11 +56,28 @@ sensor: {resolution_px: [16, 12], pixel_pitch_um: 20}
 )";
   const test::Built grey = test::build(base + "lights: [{type: environment, radiance_W_per_sr_m2: 3}]");
   const test::Built d65 = test::build(base + "lights: [{type: environment, spectrum: {cie: D65}, radiance_W_per_sr_m2: 3}]");
-  ASSERT_EQ(d65.grid.bands(), 16);
+  // The radiance is a total over the reference range, 380–730 nm. D65 goes on to 780 nm, where
+  // the generic mono sensor still responds, so the automatic grid adds three bands of the same
+  // 21.875 nm width (to 795.625 nm) that carry D65's power beyond 730 nm on top.
+  ASSERT_EQ(grey.grid.bands(), 1);
+  ASSERT_EQ(d65.grid.bands(), 19);
+  EXPECT_DOUBLE_EQ(d65.grid.upper_nm(15), 730.0);
+  EXPECT_DOUBLE_EQ(d65.grid.max_nm(), 730.0 + 3 * 21.875);
+  // D65's relative power beyond 730 nm, from the CIE's 5 nm table by the trapezoid rule.
+  const double kD65[] = {/* 730..780 nm, CIE 15:2004 */ 69.8856, 72.4863, 75.0870, 69.3398, 63.5927, 55.0054, 46.4182, 56.6118, 66.8054, 65.0941, 63.3828};
+  double beyond = 0.0, inside = 0.0;
+  for (int i = 0; i < 10; ++i) beyond += 2.5 * (kD65[i] + kD65[i + 1]);
+  for (double nm = 380; nm < 730; nm += 0.25) inside += 0.125 * (cieD65(nm) + cieD65(nm + 0.25));
   RenderStats s;
   const IrradianceImage a = test::render(grey, 1, &s);
   const IrradianceImage c = test::render(d65, 1, &s);
-  for (size_t p = 0; p < a.pixels(); ++p) EXPECT_NEAR(c.totalIrradiance(p), a.E[p], 1e-5 * a.E[p]);
+  for (size_t p = 0; p < a.pixels(); ++p) {
+    double visible = 0.0, infrared = 0.0;
+    for (int b = 0; b < 16; ++b) visible += c.E[p * c.bands + b];
+    for (int b = 16; b < 19; ++b) infrared += c.E[p * c.bands + b];
+    EXPECT_NEAR(visible, a.E[p], 1e-5 * a.E[p]);
+    EXPECT_NEAR(infrared, a.E[p] * beyond / inside, 1e-4 * a.E[p] * beyond / inside);
+  }
 }
 
 TEST(Intrinsics, FollowTheOpenCvConvention) {

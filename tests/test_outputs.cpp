@@ -109,10 +109,10 @@ lights: [{type: rectangle, size_m: [1, 1], spectrum: {monochromatic_nm: 555}, lu
 TEST(Outputs, ExrAndMetadataHoldWhatReadmePromises) {
   const fs::path d = tempDir("run");
   Config cfg = test::configFrom(R"(
-render: {spp: 4}
+render: {spp: 4, wavelength_max_nm: 730}
 camera: {position_m: [0, -2, 1], look_at_m: [0, 0, 0]}
 sensor: {resolution_px: [24, 16], pixel_pitch_um: 40}
-materials: {m: {type: lambert, albedo: {tabulated: [[400, 0.2], [700, 0.8]]}}}
+materials: {m: {type: lambert, albedo: {tabulated: [[380, 0.2], [730, 0.8]]}}}
 objects: [{shape: sphere, radius_m: 0.1, material: m}]
 lights:
   - {type: point, position_m: [1, -1, 2], power_W: 10, spectrum: {cie: A}}

@@ -329,8 +329,20 @@ TEST(QeCurves, GenericColourCurvesPeakWhereBayerFiltersPassAndStayPhysical) {
       if (o == c) continue;
       EXPECT_GT(qe[c].eval(peakNm[c]), qe[o].eval(peakNm[c])) << c << " at its peak over " << o;
     }
-  EXPECT_TRUE(genericMonoQe().isFlat());
-  EXPECT_EQ(genericMonoQe().eval(550.0), 0.6);
+  // Mono: 0.6 over the visible, then silicon's tail, falling to nothing at the band gap; zero
+  // outside its table (no held-flat ends).
+  const Spectrum mono = genericMonoQe();
+  EXPECT_TRUE(mono.isFlatOver(380.0, 730.0));
+  EXPECT_EQ(mono.eval(550.0), 0.6);
+  for (double nm = 735; nm <= 1150; nm += 5) EXPECT_LT(mono.eval(nm), mono.eval(nm - 5)) << nm;
+  EXPECT_EQ(mono.eval(1150.0), 0.0);
+  EXPECT_EQ(mono.eval(1300.0), 0.0);
+  EXPECT_EQ(mono.eval(370.0), 0.0);
+  // Above 850 nm the colour dyes pass light: the three channels meet.
+  for (double nm : {850.0, 900.0, 1000.0}) {
+    EXPECT_EQ(qe[0].eval(nm), qe[1].eval(nm));
+    EXPECT_EQ(qe[1].eval(nm), qe[2].eval(nm));
+  }
 }
 
 }  // namespace camsim

@@ -304,7 +304,8 @@ TEST(RawPreview, BayerDemosaicKeepsColoursWhereTheyAre) {
     const Config cfg = test::configFrom(fmt::format(R"(
 render: {{spp: 1}}
 camera: {{position_m: [0, 0, 1], look_at_m: [0, 0, 0], up: [0, 1, 0]}}
-sensor: {{resolution_px: [32, 24], cfa: {}, exposure_time_ms: 10, read_noise_e: 0, system_gain_DN_per_e: 0.3}}
+sensor: {{resolution_px: [32, 24], cfa: {}, exposure_time_ms: 10, read_noise_e: 0, system_gain_DN_per_e: 0.3,
+          ir_cut: {{tabulated: [[380, 0.9], [640, 0.9], [690, 0.0]]}}}}
 materials: {{red: {{type: lambert, albedo: {{tabulated: [[380, 0.03], [580, 0.04], [610, 0.8], [730, 0.8]]}}}}}}
 objects: [{{shape: rectangle, size_m: [5, 5], material: red}}]
 lights: [{{type: environment, radiance_W_per_sr_m2: 0.3, spectrum: {{cie: D65}}}}]

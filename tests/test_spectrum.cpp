@@ -66,9 +66,16 @@ TEST(Spectrum, BandFractionsPreserveTheTotalAndAveragesPreserveTheIntegral) {
   double integral = 0.0;
   for (int b = 0; b < g.bands(); ++b) integral += avg[b] * (g.upper_nm(b) - g.lower_nm(b));
   EXPECT_NEAR(integral, s.integral(380.0, 730.0), 1e-4 * integral);
-  // Outside its table a tabulated spectrum holds its end values.
-  EXPECT_DOUBLE_EQ(s.eval(380.0), 0.1);
-  EXPECT_DOUBLE_EQ(s.eval(720.0), 0.5);
+  // Outside its table a tabulated spectrum is zero: it is never held flat beyond its ends.
+  EXPECT_EQ(s.eval(399.9), 0.0);
+  EXPECT_EQ(s.eval(700.1), 0.0);
+  EXPECT_DOUBLE_EQ(s.eval(400.0), 0.1);
+  EXPECT_DOUBLE_EQ(s.eval(700.0), 0.5);
+  // So its integral is the trapezoids' between its samples, whatever the bounds asked.
+  EXPECT_NEAR(s.integral(380.0, 730.0), 100 * (0.5 + 0.6 + 0.4), 1e-9);
+  EXPECT_TRUE(Spectrum(Spectrum::Tabulated{{400, 500, 800}, {0.2, 0.2, 0.7}}).isFlatOver(420.0, 500.0));
+  EXPECT_FALSE(Spectrum(Spectrum::Tabulated{{400, 500, 800}, {0.2, 0.2, 0.7}}).isFlatOver(420.0, 510.0));
+  EXPECT_FALSE(Spectrum(Spectrum::Tabulated{{400, 500}, {0.2, 0.2}}).isFlatOver(380.0, 500.0));
 }
 
 TEST(Spectrum, FlatSceneRendersOneBand) {

@@ -25,6 +25,9 @@
 # - the black level: 40 DN, so that dark frames do not clip at code 0 (EMVA 1288 asks for an
 #   offset above the dark noise); the cited results do not say the camera's setting.
 # - DSNU and PRNU: left at 0.
+# - beyond 730 nm (not in the cited tables): silicon's near-infrared tail as in the generic mono
+#   curve (1 − exp(−α·5 µm), α from Green & Keevers 1995; sensor/qe_curves.cpp), scaled to 0.17
+#   at 730 nm; a table is zero beyond its last sample.
 # - no IR-cut filter (ir_cut: 1): monochrome machine-vision cameras usually have a clear window.
 sensor:
   resolution_px: [2448, 2048]
@@ -32,7 +35,9 @@ sensor:
   cfa: mono
   qe:
     tabulated: [[380, 0.24], [400, 0.29], [450, 0.48], [500, 0.58], [525, 0.57], [550, 0.54],
-                [600, 0.43], [650, 0.31], [700, 0.22], [730, 0.17]]
+                [600, 0.43], [650, 0.31], [700, 0.22], [730, 0.17], [760, 0.144], [800, 0.111],
+                [850, 0.0757], [900, 0.0456], [950, 0.0243], [1000, 0.0101], [1050, 0.0026], [1100, 0.0006],
+                [1150, 0.0]]
   read_noise_e: 8.28
   full_well_e: 5903
   system_gain_DN_per_e: 0.68

@@ -21,7 +21,10 @@
 #   a Pregius pixel; its doubling temperature (6.5 K) is the model default.
 # - the QE curve's shape: only the 525 nm point is the datasheet's; the rest follows the
 #   general shape of Sony's published relative response for the IMX174 (peak near 500–530 nm,
-#   about half at 400 nm and 700 nm), scaled through that point.
+#   about half at 400 nm and 700 nm), scaled through that point. Beyond 730 nm (where Sony's
+#   curve is not in the cited source) it follows silicon's near-infrared tail as the generic
+#   mono curve does (1 − exp(−α·5 µm), α from Green & Keevers 1995; sensor/qe_curves.cpp),
+#   scaled to 0.38 at 730 nm: a table is zero beyond its last sample.
 # - the black level: 40 DN, so that dark frames do not clip at code 0 (EMVA 1288 asks for an
 #   offset above the dark noise); the cited results do not say the camera's setting.
 # - DSNU and PRNU: not in the cited summary; left at 0 (switch them on to study FPN).
@@ -32,7 +35,9 @@ sensor:
   cfa: mono
   qe:
     tabulated: [[380, 0.33], [400, 0.42], [450, 0.65], [500, 0.76], [525, 0.77], [550, 0.75],
-                [600, 0.66], [650, 0.55], [700, 0.44], [730, 0.38]]
+                [600, 0.66], [650, 0.55], [700, 0.44], [730, 0.38], [760, 0.322], [800, 0.249],
+                [850, 0.169], [900, 0.102], [950, 0.054], [1000, 0.0227], [1050, 0.0058], [1100, 0.0013],
+                [1150, 0.0]]
   read_noise_e: 6.83
   full_well_e: 32691
   system_gain_DN_per_e: 0.1225

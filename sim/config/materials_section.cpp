@@ -30,6 +30,8 @@ TextureDesc parseTexture(const CNode& n, json& out, double memoryLimit_MiB) {
       MapReader c(r.child("colour_chart"), out["colour_chart"]);
       t.a = Spectrum::constant(0.03);
       spectrumKey(c.child("surround"), out["colour_chart"]["surround"], SpectrumUse::Reflectance, t.a);
+      // The patches' published reflectances (Ohta) cover 380–730 nm only.
+      n.ctx->reflectanceTables.push_back({n.where(), n.path + ".colour_chart (Ohta's reflectances)", 380.0, 730.0});
       c.finish();
     } else if (edge || star) {
       t.kind = edge ? TextureDesc::Kind::SlantedEdge : TextureDesc::Kind::SiemensStar;
@@ -106,7 +108,7 @@ void parseMaterialsSection(const CNode& n, json& out, SceneDesc& scene, ParseSta
         spectrumKey(s, out[name]["specular"], SpectrumUse::Reflectance, md.specular);
         md.exponent = r.number("exponent", md.exponent, Range{0.0, 1e7});
         // Energy conservation: exitance ≤ irradiance.
-        const double bound = phongAlbedoBound(md, st.ctx.minNm, st.ctx.maxNm);
+        const double bound = phongAlbedoBound(md, st.ctx.minNm, st.ctx.extentMaxNm);
         if (bound > 1.0 + 1e-9)
           s.fail(fmt::format("albedo + specular reaches {:.4g} > 1: the material would reflect more "
                              "than it receives", bound));

@@ -27,7 +27,16 @@ struct Context {
   std::vector<Override> overrides;
   std::vector<YAML::Node> overrideNodes;
   std::vector<bool> used;
-  double minNm = 380.0, maxNm = 730.0;
+  /// The radiometric reference range (the grid's lower edge to render.wavelength_max_nm, or to
+  /// 730 nm when that is auto), and the largest wavelength the grid may reach.
+  double minNm = 380.0, maxNm = 730.0, extentMaxNm = 730.0;
+  /// A reflectance table and the wavelengths it covers: checked against the resolved grid,
+  /// which it must cover (a table is zero outside its samples, which would blacken a surface).
+  struct Coverage {
+    std::string where, path;  // as CNode::where() and CNode::path give them
+    double lo, hi;
+  };
+  mutable std::vector<Coverage> reflectanceTables;
   /// Every numeric key read, by its path with list indices and material names generalised
   /// ("lights.N.position_m", "materials.NAME.exponent"), and the range it was checked against.
   mutable std::map<std::string, std::string> bounds;

@@ -32,9 +32,23 @@ void parseRenderSection(const CNode& n, json& out, RenderDesc& d, ParseState& st
   if (d.bands < 0) d.bands = 0;
   d.wavelengthMin_nm = r.number("wavelength_min_nm", d.wavelengthMin_nm, Range{200.0, 2500.0});
   const CNode maxNode = r.child("wavelength_max_nm");
-  d.wavelengthMax_nm = r.number("wavelength_max_nm", d.wavelengthMax_nm, Range{200.0, 2500.0});
-  if (!(d.wavelengthMax_nm > d.wavelengthMin_nm))
-    maxNode.fail(fmt::format("must exceed wavelength_min_nm ({})", d.wavelengthMin_nm));
+  d.wavelengthMaxAuto = !maxNode.present() || (maxNode.y.IsScalar() && maxNode.y.Scalar() == "auto");
+  if (d.wavelengthMaxAuto) {
+    r.out()["wavelength_max_nm"] = "auto";
+    // Radiometric quantities stay totals over [min, 730] nm; the grid reaches beyond as far as
+    // the sensor sees the lights (resolved once the scene and the sensor are read).
+    d.referenceMax_nm = kAutoReferenceMax_nm;
+    if (!(d.referenceMax_nm > d.wavelengthMin_nm))
+      r.child("wavelength_min_nm").fail(fmt::format("with an automatic wavelength_max_nm the lower edge must be below {} nm "
+                                                    "(the reference range's upper edge): give wavelength_max_nm too",
+                                                    kAutoReferenceMax_nm));
+  } else {
+    d.wavelengthMax_nm = r.number("wavelength_max_nm", d.wavelengthMax_nm, Range{200.0, 2500.0});
+    if (!(d.wavelengthMax_nm > d.wavelengthMin_nm))
+      maxNode.fail(fmt::format("must exceed wavelength_min_nm ({})", d.wavelengthMin_nm));
+    d.referenceMax_nm = d.wavelengthMax_nm;
+  }
+  d.wavelengthMax_nm = d.referenceMax_nm;  // the automatic grid's upper edge is resolved later
   d.tileSize_px = static_cast<int>(r.integer("tile_size_px", d.tileSize_px, 4, 256));
   d.targetRelativeError = r.number("target_relative_error", d.targetRelativeError, Range{0.0, 1.0, false, true});
   const CNode ms = r.child("max_spp");
@@ -53,7 +67,9 @@ void parseRenderSection(const CNode& n, json& out, RenderDesc& d, ParseState& st
   st.memoryLimit_MiB = d.memoryLimit_MiB;
   r.finish();
   st.ctx.minNm = d.wavelengthMin_nm;
-  st.ctx.maxNm = d.wavelengthMax_nm;
+  st.ctx.maxNm = d.referenceMax_nm;
+  st.ctx.extentMaxNm = d.wavelengthMaxAuto ? 2500.0 : d.referenceMax_nm;
+  st.wavelengthMax = maxNode;
 }
 
 }  // namespace camsim::config

@@ -17,6 +17,7 @@ namespace camsim::config {
 struct ParseState {
   Context& ctx;
   std::map<std::string, int> materialIndex;
+  CNode wavelengthMax;  ///< render.wavelength_max_nm, for grid errors
   std::optional<CNode> principalPoint, distortion, roi, noiseBudget, resolution, diffraction;
   double workingFNumber = 0.0;
   double memoryLimit_MiB = 8192.0;  ///< render.memory_limit_MiB, for image textures  ///< N(1+m), for the diffraction kernel's size

@@ -24,7 +24,7 @@ void parseQe(const CNode& n, json& out, SensorDesc& sd) {
     return;
   }
   if (!colour) {
-    sd.qe = {parseSpectrum(n, out, SpectrumUse::Reflectance)};
+    sd.qe = {parseSpectrum(n, out, SpectrumUse::Response)};
     return;
   }
   if (!n.y.IsMap() || !n.y["r"].IsDefined())
@@ -34,7 +34,7 @@ void parseQe(const CNode& n, json& out, SensorDesc& sd) {
   for (const char* c : {"r", "g", "b"}) {
     const CNode ch = r.child(c);
     if (!ch.present()) ch.fail("required key is missing");
-    sd.qe.push_back(parseSpectrum(ch, out[c], SpectrumUse::Reflectance));
+    sd.qe.push_back(parseSpectrum(ch, out[c], SpectrumUse::Response));
   }
   r.finish();
 }
@@ -166,7 +166,7 @@ void parseSensorSection(const CNode& n, json& out, PixelArray& f, SensorDesc& sd
   if (sd.cfa != Cfa::Mono && st.roi && (f.roiWidth % 2 || f.roiHeight % 2))
     st.roi->fail(fmt::format("a {} sensor's region of interest needs an even width and height", cfa));
   parseQe(r.child("qe"), out["qe"], sd);
-  spectrumKey(r.child("ir_cut"), out["ir_cut"], SpectrumUse::Reflectance, sd.irCut);
+  spectrumKey(r.child("ir_cut"), out["ir_cut"], SpectrumUse::Response, sd.irCut);
   sd.darkCurrent_e_per_s = r.number("dark_current_e_per_s", sd.darkCurrent_e_per_s, Range{0.0, 1e9, false, false, "10⁹ e⁻/s fills any full well in 1 ms"});
   sd.darkReferenceTemperature_C = r.number("dark_reference_temperature_C", sd.darkReferenceTemperature_C, Range{-273.15, 500.0});
   sd.darkDoublingTemperature_C = r.number("dark_doubling_temperature_K", sd.darkDoublingTemperature_C, Range{0.1, 100.0});

@@ -28,11 +28,16 @@ json spectrumJson(const Spectrum& s) {
 
 Spectrum parseSpectrum(const CNode& n, json& out, SpectrumUse use) {
   const Context& ctx = *n.ctx;
-  const Range valueRange = use == SpectrumUse::Reflectance ? kUnit : kEmissionValue;
+  const Range valueRange = use == SpectrumUse::Emission ? kEmissionValue : kUnit;
+  // An emitter's constant spectrum is equal energy over the reference range, zero outside it,
+  // so that an automatic grid reaching into the near infrared adds no power it was not given.
+  const auto constant = [&](double v) {
+    return use == SpectrumUse::Emission ? Spectrum(Spectrum::Constant{v, ctx.minNm, ctx.maxNm}) : Spectrum::constant(v);
+  };
   if (n.y.IsScalar()) {
     const double v = checkedNumber(n, valueRange);
     out = v;
-    return Spectrum::constant(v);
+    return constant(v);
   }
   if (!n.y.IsMap())
     n.fail("expected a spectrum: a number or a map with one of constant, blackbody_K, cie, "
@@ -49,18 +54,20 @@ Spectrum parseSpectrum(const CNode& n, json& out, SpectrumUse use) {
   const std::string kind = given[0];
   Spectrum s;
   if (kind == "constant") {
-    s = Spectrum::constant(r.number("constant", valueRange));
+    s = constant(r.number("constant", valueRange));
   } else if (kind == "blackbody_K") {
-    if (use == SpectrumUse::Reflectance) r.child(kind).fail("a blackbody is an emission spectrum");
+    if (use != SpectrumUse::Emission) r.child(kind).fail("a blackbody is an emission spectrum");
     s = Spectrum(Spectrum::Blackbody{r.number("blackbody_K", Range{1.0, 1e6})});
   } else if (kind == "cie") {
-    if (use == SpectrumUse::Reflectance) r.child(kind).fail("a CIE illuminant is an emission spectrum");
+    if (use != SpectrumUse::Emission) r.child(kind).fail("a CIE illuminant is an emission spectrum");
     const std::string which = r.choice("cie", "", {"D65", "A"});
     s = which == "D65" ? Spectrum(Spectrum::CieD65{}) : Spectrum(Spectrum::CieA{});
   } else if (kind == "monochromatic_nm") {
-    if (use == SpectrumUse::Reflectance) r.child(kind).fail("a spectral line is an emission spectrum");
+    if (use != SpectrumUse::Emission) r.child(kind).fail("a spectral line is an emission spectrum");
     const CNode c = r.child(kind);
-    const double nm = r.number(kind, Range::derived(ctx.minNm, ctx.maxNm, false, true, "", "[render.wavelength_min_nm, render.wavelength_max_nm)"));
+    const double nm = r.number(kind, Range::derived(ctx.minNm, ctx.extentMaxNm, false, true, "",
+                                                    ctx.extentMaxNm > ctx.maxNm ? "[render.wavelength_min_nm, 2500 nm) with an automatic wavelength_max_nm"
+                                                                               : "[render.wavelength_min_nm, render.wavelength_max_nm)"));
     (void)c;
     s = Spectrum(Spectrum::Monochromatic{nm});
   } else {
@@ -83,16 +90,24 @@ Spectrum parseSpectrum(const CNode& n, json& out, SpectrumUse use) {
       arr.push_back(pair);
     }
     out["tabulated"] = arr;
+    if (use == SpectrumUse::Reflectance) ctx.reflectanceTables.push_back({t.where(), t.path, tab.nm.front(), tab.nm.back()});
     s = Spectrum(tab);
   }
   if (use == SpectrumUse::Emission && !s.isMonochromatic() && !(s.integral(ctx.minNm, ctx.maxNm) > 0.0))
-    n.fail(fmt::format("the spectrum has no power between {} and {} nm", ctx.minNm, ctx.maxNm));
+    n.fail(fmt::format("the spectrum has no power between {} and {} nm, the range its radiometric quantity is a total over{}",
+                       ctx.minNm, ctx.maxNm, ctx.extentMaxNm > ctx.maxNm ? " (render.wavelength_max_nm is auto: give it to move the range)" : ""));
   return s;
 }
 
 void spectrumKey(const CNode& n, json& out, SpectrumUse use, Spectrum& value) {
-  if (n.present()) value = parseSpectrum(n, out, use);
-  else out = spectrumJson(value);
+  if (n.present()) {
+    value = parseSpectrum(n, out, use);
+    return;
+  }
+  out = spectrumJson(value);
+  // A default constant emission, like a given one, is equal energy over the reference range.
+  if (const auto* c = std::get_if<Spectrum::Constant>(&value.kind()); c && use == SpectrumUse::Emission)
+    value = Spectrum(Spectrum::Constant{c->value, n.ctx->minNm, n.ctx->maxNm});
 }
 
 std::string resolvePath(const CNode& c, const std::string& file) {

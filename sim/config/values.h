@@ -18,7 +18,10 @@ inline glm::dvec2 v2(const std::array<double, 2>& a) { return {a[0], a[1]}; }
 inline std::array<double, 3> a3(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
 inline std::array<double, 2> a2(const glm::dvec2& v) { return {v.x, v.y}; }
 
-enum class SpectrumUse { Reflectance, Emission };
+/// Reflectance: a surface's (a table must cover the render's grid); Response: a sensor's QE or
+/// filter transmittance (zero beyond its table); Emission: a relative emitted spectrum (zero beyond
+/// its table; a constant is equal energy over the radiometric reference range only).
+enum class SpectrumUse { Reflectance, Response, Emission };
 
 /// The resolved-config form of a spectrum (for defaults, which have no YAML of their own).
 json spectrumJson(const Spectrum& s);

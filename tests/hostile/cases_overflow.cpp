@@ -80,6 +80,14 @@ void overflowCases(std::vector<Case>& v) {
                "--set sensor.resolution_px=[1000,750] --set sensor.pixel_pitch_um=3.45 --set render.bands=1 "
                "--set render.memory_limit_MiB=100",
                2, {"camera.diffraction: ", "render.memory_limit_MiB = 100"}});
+  // Not an overflow but a range: a tungsten light seen by the generic mono sensor (no IR-cut)
+  // takes the automatic grid to ~1100 nm, beyond a reflectance table that ends at 730 nm; a
+  // table is zero where it has no samples, so the surface would silently go black there.
+  v.push_back({"reflectance_table_short_of_the_infrared_grid", "overflow", {scene},
+               "render scene.yaml --out out --set 'lights.0.spectrum={blackbody_K: 2856}' "
+               "--set 'materials.m.albedo={tabulated: [[380, 0.5], [730, 0.5]]}'",
+               2, {"materials.m.albedo.tabulated: the table covers 380–730 nm but the render's wavelength grid is 380–",
+                   "render.wavelength_max_nm is auto", "give sensor.ir_cut"}});
 }
 
 }  // namespace camsim::hostile

@@ -1,0 +1,104 @@
+#include "sim/spectral_reach.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace camsim {
+
+namespace {
+
+struct Emitter {
+  std::string key;
+  const Spectrum* spectrum;
+};
+
+std::vector<Emitter> emittersOf(const SceneDesc& scene) {
+  std::vector<Emitter> e;
+  for (size_t i = 0; i < scene.lights.size(); ++i) e.push_back({"lights." + std::to_string(i), &scene.lights[i].spectrum});
+  for (const auto& m : scene.materials)
+    if (m.type == MaterialDesc::Type::Emissive) e.push_back({"materials." + m.name + ".emission", &m.emission});
+  return e;
+}
+
+// One emitter's signal in one channel, as a cumulative sum over 1 nm cells from kReachMin_nm
+// (cell i is [200 + i, 201 + i] nm, evaluated at its midpoint), or a line's one cell.
+struct Signal {
+  std::vector<double> cumulative;  // cumulative[i]: the signal below 200 + i nm
+  double total() const { return cumulative.back(); }
+  double below(double nm) const {
+    const double x = std::clamp(nm - kReachMin_nm, 0.0, static_cast<double>(cumulative.size() - 1));
+    const size_t i = static_cast<size_t>(x);
+    if (i + 1 >= cumulative.size()) return cumulative.back();
+    return cumulative[i] + (cumulative[i + 1] - cumulative[i]) * (x - i);
+  }
+};
+
+Signal signalOf(const Spectrum& s, const Spectrum& qe, const Spectrum& irCut, const Spectrum& lens) {
+  const int cells = static_cast<int>(kReachMax_nm - kReachMin_nm);
+  Signal sig;
+  sig.cumulative.assign(cells + 1, 0.0);
+  if (const auto* line = std::get_if<Spectrum::Monochromatic>(&s.kind())) {
+    const double nm = line->wavelength_nm;
+    const double r = nm * qe.eval(nm) * irCut.eval(nm) * lens.eval(nm);
+    const int cell = std::clamp(static_cast<int>(nm - kReachMin_nm), 0, cells - 1);
+    // A line is at its wavelength, not spread over its cell: put its step exactly there by
+    // making the cell's cumulative jump at the cell's start when the line is at or past it.
+    for (int i = cell + 1; i <= cells; ++i) sig.cumulative[i] = r;
+    return sig;
+  }
+  double acc = 0.0;
+  for (int i = 0; i < cells; ++i) {
+    const double nm = kReachMin_nm + i + 0.5;
+    acc += nm * qe.eval(nm) * irCut.eval(nm) * lens.eval(nm) * s.eval(nm);
+    sig.cumulative[i + 1] = acc;
+  }
+  return sig;
+}
+
+double outsideShare(const Signal& s, const Spectrum& spectrum, double lo, double hi) {
+  const double total = s.total();
+  if (!(total > 0.0)) return 0.0;
+  if (const auto* line = std::get_if<Spectrum::Monochromatic>(&spectrum.kind()))
+    return (line->wavelength_nm >= lo && line->wavelength_nm < hi) ? 0.0 : 1.0;
+  const double inside = s.below(hi) - s.below(lo);
+  return std::max(0.0, 1.0 - inside / total);
+}
+
+}  // namespace
+
+SignalOutside signalOutsideGrid(const SceneDesc& scene, const SensorDesc& sensor, const Spectrum& lens, double lo_nm, double hi_nm) {
+  SignalOutside out;
+  out.fraction.assign(sensor.qe.size(), 0.0);
+  out.worst.assign(sensor.qe.size(), "");
+  for (const Emitter& e : emittersOf(scene))
+    for (size_t c = 0; c < sensor.qe.size(); ++c) {
+      const double f = outsideShare(signalOf(*e.spectrum, sensor.qe[c], sensor.irCut, lens), *e.spectrum, lo_nm, hi_nm);
+      if (f > out.fraction[c]) out.fraction[c] = f, out.worst[c] = e.key;
+    }
+  return out;
+}
+
+double automaticWavelengthMax(const SceneDesc& scene, const SensorDesc& sensor, const Spectrum& lens,
+                              double reference_max_nm, double step_nm, double limit_nm) {
+  std::vector<std::pair<Signal, const Spectrum*>> signals;
+  for (const Emitter& e : emittersOf(scene))
+    for (const Spectrum& qe : sensor.qe) signals.emplace_back(signalOf(*e.spectrum, qe, sensor.irCut, lens), e.spectrum);
+  for (int k = 0;; ++k) {
+    const double hi = reference_max_nm + k * step_nm;
+    bool enough = true;
+    for (const auto& [s, spectrum] : signals) {
+      // Only what lies beyond the upper edge counts here: the lower edge is the config's.
+      const double total = s.total();
+      if (!(total > 0.0)) continue;
+      double beyond;
+      if (const auto* line = std::get_if<Spectrum::Monochromatic>(&spectrum->kind()))
+        beyond = line->wavelength_nm >= hi ? 1.0 : 0.0;
+      else
+        beyond = (total - s.below(hi)) / total;
+      if (beyond > kAutoGridTolerance) enough = false;
+    }
+    if (enough || hi + step_nm > limit_nm + 1e-9) return hi;
+  }
+}
+
+}  // namespace camsim

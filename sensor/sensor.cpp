@@ -148,6 +148,7 @@ std::vector<std::string> Sensor::stages() const {
   if (!prnuGain_.empty()) s.push_back("prnu");
   if (!dsnu_.empty()) s.push_back("dsnu");
   if (desc_.noise.fullWell) s.push_back("full_well");
+  if (desc_.nonlinearity > 0.0) s.push_back("response_nonlinearity");
   if (desc_.noise.read && desc_.readNoise_e > 0.0) s.push_back(desc_.readNoiseTukey ? "read_noise_tukey" : "read_noise");
   if (desc_.noise.rowColumn && (desc_.rowNoise_e > 0.0 || desc_.columnNoise_e > 0.0)) s.push_back("row_column_noise");
   s.push_back("gain");
@@ -200,6 +201,8 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
   const bool shot = desc_.noise.shot;
   const bool read = desc_.noise.read && desc_.readNoise_e > 0.0;
   const bool postRead = desc_.noise.read && desc_.readNoisePostGain_e > 0.0;
+  const bool nonlinear = desc_.nonlinearity > 0.0;
+  const double beta = desc_.nonlinearity;
   // In electrons before K = K₁·g, post-gain noise of σ_post e⁻ (at g = 1) is σ_post/g.
   const double postSigma_e = desc_.readNoisePostGain_e / desc_.analogueGain;
   const double hotElectrons = desc_.defects.hotDarkCurrent_e_per_s * desc_.exposureTime_s;
@@ -285,6 +288,8 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
           e = desc_.fullWell_e;
           clipped = true;
         }
+        // The sense node's response compresses as it fills: q → q·(1 − β·q/FW).
+        if (nonlinear && e > 0.0) e *= 1.0 - beta * e / desc_.fullWell_e;
         if (read)
           e += desc_.readNoise_e * (desc_.readNoiseTukey ? tukeyLambdaVariate(desc_.tukeyLambda, tukeyInvStd_, s)
                                                          : normalVariate(s));

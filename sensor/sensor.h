@@ -46,6 +46,9 @@ struct SensorDesc {
   /// Read noise added after the analogue gain (output-referred), e⁻ rms at analogue gain 1: the
   /// DN variance is K₁²·(g²·σ_read² + σ_post²), so the input-referred noise falls as g rises.
   double readNoisePostGain_e = 0.0;
+  /// Response nonlinearity: the pixel's signal for a charge q is q·(1 − β·q/FW) (the sense
+  /// node's capacitance grows as it fills), β the shortfall from linear at the full well (0: off).
+  double nonlinearity = 0.0;
   /// Crosstalk: per CFA site (R, Gr, Gb, B; one kernel for mono), the 3×3 fractions of a pixel's
   /// photo-charge that its neighbours at (dx, dy) ∈ {−1, 0, 1}² collect, row-major, each kernel
   /// summing to 1 (charge is conserved). Empty: off.

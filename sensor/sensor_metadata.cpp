@@ -60,6 +60,7 @@ nlohmann::json sensorMetadata(const Sensor& sensor, uint64_t frameSeed, const Ra
           {"read_noise_e", d.readNoise_e},
           {"read_noise_shape", d.readNoiseTukey ? "tukey_lambda" : "gaussian"},
           {"read_noise_post_gain_e", d.readNoisePostGain_e},
+          {"nonlinearity_at_full_well_percent", d.nonlinearity * 100.0},
           {"read_noise_input_referred_e",
            std::sqrt(d.readNoise_e * d.readNoise_e + std::pow(d.readNoisePostGain_e / d.analogueGain, 2))},
           {"row_noise_e", d.rowNoise_e},

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "sim/characterize.h"
@@ -101,6 +102,57 @@ TEST(Characterize, BadOptionsAreRefusedAndWriteNothing) {
   const std::string err((std::istreambuf_iterator<char>(e)), std::istreambuf_iterator<char>());
   EXPECT_NE(err.find("--steps 10: EMVA 1288 asks for at least 50"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(d / "o"));
+}
+
+}  // namespace camsim
+
+namespace camsim {
+
+TEST(Characterize, ReportsTheLinearityErrorOfAResponseNonlinearity) {
+  // 3 % compression at the full well: the response to μe electrons has the mean
+  // K·(μe − β(μe + μe²)/FW) (Poisson's second moment). The EMVA 1288 §6.7 linearity error of
+  // that closed form, fitted here over the steps characterize used (5–95 % of saturation, the
+  // line minimising relative deviations, LE = half the spread of the percent deviations), must be
+  // what characterize reports from its frames: within 0.05 points (each step's mean has a
+  // relative error ~√(1/(μe·N)) < 10⁻⁴; the fit is over ~50 steps).
+  const fs::path d = test::tempDir("ch", "nonlinear");
+  const double beta = 0.03, FW = 20000.0;
+  const Config cfg = parseConfig(fmt::format("sensor: {{resolution_px: [256, 256], pixel_pitch_um: 5, full_well_e: {}, "
+                                             "read_noise_e: 3, system_gain_DN_per_e: 0.2, adc_bits: 14, "
+                                             "dark_current_e_per_s: 1, nonlinearity_at_full_well_percent: {}}}\n",
+                                             FW, beta * 100),
+                                 "test.yaml", ".", {});
+  CharacterizeOptions o;
+  o.outDir = (d / "out").string();
+  o.threads = 2;
+  const EmvaResult r = runCharacterize(cfg, o);
+  const double eta = r.eta, K = cfg.sensor.K();
+  ASSERT_GT(eta, 0.0);
+  // The closed-form signal at each step, and the steps within 5–95 % of the saturation step's.
+  auto signal = [&](double photons) {
+    const double mu = std::min(eta * photons, FW);
+    return K * (mu - beta * (mu + mu * mu) / FW);
+  };
+  const double sat = signal(r.steps[r.saturationStep].photons);
+  double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  std::vector<std::pair<double, double>> pts;
+  for (int i = 0; i <= r.saturationStep; ++i) {
+    const double x = r.steps[i].photons, y = signal(x);
+    if (y < 0.05 * sat || y > 0.95 * sat) continue;
+    const double w = 1.0 / (y * y);
+    sw += w, sx += w * x, sy += w * y, sxx += w * x * x, sxy += w * x * y;
+    pts.emplace_back(x, y);
+  }
+  ASSERT_GE(pts.size(), 20u);
+  const double slope = (sw * sxy - sx * sy) / (sw * sxx - sx * sx), intercept = (sy - slope * sx) / sw;
+  double lo = 1e300, hi = -1e300;
+  for (const auto& [x, y] : pts) {
+    const double dev = 100.0 * (y - (intercept + slope * x)) / (intercept + slope * x);
+    lo = std::min(lo, dev), hi = std::max(hi, dev);
+  }
+  const double expected = 0.5 * (hi - lo);
+  EXPECT_GT(expected, 0.5);  // well above the linear sensor's (< 0.5 %, above)
+  EXPECT_NEAR(r.linearityError_percent, expected, 0.05);
 }
 
 }  // namespace camsim

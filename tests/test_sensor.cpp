@@ -522,3 +522,44 @@ TEST(Sensor, CrosstalkKeepsShotNoisePoissonAndTheBorderLosesItsOutsideInflow) {
 }
 
 }  // namespace camsim
+
+namespace camsim {
+
+TEST(Sensor, ResponseNonlinearityCompressesTheMeanByPoissonsSecondMoment) {
+  // q → q·(1 − β·q/FW) on a Poisson count q of mean μ has the mean μ − β·(μ + μ²)/FW (E[q²] =
+  // μ + μ²): 10 % compression at a 10 000 e⁻ full well, no dark current, a 16-bit ADC at
+  // K = 0.25 DN/e⁻, and 3 e⁻ of read noise after it, which dithers the ADC's rounding (without it
+  // integer charges on a 4 e⁻ code lattice round with a bias of ~0.1 DN). 256×256 px; each frame
+  // mean's error is √((K²(g'²μ + σr²) + 1/12)/N), g' = 1 − 2βμ/FW; tolerance 5σ. The linear
+  // response would be 200 DN above at 9000 e⁻.
+  SensorDesc d = testSensor();
+  d.darkCurrent_e_per_s = 0.0;
+  d.readNoise_e = 3.0;
+  d.fullWell_e = 10000.0;
+  d.systemGain_DN_per_e = 0.25;
+  d.adcBits = 16;
+  d.nonlinearity = 0.10;
+  const int W = 256, H = 256;
+  const size_t n = static_cast<size_t>(W) * H;
+  const Sensor s(d, test::pixelArray(W, H, kArea), kLine);
+  const std::vector<std::string> stages = s.stages();
+  EXPECT_NE(std::find(stages.begin(), stages.end(), "response_nonlinearity"), stages.end());
+  for (double mu : {100.0, 2000.0, 5000.0, 9000.0}) {
+    const std::vector<float> E(n, static_cast<float>(irradianceFor(mu / 0.5)));
+    const Stats st = stats(s.expose(E.data(), 3, 2, nullptr).dn);
+    const double expected = 0.25 * (mu - 0.10 * (mu + mu * mu) / 1e4) + d.blackLevel_DN;
+    const double slope = 1.0 - 2.0 * 0.10 * mu / 1e4;
+    const double var = 0.0625 * (slope * slope * mu + 9.0) + 1.0 / 12.0;
+    const double sigma = std::sqrt(var / n);
+    EXPECT_NEAR(st.mean, expected, 5.0 * sigma) << mu;
+    // And the variance follows the response's slope: K²·(g'²·μ + σr²) + 1/12 (the next terms,
+    // g'·g''·μ₃ and g''²·μ²/2 with μ₃ = μ for Poisson, are below 3·10⁻⁵ relative here);
+    // √(2/N) = 0.55 % sampling error, tolerance 4×.
+    EXPECT_NEAR(st.var / var, 1.0, 4.0 * std::sqrt(2.0 / n)) << mu;
+  }
+  d.nonlinearity = 0.0;
+  const std::vector<std::string> linear = Sensor(d, test::pixelArray(4, 4, kArea), kLine).stages();
+  EXPECT_EQ(std::find(linear.begin(), linear.end(), "response_nonlinearity"), linear.end());
+}
+
+}  // namespace camsim

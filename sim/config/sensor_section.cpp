@@ -176,6 +176,8 @@ void parseSensorSection(const CNode& n, json& out, PixelArray& f, SensorDesc& sd
                                {"gaussian", "tukey_lambda"}) == "tukey_lambda";
   sd.tukeyLambda = r.number("tukey_lambda", sd.tukeyLambda, Range{-0.45, 10.0});
   sd.readNoisePostGain_e = r.number("read_noise_post_gain_e", sd.readNoisePostGain_e, kNoise_e);
+  sd.nonlinearity = 0.01 * r.number("nonlinearity_at_full_well_percent", sd.nonlinearity * 100.0,
+                                    Range{0.0, 50.0, false, true, "below 50 % the response still rises up to the full well"});
   sd.rowNoise_e = r.number("row_noise_e", sd.rowNoise_e, kNoise_e);
   sd.columnNoise_e = r.number("column_noise_e", sd.columnNoise_e, kNoise_e);
   sd.dsnu_e = r.number("dsnu_e", sd.dsnu_e, kNoise_e);

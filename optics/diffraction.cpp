@@ -1,6 +1,7 @@
 #include "optics/diffraction.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <opencv2/core.hpp>
 
@@ -155,6 +156,62 @@ DiffractionKernel diffractionKernel(double lambda, double N, double px, double p
   return K;
 }
 
+namespace {
+
+// The kernel holds the PSF integrated over each pixel, but the image it blurs has already been
+// integrated over the pixels by the sample loop: convolving the two would count the pixel
+// aperture twice (an edge's SFR would fall by another sinc f, 6 % at 0.2 cy/px). So the kernel
+// is sharpened by the inverse of a pixel box, 1/sinc f = x/sin x with x = πf, written as the
+// arcsine series in u² = sin²(πf) that it is — asin(u)/u = 1 + u²/6 + 3u⁴/40 + 5u⁶/112 +
+// 35u⁸/1152 + … — cut after the u⁸ term: a 9-tap filter per axis, exact to 10⁻⁴ below
+// 0.2 cy/px, 0.1 % at 0.25, 1.6 % low at 0.35 and 16 % low at Nyquist, where the series is slow.
+// Negative values it leaves in the kernel's dark rings are set to zero and the kernel rescaled
+// to its energy before, so the stage keeps irradiance non-negative and conserves power.
+std::array<double, 9> inverseBoxTaps() {
+  static const double kSeries[5] = {1.0, 1.0 / 6.0, 3.0 / 40.0, 5.0 / 112.0, 35.0 / 1152.0};
+  std::array<double, 9> taps{};
+  const int M = 64;  // exact for a trigonometric polynomial of degree 4
+  for (int n = -4; n <= 4; ++n) {
+    double acc = 0.0;
+    for (int m = 0; m < M; ++m) {
+      const double f = (m + 0.5) / M - 0.5, u2 = std::pow(std::sin(kPi * f), 2);
+      double c = 0.0, p = 1.0;
+      for (double a : kSeries) c += a * p, p *= u2;
+      acc += c * std::cos(2.0 * kPi * f * n);
+    }
+    taps[n + 4] = acc / M;
+  }
+  return taps;
+}
+
+std::vector<float> withoutTheSecondPixelBox(const DiffractionKernel& K) {
+  static const std::array<double, 9> c = inverseBoxTaps();
+  const int r = K.radius, side = 2 * r + 1;
+  std::vector<double> rows(K.k.size(), 0.0), both(K.k.size(), 0.0);
+  for (int j = 0; j < side; ++j)
+    for (int i = 0; i < side; ++i) {
+      double acc = 0.0;
+      for (int t = -4; t <= 4; ++t)
+        if (i + t >= 0 && i + t < side) acc += c[t + 4] * K.k[static_cast<size_t>(j) * side + i + t];
+      rows[static_cast<size_t>(j) * side + i] = acc;
+    }
+  double sum = 0.0;
+  for (int j = 0; j < side; ++j)
+    for (int i = 0; i < side; ++i) {
+      double acc = 0.0;
+      for (int t = -4; t <= 4; ++t)
+        if (j + t >= 0 && j + t < side) acc += c[t + 4] * rows[static_cast<size_t>(j + t) * side + i];
+      both[static_cast<size_t>(j) * side + i] = std::max(0.0, acc);
+      sum += both[static_cast<size_t>(j) * side + i];
+    }
+  std::vector<float> out(K.k.size());
+  const double scale = sum > 0.0 ? K.energy / sum : 0.0;
+  for (size_t p = 0; p < out.size(); ++p) out[p] = static_cast<float>(both[p] * scale);
+  return out;
+}
+
+}  // namespace
+
 DiffractionReport applyDiffraction(std::vector<float>& E, int W, int H, const WavelengthGrid& grid, double N, double px,
                                    double py, const StopShape& stop, int sensorW, int sensorH) {
   DiffractionReport rep;
@@ -166,6 +223,7 @@ DiffractionReport applyDiffraction(std::vector<float>& E, int W, int H, const Wa
     rep.kernelRadius_px = std::max(rep.kernelRadius_px, r);
     rep.minKernelEnergy = std::min(rep.minKernelEnergy, K.energy);
     const int side = 2 * r + 1;
+    const std::vector<float> k = withoutTheSecondPixelBox(K);
     // Offsets of W or more columns (H rows) join no two pixels of the frame: the kernel part
     // that matters reaches rx, ry; padding by that much keeps the circular convolution from
     // wrapping light around the frame.
@@ -177,7 +235,7 @@ DiffractionReport applyDiffraction(std::vector<float>& E, int W, int H, const Wa
     // The kernel's centre at (0, 0), wrapped, so the circular convolution is centred.
     for (int j = -ry; j <= ry; ++j)
       for (int i = -rx; i <= rx; ++i)
-        ker.at<float>((j + Hp) % Hp, (i + Wp) % Wp) = K.k[static_cast<size_t>(j + r) * side + (i + r)];
+        ker.at<float>((j + Hp) % Hp, (i + Wp) % Wp) = k[static_cast<size_t>(j + r) * side + (i + r)];
     cv::Mat fi, fk, prod, out;
     cv::dft(img, fi, 0, H);
     cv::dft(ker, fk);

@@ -25,6 +25,7 @@ add_library(camsim_sim STATIC
   preview.cpp
   progress.cpp
   raw_preview.cpp
+  sfr.cpp
   spectral_reach.cpp
   sweep.cpp
   ${CMAKE_BINARY_DIR}/generated/default_config.cpp

@@ -20,6 +20,7 @@
 #include "sim/default_config.h"
 #include "sim/output_dir.h"
 #include "sim/pipeline.h"
+#include "sim/sfr.h"
 #include "sim/sweep.h"
 
 namespace {
@@ -151,6 +152,24 @@ int runCharacterizeCommand(const CommonOptions& o, camsim::CharacterizeOptions c
   return 0;
 }
 
+int runSfrCommand(const CommonOptions& o, camsim::SfrOptions so) {
+  using namespace camsim;
+  RunOptions opts;
+  const Config cfg = loadConfig(o, opts);
+  so.outDir = opts.outDir;
+  so.threads = opts.threads;
+  so.reload = [&o](const std::vector<Override>& extra) {
+    CommonOptions more = o;
+    for (const auto& e : extra) more.sets.push_back(e.path + "=" + e.value);
+    RunOptions unused;
+    return loadConfig(more, unused);
+  };
+  const double mtf50 = runSfr(cfg, so);
+  fmt::print("camsim: ISO 12233 e-SFR of the {} edge: MTF50 {:.4f} cy/px ({:.1f} lp/mm); wrote {}\n",
+             so.rawPath.empty() ? "rendered" : "given", mtf50, mtf50 / (cfg.pixels.pitchX_m * 1e3), so.outDir);
+  return 0;
+}
+
 int runCamerasCommand(const std::vector<std::string>& configs) {
   using namespace camsim::cam;
   std::vector<CameraManager::SimCameraSpec> specs;
@@ -247,6 +266,17 @@ int main(int argc, char** argv) {
   characterize->add_option("--steps", chOpts.steps, "Exposure steps from dark to beyond saturation (at least 50; default 100)");
   characterize->add_option("--stack", chOpts.stack, "Frames averaged for DSNU and PRNU (default 16)");
   characterize->add_option("--size", chOpts.size_px, "Side of the centred square region measured, px (0: whole sensor; default 256)");
+  CommonOptions so;
+  camsim::SfrOptions sfrOpts;
+  CLI::App* sfr = app.add_subcommand(
+      "sfr", "ISO 12233 slanted-edge SFR of the configured camera (or of a raw frame): sfr.csv, sfr.png, sfr.json, MTF50");
+  sfr->add_option("config", so.configPath, "Config whose camera and sensor are measured; the built-in default if omitted");
+  addCommonOptions(sfr, so);
+  sfr->add_option("--raw", sfrOpts.rawPath, "Analyse this raw PNG (camsim's raw.png; black level and CFA from the config) instead of rendering");
+  sfr->add_option("--angle-deg", sfrOpts.angle_deg, "Tilt of the rendered edge (default 5)")->check(CLI::Range(1.0, 40.0));
+  sfr->add_option("--contrast", sfrOpts.contrast, "Reflectance ratio of the rendered chart (default 4, ISO 12233:2017)")->check(CLI::Range(1.1, 100.0));
+  sfr->add_option("--wavelength-nm", sfrOpts.wavelength_nm, "Light the chart with this line instead of CIE D65")->check(CLI::Range(200.0, 2500.0));
+  sfr->add_option("--half-width-px", sfrOpts.halfWidth_px, "Edge spread measured this far either side of the edge (default 64)")->check(CLI::Range(4.0, 4096.0));
   std::vector<std::string> cameraConfigs;
   CLI::App* camerasCmd = app.add_subcommand("cameras", "List the frame interface's cameras: sim ones from configs, real ones through libcamera");
   camerasCmd->add_option("configs", cameraConfigs, "Configs that define sim cameras (default: the built-in scene)");
@@ -268,6 +298,7 @@ int main(int argc, char** argv) {
     if (converge->parsed()) return runConvergeCommand(co, reference, maxSeconds, maxSpp);
     if (camerasCmd->parsed()) return runCamerasCommand(cameraConfigs);
     if (characterize->parsed()) return runCharacterizeCommand(cho, chOpts);
+    if (sfr->parsed()) return runSfrCommand(so, sfrOpts);
     if (sweep->parsed()) return runSweepCommand(sweepFile, sweepOut, dryRun, merge, allowPartial, shard, sweepThreads, sweepJobs);
   } catch (const camsim::ConfigError& e) {
     std::fprintf(stderr, "camsim: error: %s\n", e.what());

@@ -25,6 +25,7 @@ add_executable(camsim_tests
   test_sensor.cpp
   test_nir.cpp
   test_sensor_pipeline.cpp
+  test_sfr.cpp
   test_spectrum.cpp
   test_sweep.cpp
   test_thin_lens.cpp
@@ -34,7 +35,7 @@ target_compile_definitions(camsim_tests PRIVATE CAMSIM_SOURCE_DIR="${CMAKE_SOURC
 # The executables' paths (which name the build folder) go only to the files that run them, and
 # libcamera only to the frame-interface test, so the other files are the same in every build.
 set(CAMSIM_RUNS_EXECUTABLES test_bad_input.cpp test_characterize.cpp test_cli.cpp test_config.cpp test_docs.cpp
-    test_frame_interface.cpp test_sensor_pipeline.cpp test_sweep.cpp)
+    test_frame_interface.cpp test_sensor_pipeline.cpp test_sfr.cpp test_sweep.cpp)
 set_property(SOURCE ${CAMSIM_RUNS_EXECUTABLES} APPEND PROPERTY COMPILE_DEFINITIONS
   CAMSIM_EXE="$<TARGET_FILE:camsim>" CAMSIM_CAPTURE_EXE="$<TARGET_FILE:camsim_capture>")
 if(CAMSIM_HAVE_LIBCAMERA)

@@ -6,11 +6,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numeric>
 
+#include "core/units.h"
 #include "optics/diffraction.h"
 #include "sim/exr_io.h"
 #include "sim/pipeline.h"
@@ -75,11 +77,29 @@ TEST(Airy, ConvolutionConservesPowerAndSpreadsAPointIntoThePsf) {
   for (int j = -radius; j <= radius; ++j)
     for (int i = -radius; i <= radius; ++i)
       if (48 + i >= 0 && 48 + i < W && 40 + j >= 0 && 40 + j < H) onFrame += k[static_cast<size_t>(j + radius) * side + i + radius];
-  EXPECT_NEAR(total, 1000.0 * onFrame, 0.01);
+  EXPECT_NEAR(total, 1000.0 * onFrame, 1.0);  // 0.1 %: the pixel-box correction moves light, keeps its sum
   EXPECT_GT(onFrame, 0.99);
-  for (int j = -3; j <= 3; ++j)
-    for (int i = -3; i <= 3; ++i)
-      EXPECT_NEAR(E[(40 + j) * W + 48 + i], 1000.0f * k[static_cast<size_t>(j + radius) * side + i + radius], 1e-3);
+  // The pixel was already integrated over its area, so the stage applies the PSF alone: the
+  // line spread (the frame summed over its rows) has the circular pupil's closed-form MTF
+  // (2/π)(acos s − s√(1 − s²)), s = f·λN/p, cutoff 0.68 cy/px here; below 1 − 0.68 cy/px no
+  // alias folds in. The kernel's tail beyond the frame (1 − onFrame = 0.6 %) is missing from
+  // the DC but, spread over tens of pixels, hardly from f ≥ 1/W: the closed form over onFrame.
+  // 0.005 (measured at most 0.0042, at 0.3 cy/px): the inverse box's series (10⁻⁴ below 0.2
+  // cy/px, 0.1 % at 0.25, 0.6 % at 0.3) and the kernel's dark rings set to zero (the pixel-box
+  // correction rings there) take a little off the high frequencies.
+  std::vector<double> lsf(W, 0.0);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) lsf[x] += E[y * W + x];
+  double dc = 0.0;
+  for (double v : lsf) dc += v;
+  for (int m = 1; m <= 30; ++m) {
+    const double f = static_cast<double>(m) / W;  // cycles per pixel
+    std::complex<double> acc = 0.0;
+    for (int x = 0; x < W; ++x) acc += lsf[x] * std::polar(1.0, -2.0 * units::kPi * f * (x - 48));
+    const double s = f * 550e-9 * 8.0 / 3e-6;
+    const double mtf = 2.0 / units::kPi * (std::acos(s) - s * std::sqrt(1.0 - s * s));
+    EXPECT_NEAR(std::abs(acc) / dc, mtf / onFrame, 0.005) << "f = " << f << " cy/px";
+  }
 }
 
 }  // namespace camsim

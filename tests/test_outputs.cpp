@@ -267,9 +267,9 @@ materials:
 namespace camsim {
 
 TEST(Targets, ColourChartPatchesHaveTheirPublishedColours) {
-  // Under D65, each patch's reflectance (Ohta 1997) rendered to sRGB must land near the chart's
+  // Under D65, each patch's reflectance (Ohta 1997) converted to sRGB must land near the chart's
   // published sRGB values (X-Rite / BabelColor, D65): a check on the transcribed spectra and
-  // the layout. Chart-to-chart and measurement differences allow ±20 of 255.
+  // the layout (the chart rendered through a camera is the next test). Chart-to-chart and measurement differences allow ±20 of 255.
   const int published[24][3] = {{115, 82, 68},   {194, 150, 130}, {98, 122, 157},  {87, 108, 67},   {133, 128, 177},
                                 {103, 189, 170}, {214, 126, 44},  {80, 91, 166},   {193, 90, 99},   {94, 60, 108},
                                 {157, 188, 64},  {224, 163, 46},  {56, 61, 150},   {70, 148, 73},   {175, 54, 60},
@@ -296,6 +296,76 @@ TEST(Targets, ColourChartPatchesHaveTheirPublishedColours) {
   const BandValues white = at(0.5 / 6, 1.0 - 3.5 / 4);                // bottom left: white
   EXPECT_NEAR(white[8], 0.887, 0.002);
   EXPECT_NEAR(at(0.5 / 6, 0.999)[8], 0.03, 1e-6);                      // the surround
+}
+
+TEST(Targets, ARenderedColourChartThroughTheSensorAndPreviewKeepsItsColours) {
+  // The ColorChecker filling the view of a long lens (cos⁴ falloff < 0.02 %), under a uniform
+  // D65 sky, through a Bayer sensor with the built-in R, G, B curves and the default scene's
+  // IR-cut, with its noise, demosaiced and colour-corrected into preview.png. Each patch's
+  // central half (20×20 px, 400 samples of the noise) decoded from sRGB (IEC 61966-2-1) to XYZ
+  // and CIE L*a*b*, the exposure normalised once on the white patch's Y, against the patch's
+  // own Lab from Ohta's reflectance under D65. The bound: the mean ΔE*ab of the 3×3 matrix's
+  // analytic fit (RawPreview.ColourMatrixFromTheQeCurvesReproducesTheColourChecker: 3.39 for
+  // these curves, worst 9.67), plus what rendering adds (demosaicing near the patches' edges is
+  // outside the measured centres; noise and 8-bit sRGB, ~0.2–0.3 ΔE): mean < 4.0 (measured 3.60),
+  // each patch < 12, and the greys neutral (chroma < 3) since the white balance comes from D65.
+  const fs::path d = tempDir("chart");
+  const Config cfg = test::configFrom(R"(
+render: {spp: 64}
+camera: {model: pinhole, position_m: [0, 0, 0], look_at_m: [0, 1, 0], focal_length_mm: 35, f_number: 4}
+sensor: {resolution_px: [240, 160], pixel_pitch_um: 3.45, cfa: RGGB, exposure_time_ms: 10,
+         ir_cut: {tabulated: [[380, 0.0], [400, 0.9], [640, 0.92], [660, 0.5], [680, 0.05], [730, 0.0]]},
+         full_well_e: 10500, system_gain_DN_per_e: 0.39, adc_bits: 12, black_level_DN: 64, read_noise_e: 2.3}
+materials: {chart: {type: lambert, albedo: {colour_chart: {surround: 0.03}}}}
+objects: [{shape: rectangle, size_m: [0.023657, 0.015771], material: chart, transform: {rotate_deg: [90, 0, 0], translate_m: [0, 1, 0]}}]
+lights: [{type: environment, radiance_W_per_sr_m2: 2.7, spectrum: {cie: D65}}]
+)");
+  RunOptions opts;
+  opts.outDir = (d / "out").string();
+  opts.threads = 2;
+  runRender(cfg, opts);
+  const cv::Mat img = cv::imread((d / "out" / "preview.png").string());
+  ASSERT_EQ(img.cols, 240);
+  auto decode = [](double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); };
+  auto lab = [](const std::array<double, 3>& xyz) {
+    const double n[3] = {0.95047, 1.0, 1.08883};  // D65 white, CIE 15:2004
+    double f[3];
+    for (int i = 0; i < 3; ++i) {
+      const double t = xyz[i] / n[i];
+      f[i] = t > 216.0 / 24389 ? std::cbrt(t) : (24389.0 / 27 * t + 16) / 116;
+    }
+    return std::array<double, 3>{116 * f[1] - 16, 500 * (f[0] - f[1]), 200 * (f[1] - f[2])};
+  };
+  std::array<std::array<double, 3>, 24> rendered;
+  for (int p = 0; p < 24; ++p) {
+    const int r = p / 6, c = p % 6;
+    double rgb[3] = {0, 0, 0};
+    int n = 0;
+    for (int y = (4 * r + 1) * 10; y < (4 * r + 3) * 10; ++y)
+      for (int x = (4 * c + 1) * 10; x < (4 * c + 3) * 10; ++x, ++n) {
+        const cv::Vec3b v = img.at<cv::Vec3b>(y, x);
+        for (int k = 0; k < 3; ++k) rgb[k] += decode(v[2 - k] / 255.0);
+      }
+    for (double& v : rgb) v /= n;
+    rendered[p] = {0.4124 * rgb[0] + 0.3576 * rgb[1] + 0.1805 * rgb[2], 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2],
+                   0.0193 * rgb[0] + 0.1192 * rgb[1] + 0.9505 * rgb[2]};
+  }
+  const int white = 18;
+  const double k = test::xyzUnderD65(test::chartPatch(white))[1] / rendered[white][1];
+  double sum = 0.0;
+  for (int p = 0; p < 24; ++p) {
+    for (double& v : rendered[p]) v *= k;
+    const auto L1 = lab(rendered[p]), L0 = lab(test::xyzUnderD65(test::chartPatch(p)));
+    const double dE = std::hypot(L1[0] - L0[0], L1[1] - L0[1], L1[2] - L0[2]);
+    sum += dE;
+    EXPECT_LT(dE, 12.0) << chart::kColorCheckerOhta[p].name;
+    if (p >= 18) {
+      EXPECT_LT(std::hypot(L1[1], L1[2]), 3.0) << chart::kColorCheckerOhta[p].name;
+    }
+  }
+  std::printf("[ colour  ] rendered chart: mean ΔE*ab %.2f (exposure factor %.3f)\n", sum / 24, k);
+  EXPECT_LT(sum / 24, 4.0);
+  EXPECT_NEAR(k, 1.0, 0.3);  // the exposure chosen puts white near its own level
 }
 
 }  // namespace camsim

@@ -14,18 +14,26 @@ namespace {
 // The samples pixel p needs for its target, from a pilot's mean and variance: the relative
 // standard error σ/(μ√n) at most the target, or under a noise budget the standard error in
 // expected electrons at most fraction·√(μe + μd + σr²).
-double samplesNeeded(const Accumulator& pilot, size_t p, const SamplingSettings& settings, const NoiseBudget* budget) {
+// The variance comes from the pilot's second half, `check`, whose samples did not decide when
+// the pilot stopped: the half that did (`stop`) ends on a low estimate more often than not, and
+// a quota from it would leave the render's noise above the target (1.8× the budget's variance
+// on a dim flat field). The mean is both halves'.
+double samplesNeeded(const Accumulator& stop, const Accumulator& check, size_t p, const SamplingSettings& settings,
+                     const NoiseBudget* budget) {
+  const Welford& a = budget ? stop.electrons[p] : stop.welford[p];
+  const Welford& w = budget ? check.electrons[p] : check.welford[p];
+  // E[σ²/s²] = (k − 1)/(k − 3) for a variance s² from k normal samples: a quota of s²/allowed
+  // would fall short by that on average, so it is scaled up by it (k ≤ 4: by 3).
+  const double k = static_cast<double>(w.n);
+  const double var = w.n > 1 ? w.m2 / (k - 1.0) * (k > 4 ? (k - 1.0) / (k - 3.0) : 3.0) : 0.0;
+  const double mean = a.n + w.n > 0 ? (a.mean * a.n + w.mean * w.n) / (a.n + w.n) : 0.0;
   if (budget) {
-    const Welford& w = pilot.electrons[p];
-    const double var = w.n > 1 ? w.m2 / (w.n - 1.0) : 0.0;
     const double allowed = budget->fraction * budget->fraction *
-                           (std::max(0.0, w.mean) + budget->darkElectrons + budget->readVariance_e2);
+                           (std::max(0.0, mean) + budget->darkElectrons + budget->readVariance_e2);
     return allowed > 0.0 ? var / allowed : (var > 0.0 ? 1e30 : 0.0);
   }
-  const Welford& w = pilot.welford[p];
-  const double var = w.n > 1 ? w.m2 / (w.n - 1.0) : 0.0;
-  if (!(w.mean > 0.0)) return var > 0.0 ? 1e30 : 0.0;  // no signal in the pilot: the minimum
-  const double t = settings.targetRelativeError * w.mean;
+  if (!(mean > 0.0)) return var > 0.0 ? 1e30 : 0.0;  // no signal in the pilot: the minimum
+  const double t = settings.targetRelativeError * mean;
   return var / (t * t);
 }
 
@@ -47,8 +55,7 @@ const char* sampleAdaptively(const TileRenderer& renderer, const std::vector<Til
   tbb::task_arena arena(std::max(1, threads));
   // Each phase with its own strata rotation: the quota must not depend on where in the pixel
   // (or the stop) the second phase's samples fall.
-  auto pass = [&](Accumulator& into, int begin, int end) {
-    const uint32_t stream = &into == &acc ? 1u : 0u;
+  auto pass = [&](Accumulator& into, int begin, int end, uint32_t stream) {
     arena.execute([&] {
       tbb::parallel_for(tbb::blocked_range<size_t>(0, tiles.size(), 1), [&](const auto& r) {
         for (size_t i = r.begin(); i != r.end(); ++i) renderer.renderPass(tiles[i], begin, end, into, counts[i], stream);
@@ -59,12 +66,17 @@ const char* sampleAdaptively(const TileRenderer& renderer, const std::vector<Til
   // Phase 1, the pilot: samples 0 … max_spp − 1 in passes of doubling size, each pixel until its
   // own running estimate meets the target. Its samples only decide how many the pixel takes:
   // averaged, they would be biased low (pixels whose early samples happen to be low stop early).
+  // A second half of the pilot takes as many samples per pixel, from indices 2·max_spp on (its
+  // own random numbers and strata rotation), and gives the variance the quota is set from.
   const int pilotN = pilotSamples(settings);
-  Accumulator pilot(n, static_cast<int>(acc.sum.size() / std::max<size_t>(1, n)), budget != nullptr);
+  const int bands = static_cast<int>(acc.sum.size() / std::max<size_t>(1, n));
+  Accumulator pilot(n, bands, budget != nullptr), check(n, bands, budget != nullptr);
   bool timeUp = false;
   for (int done = 0, batch = pilotN; done < settings.maxSpp;) {
     const int end = std::min(settings.maxSpp, done + batch);
-    pass(pilot, done, end);
+    check.active = pilot.active;
+    pass(pilot, done, end, 0);
+    pass(check, 2 * settings.maxSpp + done, 2 * settings.maxSpp + end, 2);
     done = end;
     size_t active = 0;
     for (size_t p = 0; p < n; ++p) {
@@ -90,7 +102,7 @@ const char* sampleAdaptively(const TileRenderer& renderer, const std::vector<Til
   bool capped = false;
   uint32_t most = 0;
   for (size_t p = 0; p < n; ++p) {
-    const double need = std::ceil(samplesNeeded(pilot, p, settings, budget));
+    const double need = std::ceil(samplesNeeded(pilot, check, p, settings, budget));
     capped |= need > settings.maxSpp;
     acc.quota[p] = static_cast<uint32_t>(std::clamp<double>(need, pilotN, settings.maxSpp));
     most = std::max(most, acc.quota[p]);
@@ -100,7 +112,7 @@ const char* sampleAdaptively(const TileRenderer& renderer, const std::vector<Til
   int done = 0, batch = pilotN;
   while (done < static_cast<int>(most)) {
     const int end = std::min(static_cast<int>(most), done + batch);
-    pass(acc, settings.maxSpp + done, settings.maxSpp + end);
+    pass(acc, settings.maxSpp + done, settings.maxSpp + end, 1);
     done = end;
     for (size_t p = 0; p < n; ++p)
       if (acc.active[p] && static_cast<int>(acc.quota[p]) <= done) acc.active[p] = 0;

@@ -93,8 +93,9 @@ void CameraRayGenerator::fill(const Tile& t, int k0, int s, const uint32_t* rota
   double lu[N], lv[N];
   for (int i = 0; i < N; ++i) {
     const int k = std::min(k0 + i, npx - 1);
-    uint32_t cell = static_cast<uint32_t>(s) + rotation[k];  // < 2·cells
-    if (cell >= cells) cell -= cells;
+    // Sample indices run past the strata (the adaptive pilot's second half starts at 2·max_spp):
+    // they take the strata again, rotated by their own stream.
+    const uint32_t cell = (static_cast<uint32_t>(s) % cells + rotation[k]) % cells;
     const double sx = (cellX_[cell] + cp.block[0][i] * 0x1p-32) * invStrataX_;
     const double sy = (cellY_[cell] + cp.block[1][i] * 0x1p-32) * invStrataY_;
     // Samples cover the pixel's active area: a centred square of side √(fill factor).

@@ -172,12 +172,16 @@ lights: [{{type: rectangle, size_m: [1, 1], radiance_W_per_sr_m2: {}, transform:
 
 namespace camsim {
 
-TEST(NoiseBudget, DnVarianceMatchesAMuchLongerRenderWithinTheBudget) {
-  // A near-flat field (a floor under a dim uniform sky, ~80 e⁻ per pixel): at budget f the render
-  // adds at most f² of
-  // the temporal variance, so the exposed frame's DN variance over the centre sits within
-  // (1 + f²) of that of a frame rendered 16× longer (fixed spp), up to the sampling error of a
-  // variance over N pixels (√(2/N) ≈ 2.8%).
+TEST(NoiseBudget, TheRendersOwnNoiseStaysWithinItsShareOfTheTemporalNoise) {
+  // A near-flat field (a floor under a dim uniform sky, ~80 e⁻ per pixel). At budget f each
+  // pixel's render standard error in expected electrons is at most f·σt, σt² = μe + σr² the
+  // temporal variance. Measured directly: two budgeted renders with different seeds differ per
+  // pixel by the render noise alone, Var(μ₁ − μ₂) = 2σ_render², so
+  //   R = mean over pixels of (μ₁ − μ₂)²/2 / mean σt²  ≤ f² = 0.09.
+  // The statistic: R over N = 2560 pixels has a relative sampling error √(2/N) = 2.8 %, so 3σ
+  // is 0.0075 at R = f² — an order below the effect; and the same scene at its fixed 4 spp
+  // (no budget) gives R = 1.28, which this test would then catch. (It caught the pilot setting
+  // quotas from variances its own stopping had biased low: R = 0.164; now 0.094.)
   const std::string yaml = R"(
 render: {spp: 4, max_bounces: 0, noise_budget: 0.3, max_spp: 4096}
 camera: {position_m: [0, 0, 1], look_at_m: [0, 0, 0], up: [0, 1, 0], focal_length_mm: 50}
@@ -187,41 +191,39 @@ materials: {m: {type: lambert, albedo: 0.5}}
 objects: [{shape: rectangle, size_m: [10, 10], material: m}]
 lights: [{type: environment, radiance_W_per_sr_m2: 0.005}]
 )";
+  const double f = 0.3;
   test::Built b = test::build(yaml);
-  const int W = 64, H = 40;
   const Sensor sensor(b.cfg.sensor, b.cfg.pixels, b.grid);
-  ASSERT_EQ(sensor.width(), W);
-  ASSERT_EQ(sensor.height(), H);
-  const IrradianceImage budgeted = test::renderBudgeted(b, 0.3, sensor);
-  const double meanSpp = test::meanSpp(budgeted);
-  FrameJob longer = b.job;  // fixed spp: no budget
-  longer.noiseBudget = NoiseBudget{};
-  longer.sampling.spp = static_cast<int>(std::ceil(16 * meanSpp));
-  longer.sampling.seed = 77;
-  const IrradianceImage reference = test::render(longer, 2);
-  auto dnVariance = [&](const IrradianceImage& img) {
-    const RawFrame f = exposeFrame(sensor, img, 5, 2).raw;
-    // Over the central 32×20 pixels, after removing the frame's smooth cos⁴ falloff by
-    // subtracting the 16×-render's expected DN.
-    const std::vector<float> mu = exposeFrame(sensor, reference, 5, 1, true).electrons;
-    double s = 0, s2 = 0;
-    int n = 0;
-    for (int y = 10; y < 30; ++y)
-      for (int x = 16; x < 48; ++x) {
-        const size_t p = static_cast<size_t>(y) * W + x;
-        const double d = f.dn[p] - (sensor.desc().K() * mu[p] + sensor.desc().blackLevel_DN);
-        s += d;
-        s2 += d * d;
-        ++n;
-      }
-    const double m = s / n;
-    return s2 / n - m * m;
+  const size_t n = static_cast<size_t>(sensor.width()) * sensor.height();
+  auto electrons = [&](const IrradianceImage& img) {
+    std::vector<double> mu(n);
+    for (size_t p = 0; p < n; ++p) mu[p] = sensor.meanPhotoElectrons(&img.E[p * img.bands], 0);
+    return mu;
   };
-  const double vb = dnVariance(budgeted), vr = dnVariance(reference);
-  std::printf("mean spp %.1f, DN variance budgeted %.3f, 16x longer %.3f\n", meanSpp, vb, vr);
-  const double f2 = 0.3 * 0.3, stat = 3.0 * std::sqrt(2.0 / 640.0);
-  EXPECT_LT(vb / vr, 1.0 + f2 + stat) << "budgeted " << vb << " reference " << vr << " mean spp " << meanSpp;
-  EXPECT_GT(vb / vr, 1.0 - stat);
+  auto ratio = [&](const std::vector<double>& a, const std::vector<double>& c) {
+    double renderVar = 0.0, temporalVar = 0.0;
+    for (size_t p = 0; p < n; ++p) {
+      renderVar += 0.5 * (a[p] - c[p]) * (a[p] - c[p]);
+      temporalVar += 0.5 * (a[p] + c[p]) + 2.0 * 2.0;  // shot (μe) + read²; no dark current
+    }
+    return renderVar / temporalVar;
+  };
+  const IrradianceImage one = test::renderBudgeted(b, f, sensor);
+  FrameJob other = b.job;
+  other.sampling.seed = 77;
+  other.noiseBudget = sensor.noiseBudget(f);
+  const IrradianceImage two = test::render(other, 2);
+  const double budgeted = ratio(electrons(one), electrons(two));
+  FrameJob fixedA = b.job, fixedB = b.job;  // the 4 spp the budget starts from, no budget
+  fixedA.noiseBudget = fixedB.noiseBudget = NoiseBudget{};
+  fixedB.sampling.seed = 78;
+  const double fixed = ratio(electrons(test::render(fixedA, 2)), electrons(test::render(fixedB, 2)));
+  const double stat = 3.0 * std::sqrt(2.0 / n);
+  std::printf("mean spp %.1f: render/temporal variance %.4f (budget %.2f); at a fixed 4 spp %.4f\n", test::meanSpp(one),
+              budgeted, f * f, fixed);
+  EXPECT_LT(budgeted, f * f * (1.0 + stat));
+  EXPECT_GT(fixed, f * f * (1.0 + stat));  // the effect the test detects is there without the budget
+  EXPECT_LT(f * f * stat, 0.1 * f * f);    // and the statistic is an order below it
 }
 
 }  // namespace camsim

@@ -81,4 +81,29 @@ json cameraMetadata(const Camera& camera) {
   return c;
 }
 
+json poseMetadata(const Camera& camera) {
+  // Rows of R are the camera's axes in world coordinates; t = −R·C.
+  const glm::dvec3 ax[3] = {camera.right(), camera.down(), camera.axis()};
+  const glm::dvec3 C = camera.position();
+  json R = json::array(), t = json::array(), w2c = json::array(), c2w = json::array();
+  for (int i = 0; i < 3; ++i) {
+    R.push_back({ax[i].x, ax[i].y, ax[i].z});
+    const double ti = -(ax[i].x * C.x + ax[i].y * C.y + ax[i].z * C.z);
+    t.push_back(ti);
+    w2c.push_back({ax[i].x, ax[i].y, ax[i].z, ti});
+  }
+  w2c.push_back({0.0, 0.0, 0.0, 1.0});
+  // The inverse: columns of Rᵀ are the axes, the translation the position.
+  for (int i = 0; i < 3; ++i) c2w.push_back({ax[0][i], ax[1][i], ax[2][i], C[i]});
+  c2w.push_back({0.0, 0.0, 0.0, 1.0});
+  return {{"convention", "OpenCV: X_cam = R * X_world + t, camera x right, y down, z forward along the optical axis; "
+                         "metres; with intrinsics.camera_matrix and intrinsics.distortion, cv::projectPoints(X_world, "
+                         "Rodrigues(R), t, K, distortion) gives the pixel"},
+          {"R_world_to_camera", R},
+          {"t_world_to_camera_m", t},
+          {"world_to_camera", w2c},
+          {"camera_to_world", c2w},
+          {"position_m", {C.x, C.y, C.z}}};
+}
+
 }  // namespace camsim

@@ -14,5 +14,8 @@ nlohmann::json intrinsicsMetadata(const Camera& camera);
 /// distance; for a thin lens also focus, magnification, working f-number, the stop and the
 /// depth of field (circle of confusion two pixel pitches); whether diffraction is on.
 nlohmann::json cameraMetadata(const Camera& camera);
+/// \brief The camera's pose in OpenCV's convention (x right, y down, z forward): the world-to-camera
+/// rotation R and translation t (X_cam = R·X_world + t), both 4×4 matrices and the position.
+nlohmann::json poseMetadata(const Camera& camera);
 
 }  // namespace camsim

@@ -170,6 +170,7 @@ RunSummary runRender(const Config& cfg, const RunOptions& opts) {
   // Each stage describes itself.
   meta["resolved_config"] = *cfg.resolved;
   meta["intrinsics"] = intrinsicsMetadata(camera);
+  meta["pose"] = poseMetadata(camera);
   meta["camera"] = cameraMetadata(camera);
   meta["wavelength_grid"] = wavelengthGridMetadata(
       grid, cfg.render.bands ? "render.bands" : (grid.bands() == 1 ? "every spectrum is flat" : "the scene has non-flat spectra"));

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -366,6 +367,68 @@ lights: [{type: environment, radiance_W_per_sr_m2: 2.7, spectrum: {cie: D65}}]
   std::printf("[ colour  ] rendered chart: mean ΔE*ab %.2f (exposure factor %.3f)\n", sum / 24, k);
   EXPECT_LT(sum / 24, 4.0);
   EXPECT_NEAR(k, 1.0, 0.3);  // the exposure chosen puts white near its own level
+}
+
+TEST(Outputs, PoseInMetadataProjectsWorldPointsOntoTheRenderedObjects) {
+  // Three small emissive spheres at known world points, seen off-axis through Brown–Conrady
+  // distortion from a camera away from the origin. From metadata.json alone (pose.R, pose.t,
+  // intrinsics.camera_matrix, intrinsics.distortion) cv::projectPoints must land on each
+  // sphere's image: its irradiance-weighted centroid, within 0.1 px. (A sphere's centroid sits
+  // off its centre's projection by ~f·tanθ·(r/d)² < 0.02 px here, and the rim's sampling noise
+  // moves it ~0.015 px.)
+  const fs::path d = tempDir("pose");
+  const std::vector<cv::Point3d> world = {{0.0, 0.0, 0.3}, {0.25, 0.1, 0.45}, {-0.3, -0.05, 0.1}};
+  std::string objects;
+  for (const auto& w : world)
+    objects += fmt::format("  - {{shape: sphere, radius_m: 0.015, material: lamp, transform: {{translate_m: [{}, {}, {}]}}}}\n",
+                           w.x, w.y, w.z);
+  const Config cfg = test::configFrom(R"(
+render: {spp: 64}
+camera: {position_m: [0.4, -2, 0.9], look_at_m: [0, 0, 0.25], up: [0, 0, 1], focal_length_mm: 4,
+         distortion: {model: brown_conrady, k1: -0.12, k2: 0.02, p1: 0.001, p2: -0.0005}}
+sensor: {resolution_px: [640, 480], pixel_pitch_um: 3.45, cfa: mono}
+materials: {lamp: {type: emissive, radiance_W_per_sr_m2: 10}}
+objects:
+)" + objects);
+  RunOptions opts;
+  opts.outDir = (d / "out").string();
+  opts.threads = 2;
+  runRender(cfg, opts);
+  std::ifstream mf(d / "out" / "metadata.json");
+  const auto meta = nlohmann::json::parse(mf);
+  cv::Mat R(3, 3, CV_64F), t(3, 1, CV_64F), K(3, 3, CV_64F), rvec;
+  for (int i = 0; i < 3; ++i) {
+    t.at<double>(i) = meta["pose"]["t_world_to_camera_m"][i].get<double>();
+    for (int j = 0; j < 3; ++j) {
+      R.at<double>(i, j) = meta["pose"]["R_world_to_camera"][i][j].get<double>();
+      K.at<double>(i, j) = meta["intrinsics"]["camera_matrix"][i][j].get<double>();
+      EXPECT_NEAR(meta["pose"]["world_to_camera"][i][j].get<double>(), R.at<double>(i, j), 0.0);
+    }
+  }
+  std::vector<double> dist;
+  for (const auto& k : meta["intrinsics"]["distortion"]) dist.push_back(k.get<double>());
+  cv::Rodrigues(R, rvec);
+  std::vector<cv::Point2d> uv;
+  cv::projectPoints(world, rvec, t, K, dist, uv);
+  // The camera-to-world matrix inverts the world-to-camera one, and holds the position.
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(meta["pose"]["camera_to_world"][i][3].get<double>(), meta["pose"]["position_m"][i].get<double>(), 1e-12);
+  const ExrChannels exr = readExr((d / "out" / "irradiance.exr").string());
+  const std::vector<float>& Y = exr.channels.at("Y");
+  for (size_t k = 0; k < world.size(); ++k) {
+    double sw = 0, sx = 0, sy = 0;
+    const int x0 = static_cast<int>(uv[k].x), y0 = static_cast<int>(uv[k].y);
+    ASSERT_TRUE(x0 > 20 && x0 < exr.width - 20 && y0 > 20 && y0 < exr.height - 20) << "sphere " << k << " off the frame";
+    for (int y = y0 - 20; y <= y0 + 20; ++y)
+      for (int x = x0 - 20; x <= x0 + 20; ++x) {
+        const double w = Y[static_cast<size_t>(y) * exr.width + x];
+        sw += w, sx += w * x, sy += w * y;
+      }
+    ASSERT_GT(sw, 0.0) << "sphere " << k << " not where the pose puts it";
+    if (std::getenv("CAMSIM_VERBOSE")) std::printf("sphere %zu: centroid - projection (%+.4f, %+.4f) px\n", k, sx / sw - uv[k].x, sy / sw - uv[k].y);
+    EXPECT_NEAR(sx / sw, uv[k].x, 0.1) << "sphere " << k;
+    EXPECT_NEAR(sy / sw, uv[k].y, 0.1) << "sphere " << k;
+  }
 }
 
 }  // namespace camsim

@@ -8,6 +8,7 @@
 #include <OpenEXR/ImfIntAttribute.h>
 #include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfStdIO.h>
+#include <OpenEXR/ImfStandardAttributes.h>
 #include <OpenEXR/ImfStringAttribute.h>
 #include <OpenEXR/ImfVersion.h>
 #include <OpenEXR/ImfThreading.h>
@@ -19,10 +20,12 @@
 
 #include "core/input_file.h"
 
+#include "optics/camera.h"
+
 namespace camsim {
 
 void writeIrradianceExr(const std::string& path, const IrradianceImage& img,
-                        const WavelengthGrid& grid, const BandValues& photopic, int threads) {
+                        const WavelengthGrid& grid, const BandValues& photopic, int threads, const Camera* camera) {
   // OpenEXR compresses line blocks in parallel; the file's bytes do not depend on the count.
   Imf::setGlobalThreadCount(threads > 1 ? threads : 0);
   const int W = img.width, H = img.height, nb = img.bands;
@@ -54,6 +57,30 @@ void writeIrradianceExr(const std::string& path, const IrradianceImage& img,
                                      "illuminance, lx; var.E: variance of the pixel mean of the "
                                      "total irradiance, (W/m^2)^2; depth.Z: distance along the "
                                      "optical axis, m; N: world normal; id: index + 1, 0 = none"));
+  if (camera) {
+    // OpenEXR's camera space: x right, y up, z along the view (left-handed), and Imath's row
+    // vectors, p' = p·M. So row i of the rotation part holds world axis i's components on the
+    // camera's right, up (−down) and forward axes, and row 3 the translation −R·C.
+    const glm::dvec3 ax[3] = {camera->right(), -camera->down(), camera->axis()};
+    const glm::dvec3 C = camera->position();
+    Imath::M44f w2c;  // identity
+    for (int j = 0; j < 3; ++j) {
+      for (int i = 0; i < 3; ++i) w2c[i][j] = static_cast<float>(ax[j][i]);
+      w2c[3][j] = static_cast<float>(-(ax[j].x * C.x + ax[j].y * C.y + ax[j].z * C.z));
+    }
+    // NDC: (0, 0) at the display window's top-left corner, (1, 1) at its bottom-right, x right and
+    // y down: x = (fx·X/Z + cx + ½)/W, y = (−fy·Y/Z + cy + ½)/H with Y up; w = Z, z discarded.
+    const Intrinsics& K = camera->intrinsics();
+    Imath::M44f P(0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f);
+    P[0][0] = static_cast<float>(K.fx / W);
+    P[1][1] = static_cast<float>(-K.fy / H);
+    P[2][0] = static_cast<float>((K.cx + 0.5) / W);
+    P[2][1] = static_cast<float>((K.cy + 0.5) / H);
+    P[2][3] = 1.0f;
+    P[3][2] = 1.0f;
+    Imf::addWorldToCamera(header, w2c);
+    Imf::addWorldToNDC(header, w2c * P);
+  }
 
   Imf::FrameBuffer fb;
   const size_t fs = sizeof(float);
@@ -167,6 +194,11 @@ ExrChannels readExr(const std::string& path, double memoryLimit_MiB) {
       out.stringAttributes[it.name()] = s->value();
     if (const auto* v = dynamic_cast<const Imf::FloatVectorAttribute*>(&it.attribute()))
       out.floatVectorAttributes[it.name()] = v->value();
+    if (const auto* m = dynamic_cast<const Imf::M44fAttribute*>(&it.attribute())) {
+      auto& dst = out.matrixAttributes[it.name()];
+      for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j) dst.push_back(m->value()[i][j]);
+    }
     if (const auto* i = dynamic_cast<const Imf::IntAttribute*>(&it.attribute()))
       out.intAttributes[it.name()] = i->value();
   }

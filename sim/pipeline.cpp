@@ -156,7 +156,7 @@ RunSummary runRender(const Config& cfg, const RunOptions& opts) {
   const BandValues photopic = photopicWeights(grid);
   json outputs = json::array();
   if (cfg.output.irradianceExr) {
-    clock.run("write_exr", [&] { writeIrradianceExr(out.stage("irradiance.exr"), img, grid, photopic, opts.threads); });
+    clock.run("write_exr", [&] { writeIrradianceExr(out.stage("irradiance.exr"), img, grid, photopic, opts.threads, &camera); });
     outputs.push_back("irradiance.exr");
   }
   if (cfg.sensorEnabled) {

@@ -415,6 +415,28 @@ objects:
     EXPECT_NEAR(meta["pose"]["camera_to_world"][i][3].get<double>(), meta["pose"]["position_m"][i].get<double>(), 1e-12);
   const ExrChannels exr = readExr((d / "out" / "irradiance.exr").string());
   const std::vector<float>& Y = exr.channels.at("Y");
+  // The EXR's standard worldToCamera and worldToNDC (OpenEXR: row vectors, camera x right, y up,
+  // z forward; NDC (0, 0) the display window's top-left corner, (1, 1) its bottom-right) put the
+  // points where the undistorted pinhole of the same K does, to float precision (10⁻³ px).
+  ASSERT_EQ(exr.matrixAttributes.count("worldToCamera"), 1u);
+  ASSERT_EQ(exr.matrixAttributes.count("worldToNDC"), 1u);
+  std::vector<cv::Point2d> pinhole;
+  cv::projectPoints(world, rvec, t, K, std::vector<double>{}, pinhole);
+  for (size_t k = 0; k < world.size(); ++k) {
+    const std::vector<float>& m = exr.matrixAttributes.at("worldToNDC");
+    const std::vector<float>& c = exr.matrixAttributes.at("worldToCamera");
+    const double p[4] = {world[k].x, world[k].y, world[k].z, 1.0};
+    double q[4] = {0, 0, 0, 0}, cam[4] = {0, 0, 0, 0};
+    for (int j = 0; j < 4; ++j)
+      for (int i = 0; i < 4; ++i) q[j] += p[i] * m[4 * i + j], cam[j] += p[i] * c[4 * i + j];
+    EXPECT_NEAR(q[0] / q[3] * exr.width - 0.5, pinhole[k].x, 1e-3) << "sphere " << k;
+    EXPECT_NEAR(q[1] / q[3] * exr.height - 0.5, pinhole[k].y, 1e-3) << "sphere " << k;
+    // Camera space: OpenCV's with y flipped.
+    const cv::Mat Xc = R * (cv::Mat_<double>(3, 1) << world[k].x, world[k].y, world[k].z) + t;
+    EXPECT_NEAR(cam[0], Xc.at<double>(0), 1e-5);
+    EXPECT_NEAR(cam[1], -Xc.at<double>(1), 1e-5);
+    EXPECT_NEAR(cam[2], Xc.at<double>(2), 1e-5);
+  }
   for (size_t k = 0; k < world.size(); ++k) {
     double sw = 0, sx = 0, sy = 0;
     const int x0 = static_cast<int>(uv[k].x), y0 = static_cast<int>(uv[k].y);

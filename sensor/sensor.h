@@ -27,6 +27,7 @@ Cfa cfaSeenFrom(Cfa c, int x0, int y0);
 /// \brief A sensor as its datasheet describes it, in SI units. Defaults: a generic 3.45 µm
 /// global-shutter CMOS of the IMX250 class.
 struct SensorDesc {
+  std::string model = "generic";             ///< the camera model raw files name (DNG Model)
   double exposureTime_s = 3e-3;
   Cfa cfa = Cfa::Mono;
   /// Quantum efficiency per channel: one curve (mono) or R, G, B (colour filter included).

@@ -16,6 +16,7 @@ add_library(camsim_sim STATIC
   cam/sim_camera.cpp
   characterize.cpp
   converge.cpp
+  dng.cpp
   exr_io.cpp
   finite_json.cpp
   output_dir.cpp
@@ -40,7 +41,7 @@ target_include_directories(camsim_sim PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_
 target_compile_definitions(camsim_sim PRIVATE CAMSIM_CONFIG_DIR="${CMAKE_SOURCE_DIR}/configs")
 target_link_libraries(camsim_sim
   PUBLIC camsim_render camsim_sensor nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp fmt::fmt spdlog::spdlog TBB::tbb OpenEXR::OpenEXR opencv_core opencv_imgcodecs opencv_imgproc)
+  PRIVATE yaml-cpp fmt::fmt spdlog::spdlog TBB::tbb OpenEXR::OpenEXR TIFF::TIFF ZLIB::ZLIB opencv_core opencv_imgcodecs opencv_imgproc)
 
 if(CAMSIM_HAVE_LIBCAMERA)
   # libcamera's headers and define reach only the two files that use them (and, in tests/, the

@@ -48,6 +48,7 @@ struct OutputDesc {
   bool previewPng = true;
   bool rawPng = true;         ///< the sensor's raw frame (when the sensor stage runs)
   bool electronsExr = false;  ///< mean electrons before noise, as ground truth
+  bool dng = false;           ///< raw.dng: the raw frame as DNG 1.4 (when the sensor stage runs)
 };
 
 struct Config {

@@ -10,6 +10,7 @@
 #include <spdlog/spdlog.h>
 
 #include "generated/version.h"
+#include "sim/dng.h"
 #include "core/photometry.h"
 #include "optics/camera_metadata.h"
 #include "render/frame_job.h"
@@ -97,7 +98,7 @@ void runSensorStage(const Config& cfg, const IrradianceImage& image, const Wavel
   const RawFrame& raw = exposed.raw;
   const std::vector<float>& meanE = exposed.electrons;
   if (cfg.output.rawPng) {
-    clock.run("write_raw", [&] { writeRawPng(out.stage("raw.png"), raw); });
+    clock.run("write_raw", [&] { writeRawPng(out.stage("raw.png"), raw, *sensor); });
     outputs.push_back("raw.png");
   }
   ColourRendering cr;
@@ -107,6 +108,22 @@ void runSensorStage(const Config& cfg, const IrradianceImage& image, const Wavel
       writeRawPreview(out.stage("preview.png"), raw, *sensor, cr);
     });
     outputs.push_back("preview.png");
+  }
+  json dngMeta;
+  if (cfg.output.dng) {
+    clock.run("write_dng", [&] {
+      if (!cfg.output.previewPng) cr = colourRendering(*sensor, grid);
+      const DngDescription dd = dngDescription(*sensor, grid, cr);
+      writeDng(out.stage("raw.dng"), raw, dd);
+      dngMeta = {{"iso_saturation_speed", dd.isoSpeed},
+                 {"as_shot_neutral", dd.asShotNeutral},
+                 {"model", dd.model}};
+      if (dd.cfa != Cfa::Mono) {
+        dngMeta["color_matrix_1"] = dd.xyzToCamera;
+        dngMeta["calibration_illuminant_1"] = "D65";
+      }
+    });
+    outputs.push_back("raw.dng");
   }
   if (cfg.output.electronsExr) {
     clock.run("write_electrons", [&] {
@@ -118,6 +135,7 @@ void runSensorStage(const Config& cfg, const IrradianceImage& image, const Wavel
   json& sm = meta["sensor"] = sensorMetadata(*sensor, frameSeed, raw);
   sm["white_balance_gains"] = cr.whiteBalance;
   sm["colour_matrix_camera_to_srgb"] = cr.cameraToSrgb;
+  if (!dngMeta.is_null()) meta["dng"] = dngMeta;
   meta["libcamera_controls"] = libcameraControls(cfg.sensor, cr);
   // libcamera's properties of this frame: its pattern as seen from its first pixel.
   meta["libcamera_properties"] = {

@@ -1,7 +1,11 @@
 #include "sim/raw_preview.h"
 #include "sim/errors.h"
+#include "generated/version.h"
 
 #include <algorithm>
+#include <fmt/format.h>
+#include <fstream>
+#include <zlib.h>
 #include <cmath>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -11,9 +15,61 @@
 
 namespace camsim {
 
-void writeRawPng(const std::string& path, const RawFrame& raw) {
+namespace {
+
+void putBigEndian32(std::string& out, uint32_t v) {
+  for (int s = 24; s >= 0; s -= 8) out += static_cast<char>(static_cast<uint8_t>(v >> s));
+}
+
+// A PNG chunk: length, type, data, CRC-32 of type and data (ISO/IEC 15948 §5.3).
+std::string pngChunk(const std::string& type, const std::string& data) {
+  std::string c;
+  putBigEndian32(c, static_cast<uint32_t>(data.size()));
+  const std::string body = type + data;
+  c += body;
+  putBigEndian32(c, static_cast<uint32_t>(crc32(0L, reinterpret_cast<const Bytef*>(body.data()), static_cast<uInt>(body.size()))));
+  return c;
+}
+
+}  // namespace
+
+int openCvBayerToBgr(Cfa c, const char** name) {
+  const char* n = "";
+  int code = -1;
+  switch (c) {
+    case Cfa::RGGB: code = cv::COLOR_BayerBG2BGR, n = "COLOR_BayerBG2BGR"; break;
+    case Cfa::BGGR: code = cv::COLOR_BayerRG2BGR, n = "COLOR_BayerRG2BGR"; break;
+    case Cfa::GRBG: code = cv::COLOR_BayerGB2BGR, n = "COLOR_BayerGB2BGR"; break;
+    case Cfa::GBRG: code = cv::COLOR_BayerGR2BGR, n = "COLOR_BayerGR2BGR"; break;
+    case Cfa::Mono: break;
+  }
+  if (name) *name = n;
+  return code;
+}
+
+void writeRawPng(const std::string& path, const RawFrame& raw, const Sensor& sensor) {
   const cv::Mat m(raw.height, raw.width, CV_16UC1, const_cast<uint16_t*>(raw.dn.data()));
-  if (!cv::imwrite(path, m)) throw RunError("cannot write '" + path + "'");
+  std::vector<uint8_t> png;
+  if (!cv::imencode(".png", m, png)) throw RunError("cannot encode '" + path + "'");
+  // The signature (8 bytes) and IHDR (25 bytes) come first; sBIT must precede IDAT.
+  constexpr size_t kAfterIhdr = 8 + 25;
+  if (png.size() < kAfterIhdr || std::string(png.begin() + 12, png.begin() + 16) != "IHDR")
+    throw RunError("cannot write '" + path + "': unexpected PNG from the encoder");
+  const Cfa cfa = sensor.frameCfa();
+  const char* bayerName = "";
+  openCvBayerToBgr(cfa, &bayerName);
+  std::string extra = pngChunk("sBIT", std::string(1, static_cast<char>(raw.bits)));
+  auto text = [&](const std::string& key, const std::string& value) { extra += pngChunk("tEXt", key + '\0' + value); };
+  text("CFA", cfaName(cfa));
+  text("BlackLevel", fmt::format("{:g}", sensor.desc().blackLevel_DN));
+  text("WhiteLevel", fmt::format("{}", (1u << raw.bits) - 1u));
+  if (cfa != Cfa::Mono) text("OpenCVBayerCode", bayerName);
+  text("Software", "camsim " CAMSIM_VERSION);
+  std::ofstream f(path, std::ios::binary);
+  f.write(reinterpret_cast<const char*>(png.data()), kAfterIhdr);
+  f.write(extra.data(), static_cast<std::streamsize>(extra.size()));
+  f.write(reinterpret_cast<const char*>(png.data()) + kAfterIhdr, static_cast<std::streamsize>(png.size() - kAfterIhdr));
+  if (!f) throw RunError("cannot write '" + path + "'");
 }
 
 namespace {

@@ -10,8 +10,16 @@
 
 namespace camsim {
 
-/// \brief Writes the DN as a 16-bit single-channel PNG with the DN in the low bits (no shift).
-void writeRawPng(const std::string& path, const RawFrame& raw);
+/// \brief Writes the DN as a 16-bit single-channel PNG with the DN in the low bits (no shift),
+/// with an sBIT chunk (the ADC's bits) and tEXt chunks: "CFA" (the pattern seen from the frame's
+/// first pixel: mono, RGGB, ...), "BlackLevel" and "WhiteLevel" (DN), "OpenCVBayerCode" (the
+/// cv::COLOR_Bayer*2BGR code that demosaics it, absent for mono).
+void writeRawPng(const std::string& path, const RawFrame& raw, const Sensor& sensor);
+
+/// \brief The cv::COLOR_Bayer??2BGR code (and its name) that demosaics a frame of pattern c
+/// into BGR; -1 and "" for mono. OpenCV names a pattern by the second row's second and third
+/// pixels, so RGGB is OpenCV's "BG".
+int openCvBayerToBgr(Cfa c, const char** name = nullptr);
 
 /// \brief The colour rendering a preview uses, derived from the sensor's spectral response.
 struct ColourRendering {

@@ -1,3 +1,4 @@
+#include "sim/dng.h"
 #include "sim/sweep.h"
 
 #include <yaml-cpp/yaml.h>
@@ -381,8 +382,12 @@ class SweepRun {
     // however the points were run) and go to metadata.json's timing and timings.csv.
     const json timing = {{"render_seconds", rd->frame.stats.seconds}, {"expose_seconds", exposeSeconds}};
     OutputDir pdir((outDir_ / "points" / pt.id).string());
-    if (sw_.rawPng) writeRawPng(pdir.stage("raw.png"), a.raw);
-    if (sw_.previewPng) writeRawPreview(pdir.stage("preview.png"), a.raw, sensor, colourRendering(sensor, rd->job.grid()));
+    if (sw_.rawPng) writeRawPng(pdir.stage("raw.png"), a.raw, sensor);
+    if (sw_.previewPng || sw_.dng) {
+      const ColourRendering cr = colourRendering(sensor, rd->job.grid());
+      if (sw_.previewPng) writeRawPreview(pdir.stage("preview.png"), a.raw, sensor, cr);
+      if (sw_.dng) writeDng(pdir.stage("raw.dng"), a.raw, dngDescription(sensor, rd->job.grid(), cr));
+    }
     if (sw_.electronsExr)
       writeScalarExr(pdir.stage("electrons.exr"), a.raw.width, a.raw.height, a.electrons, "electrons",
                      "expected electrons per pixel before noise (photo + dark), e-");

@@ -311,16 +311,7 @@ TEST(Targets, ARenderedColourChartThroughTheSensorAndPreviewKeepsItsColours) {
   // outside the measured centres; noise and 8-bit sRGB, ~0.2–0.3 ΔE): mean < 4.0 (measured 3.60),
   // each patch < 12, and the greys neutral (chroma < 3) since the white balance comes from D65.
   const fs::path d = tempDir("chart");
-  const Config cfg = test::configFrom(R"(
-render: {spp: 64}
-camera: {model: pinhole, position_m: [0, 0, 0], look_at_m: [0, 1, 0], focal_length_mm: 35, f_number: 4}
-sensor: {resolution_px: [240, 160], pixel_pitch_um: 3.45, cfa: RGGB, exposure_time_ms: 10,
-         ir_cut: {tabulated: [[380, 0.0], [400, 0.9], [640, 0.92], [660, 0.5], [680, 0.05], [730, 0.0]]},
-         full_well_e: 10500, system_gain_DN_per_e: 0.39, adc_bits: 12, black_level_DN: 64, read_noise_e: 2.3}
-materials: {chart: {type: lambert, albedo: {colour_chart: {surround: 0.03}}}}
-objects: [{shape: rectangle, size_m: [0.023657, 0.015771], material: chart, transform: {rotate_deg: [90, 0, 0], translate_m: [0, 1, 0]}}]
-lights: [{type: environment, radiance_W_per_sr_m2: 2.7, spectrum: {cie: D65}}]
-)");
+  const Config cfg = test::configFrom(test::kColourChartScene);
   RunOptions opts;
   opts.outDir = (d / "out").string();
   opts.threads = 2;
@@ -328,45 +319,19 @@ lights: [{type: environment, radiance_W_per_sr_m2: 2.7, spectrum: {cie: D65}}]
   const cv::Mat img = cv::imread((d / "out" / "preview.png").string());
   ASSERT_EQ(img.cols, 240);
   auto decode = [](double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); };
-  auto lab = [](const std::array<double, 3>& xyz) {
-    const double n[3] = {0.95047, 1.0, 1.08883};  // D65 white, CIE 15:2004
-    double f[3];
-    for (int i = 0; i < 3; ++i) {
-      const double t = xyz[i] / n[i];
-      f[i] = t > 216.0 / 24389 ? std::cbrt(t) : (24389.0 / 27 * t + 16) / 116;
-    }
-    return std::array<double, 3>{116 * f[1] - 16, 500 * (f[0] - f[1]), 200 * (f[1] - f[2])};
-  };
-  std::array<std::array<double, 3>, 24> rendered;
+  const test::ChartScore s = test::scoreColourChart([&](int x, int y) {
+    const cv::Vec3b v = img.at<cv::Vec3b>(y, x);
+    return std::array<double, 3>{decode(v[2] / 255.0), decode(v[1] / 255.0), decode(v[0] / 255.0)};
+  });
   for (int p = 0; p < 24; ++p) {
-    const int r = p / 6, c = p % 6;
-    double rgb[3] = {0, 0, 0};
-    int n = 0;
-    for (int y = (4 * r + 1) * 10; y < (4 * r + 3) * 10; ++y)
-      for (int x = (4 * c + 1) * 10; x < (4 * c + 3) * 10; ++x, ++n) {
-        const cv::Vec3b v = img.at<cv::Vec3b>(y, x);
-        for (int k = 0; k < 3; ++k) rgb[k] += decode(v[2 - k] / 255.0);
-      }
-    for (double& v : rgb) v /= n;
-    rendered[p] = {0.4124 * rgb[0] + 0.3576 * rgb[1] + 0.1805 * rgb[2], 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2],
-                   0.0193 * rgb[0] + 0.1192 * rgb[1] + 0.9505 * rgb[2]};
-  }
-  const int white = 18;
-  const double k = test::xyzUnderD65(test::chartPatch(white))[1] / rendered[white][1];
-  double sum = 0.0;
-  for (int p = 0; p < 24; ++p) {
-    for (double& v : rendered[p]) v *= k;
-    const auto L1 = lab(rendered[p]), L0 = lab(test::xyzUnderD65(test::chartPatch(p)));
-    const double dE = std::hypot(L1[0] - L0[0], L1[1] - L0[1], L1[2] - L0[2]);
-    sum += dE;
-    EXPECT_LT(dE, 12.0) << chart::kColorCheckerOhta[p].name;
+    EXPECT_LT(s.deltaE[p], 12.0) << chart::kColorCheckerOhta[p].name;
     if (p >= 18) {
-      EXPECT_LT(std::hypot(L1[1], L1[2]), 3.0) << chart::kColorCheckerOhta[p].name;
+      EXPECT_LT(s.chroma[p], 3.0) << chart::kColorCheckerOhta[p].name;
     }
   }
-  std::printf("[ colour  ] rendered chart: mean ΔE*ab %.2f (exposure factor %.3f)\n", sum / 24, k);
-  EXPECT_LT(sum / 24, 4.0);
-  EXPECT_NEAR(k, 1.0, 0.3);  // the exposure chosen puts white near its own level
+  std::printf("[ colour  ] rendered chart: mean ΔE*ab %.2f (exposure factor %.3f)\n", s.mean, s.exposure);
+  EXPECT_LT(s.mean, 4.0);
+  EXPECT_NEAR(s.exposure, 1.0, 0.3);  // the exposure chosen puts white near its own level
 }
 
 TEST(Outputs, PoseInMetadataProjectsWorldPointsOntoTheRenderedObjects) {

@@ -46,6 +46,68 @@ inline std::array<double, 3> xyzUnderD65(const Spectrum& reflectance) {
   return {X / Yw, Y / Yw, Z / Yw};
 }
 
+/// CIE 1976 L*a*b* of XYZ against the D65 white (CIE 15:2004).
+inline std::array<double, 3> labD65(const std::array<double, 3>& xyz) {
+  const double n[3] = {0.95047, 1.0, 1.08883};
+  double f[3];
+  for (int i = 0; i < 3; ++i) {
+    const double t = xyz[i] / n[i];
+    f[i] = t > 216.0 / 24389 ? std::cbrt(t) : (24389.0 / 27 * t + 16) / 116;
+  }
+  return {116 * f[1] - 16, 500 * (f[0] - f[1]), 200 * (f[1] - f[2])};
+}
+
+/// The ColorChecker filling the view of a long lens (cos⁴ falloff < 0.02 %), under a uniform D65
+/// sky, through a 240×160 Bayer sensor with the built-in R, G, B curves, an IR-cut and noise.
+inline constexpr const char* kColourChartScene = R"(
+render: {spp: 64}
+camera: {model: pinhole, position_m: [0, 0, 0], look_at_m: [0, 1, 0], focal_length_mm: 35, f_number: 4}
+sensor: {resolution_px: [240, 160], pixel_pitch_um: 3.45, cfa: RGGB, exposure_time_ms: 10,
+         ir_cut: {tabulated: [[380, 0.0], [400, 0.9], [640, 0.92], [660, 0.5], [680, 0.05], [730, 0.0]]},
+         full_well_e: 10500, system_gain_DN_per_e: 0.39, adc_bits: 12, black_level_DN: 64, read_noise_e: 2.3}
+materials: {chart: {type: lambert, albedo: {colour_chart: {surround: 0.03}}}}
+objects: [{shape: rectangle, size_m: [0.023657, 0.015771], material: chart, transform: {rotate_deg: [90, 0, 0], translate_m: [0, 1, 0]}}]
+lights: [{type: environment, radiance_W_per_sr_m2: 2.7, spectrum: {cie: D65}}]
+)";
+
+/// \brief A rendered ColorChecker against Ohta's reflectances under D65. `linearSrgbAt(x, y)`
+/// gives a pixel's linear sRGB (IEC 61966-2-1 primaries); the chart fills a 240×160 frame in
+/// 6×4 patches of 40 px, each measured over its central 20×20 px; the exposure is normalised
+/// once on the white patch's Y.
+struct ChartScore {
+  std::array<double, 24> deltaE{};  ///< ΔE*ab per patch
+  std::array<double, 24> chroma{};  ///< C*ab of the rendered patch
+  double mean = 0.0, exposure = 1.0;
+};
+template <class F>
+ChartScore scoreColourChart(F linearSrgbAt) {
+  ChartScore s;
+  std::array<std::array<double, 3>, 24> xyz;
+  for (int p = 0; p < 24; ++p) {
+    const int r = p / 6, c = p % 6;
+    double rgb[3] = {0, 0, 0};
+    int n = 0;
+    for (int y = (4 * r + 1) * 10; y < (4 * r + 3) * 10; ++y)
+      for (int x = (4 * c + 1) * 10; x < (4 * c + 3) * 10; ++x, ++n) {
+        const std::array<double, 3> v = linearSrgbAt(x, y);
+        for (int k = 0; k < 3; ++k) rgb[k] += v[k];
+      }
+    for (double& v : rgb) v /= n;
+    xyz[p] = {0.4124 * rgb[0] + 0.3576 * rgb[1] + 0.1805 * rgb[2], 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2],
+              0.0193 * rgb[0] + 0.1192 * rgb[1] + 0.9505 * rgb[2]};
+  }
+  const int white = 18;
+  s.exposure = xyzUnderD65(chartPatch(white))[1] / xyz[white][1];
+  for (int p = 0; p < 24; ++p) {
+    for (double& v : xyz[p]) v *= s.exposure;
+    const auto L1 = labD65(xyz[p]), L0 = labD65(xyzUnderD65(chartPatch(p)));
+    s.deltaE[p] = std::hypot(L1[0] - L0[0], L1[1] - L0[1], L1[2] - L0[2]);
+    s.chroma[p] = std::hypot(L1[1], L1[2]);
+    s.mean += s.deltaE[p] / 24;
+  }
+  return s;
+}
+
 inline Config configFrom(const std::string& yaml, const std::vector<Override>& overrides = {}) {
   return parseConfig(yaml, "test.yaml", ".", overrides);
 }

@@ -30,6 +30,7 @@
 #   at 730 nm; a table is zero beyond its last sample.
 # - no IR-cut filter (ir_cut: 1): monochrome machine-vision cameras usually have a clear window.
 sensor:
+  model: "Sony ICX625ALA (simulated, GS3-PGE-50S5M-C)"
   resolution_px: [2448, 2048]
   pixel_pitch_um: 3.45
   cfa: mono

@@ -30,6 +30,7 @@
 # - DSNU and PRNU: not in the cited summary; left at 0 (switch them on to study FPN).
 # - no IR-cut filter (ir_cut: 1): monochrome machine-vision cameras usually have a clear window.
 sensor:
+  model: "Sony IMX174LLJ (simulated, GS3-U3-23S6M-C)"
   resolution_px: [1920, 1200]
   pixel_pitch_um: 5.86
   cfa: mono

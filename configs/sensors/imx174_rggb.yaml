@@ -30,6 +30,7 @@
 #   offset above the dark noise); the cited results do not say the camera's setting.
 # - DSNU and PRNU: left at 0.
 sensor:
+  model: "Sony IMX174LQJ-C (simulated, GS3-U3-23S6C-C)"
   resolution_px: [1920, 1200]
   pixel_pitch_um: 5.86
   cfa: RGGB

@@ -9,6 +9,7 @@ void parseOutputSection(const CNode& n, json& out, OutputDesc& o) {
   o.previewPng = r.boolean("preview_png", o.previewPng);
   o.rawPng = r.boolean("raw_png", o.rawPng);
   o.electronsExr = r.boolean("electrons_exr", o.electronsExr);
+  o.dng = r.boolean("dng", o.dng);
   r.finish();
 }
 

@@ -155,7 +155,12 @@ void parseSensorSection(const CNode& n, json& out, PixelArray& f, SensorDesc& sd
   enabled = r.boolean("enabled", enabled);
   parsePixelArray(r, out, f, st);
 
-  // The sensor model (EMVA 1288 linear camera).
+  // The camera's name in raw files (DNG Model), then the sensor model (EMVA 1288 linear camera).
+  {
+    const CNode m = r.child("model");
+    sd.model = r.string("model", sd.model);
+    if (sd.model.empty() || sd.model.size() > 120) m.fail("expected a name of 1 to 120 characters");
+  }
   sd.exposureTime_s = 1e-3 * r.number("exposure_time_ms", sd.exposureTime_s * 1e3, Range{0.0, 1e6, true, false});
   const CNode cfaNode = r.child("cfa");
   const std::string cfa = r.choice("cfa", cfaName(sd.cfa), {"mono", "RGGB", "BGGR", "GRBG", "GBRG"});

@@ -199,13 +199,14 @@ static Sweep parseSweepFileUnguarded(const std::string& path) {
     const std::pair<const char*, bool*> switches[] = {{"raw_png", &sw.rawPng},
                                                       {"preview_png", &sw.previewPng},
                                                       {"electrons_exr", &sw.electronsExr},
-                                                      {"irradiance_exr", &sw.irradianceExr}};
+                                                      {"irradiance_exr", &sw.irradianceExr},
+                                                      {"dng", &sw.dng}};
     for (auto it = o.begin(); it != o.end(); ++it) {
       const std::string k = it->first.Scalar();
       bool* target = nullptr;
       for (const auto& [name, ptr] : switches)
         if (k == name) target = ptr;
-      if (!target) fail(path, it->first, "outputs." + k, "unknown key (known here: electrons_exr, irradiance_exr, preview_png, raw_png)");
+      if (!target) fail(path, it->first, "outputs." + k, "unknown key (known here: dng, electrons_exr, irradiance_exr, preview_png, raw_png)");
       try {
         *target = it->second.as<bool>();
       } catch (const YAML::Exception&) {

@@ -22,7 +22,7 @@ struct Sweep {
   std::string file, baseText, baseName, baseDir;
   std::vector<Assignment> fixed;
   std::vector<Point> points;
-  bool rawPng = true, previewPng = false, electronsExr = false, irradianceExr = false;
+  bool rawPng = true, previewPng = false, electronsExr = false, irradianceExr = false, dng = false;
 };
 
 /// Reads and expands a sweep file; ConfigError (file:line:column: key: message) on bad input.

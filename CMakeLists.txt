@@ -98,6 +98,7 @@ add_subdirectory(render)
 add_subdirectory(sim)
 
 include(cmake/layers.cmake)
+include(cmake/install.cmake)
 
 add_subdirectory(examples)
 if(CAMSIM_FUZZ)

@@ -9,5 +9,5 @@ add_library(camsim_core STATIC
   photometry.cpp
   spectrum.cpp
 )
-target_include_directories(camsim_core PUBLIC ${CMAKE_SOURCE_DIR} ${RANDOM123_INCLUDE_DIR})
+target_include_directories(camsim_core PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}> ${RANDOM123_INCLUDE_DIR})
 target_link_libraries(camsim_core PUBLIC glm::glm)

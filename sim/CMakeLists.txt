@@ -36,9 +36,12 @@ add_library(camsim_sim STATIC
 set_target_properties(camsim_sim PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
 file(GLOB CAMSIM_CONFIG_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/config/*.cpp)
 set_source_files_properties(${CAMSIM_CONFIG_SOURCES} config.cpp PROPERTIES UNITY_GROUP config)
-target_include_directories(camsim_sim PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
-# Sensor presets given by a relative path are also looked up in the shipped configs/.
-target_compile_definitions(camsim_sim PRIVATE CAMSIM_CONFIG_DIR="${CMAKE_SOURCE_DIR}/configs")
+target_include_directories(camsim_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}> $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}>)
+# Sensor presets given by a relative path are also looked up in the shipped configs/, then in
+# the installed copy (cmake/install.cmake).
+include(GNUInstallDirs)
+target_compile_definitions(camsim_sim PRIVATE CAMSIM_CONFIG_DIR="${CMAKE_SOURCE_DIR}/configs"
+                           CAMSIM_INSTALLED_CONFIG_DIR="${CMAKE_INSTALL_FULL_DATADIR}/camsim/configs")
 target_link_libraries(camsim_sim
   PUBLIC camsim_render camsim_sensor nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp fmt::fmt spdlog::spdlog TBB::tbb OpenEXR::OpenEXR TIFF::TIFF ZLIB::ZLIB opencv_core opencv_imgcodecs opencv_imgproc)

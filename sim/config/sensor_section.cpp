@@ -47,11 +47,14 @@ std::string findPreset(const CNode& c, const std::string& file, const Context& c
   fs::path p(file);
   if (p.is_relative()) {
     const fs::path local = fs::path(ctx.baseDir) / p;
-    const fs::path shipped = fs::path(CAMSIM_CONFIG_DIR) / p;
+    // The source tree's configs/, then the installed copy (an installed camsim whose source
+    // tree is gone).
+    const fs::path shipped = fs::path(CAMSIM_CONFIG_DIR) / p, installed = fs::path(CAMSIM_INSTALLED_CONFIG_DIR) / p;
     if (there(local)) p = local;
     else if (there(shipped)) p = shipped;
-    else c.fail(fmt::format("cannot open sensor preset '{}' (looked in '{}' and '{}')", file,
-                            ctx.baseDir, CAMSIM_CONFIG_DIR));
+    else if (there(installed)) p = installed;
+    else c.fail(fmt::format("cannot open sensor preset '{}' (looked in '{}', '{}' and '{}')", file,
+                            ctx.baseDir, CAMSIM_CONFIG_DIR, CAMSIM_INSTALLED_CONFIG_DIR));
   } else if (!there(p)) {
     c.fail(fmt::format("cannot open sensor preset '{}'", file));
   }

@@ -58,7 +58,10 @@ const char* sampleAdaptively(const TileRenderer& renderer, const std::vector<Til
   auto pass = [&](Accumulator& into, int begin, int end, uint32_t stream) {
     arena.execute([&] {
       tbb::parallel_for(tbb::blocked_range<size_t>(0, tiles.size(), 1), [&](const auto& r) {
-        for (size_t i = r.begin(); i != r.end(); ++i) renderer.renderPass(tiles[i], begin, end, into, counts[i], stream);
+        for (size_t i = r.begin(); i != r.end(); ++i) {
+          checkInterrupt(settings);
+          renderer.renderPass(tiles[i], begin, end, into, counts[i], stream);
+        }
       });
     });
   };

@@ -72,9 +72,13 @@ IrradianceImage renderIrradiance(const FrameJob& job, int threads, const TilePro
     acc.resolve(img);
     img.spp.assign(img.pixels(), 0);
     for (size_t p = 0; p < img.pixels(); ++p) img.spp[p] = static_cast<uint32_t>(acc.welford[p].n);
-    forEachTile(tiles.size(), threads, [&](size_t i) { renderer.aovs(tiles[i], aov[i]); });
+    forEachTile(tiles.size(), threads, [&](size_t i) {
+      checkInterrupt(s);
+      renderer.aovs(tiles[i], aov[i]);
+    });
   } else {
     forEachTile(tiles.size(), threads, [&](size_t i) {
+      checkInterrupt(s);
       renderer.renderPass(tiles[i], 0, s.spp, acc, counts[i]);
       renderer.aovs(tiles[i], aov[i]);
       if (progress) progress(1, static_cast<uint64_t>(tiles[i].pixels()) * s.spp);

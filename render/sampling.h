@@ -1,7 +1,9 @@
 // The render stage's settings and statistics: how a frame is sampled and what the render cost.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 
 #include "scene/integrator.h"
@@ -20,7 +22,20 @@ struct SamplingSettings {
   double targetRelativeError = 0.0;
   int maxSpp = 1024;
   double maxSeconds = 0.0;
+  /// When set and true, the render stops at its next tile by throwing RenderInterrupted (an
+  /// embedding's Ctrl-C: the Python module sets it from the interpreter's signal check).
+  const std::atomic<bool>* interrupt = nullptr;
 };
+
+/// \brief Thrown out of a render whose SamplingSettings::interrupt was set.
+class RenderInterrupted : public std::runtime_error {
+ public:
+  RenderInterrupted() : std::runtime_error("the render was interrupted") {}
+};
+/// Throws RenderInterrupted when the settings' interrupt flag is set.
+inline void checkInterrupt(const SamplingSettings& s) {
+  if (s.interrupt && s.interrupt->load(std::memory_order_relaxed)) throw RenderInterrupted();
+}
 
 /// \brief What a render cost and how accurate it is.
 struct RenderStats {

@@ -85,6 +85,22 @@ json libcameraControls(const SensorDesc& d, const ColourRendering& cr) {
           {"SensorTemperature", d.temperature_C}};
 }
 
+// The first keys of metadata.json: the version and the config's source.
+json metadataHeader(const Config& cfg) { return {{"camsim_version", CAMSIM_VERSION}, {"config_source", cfg.source}}; }
+
+// The sensor's part of metadata.json: the sensor, its colour rendering, libcamera's view of it.
+void addSensorMetadata(json& meta, const Config& cfg, const Sensor& sensor, uint64_t frameSeed, const RawFrame& raw,
+                       const ColourRendering& cr) {
+  json& sm = meta["sensor"] = sensorMetadata(sensor, frameSeed, raw);
+  sm["white_balance_gains"] = cr.whiteBalance;
+  sm["colour_matrix_camera_to_srgb"] = cr.cameraToSrgb;
+  meta["libcamera_controls"] = libcameraControls(cfg.sensor, cr);
+  // libcamera's properties of this frame: its pattern as seen from its first pixel.
+  meta["libcamera_properties"] = {
+      {"ColorFilterArrangement", cam::properties::colorFilterArrangementOf(sensor.frameCfa())},
+      {"ColorFilterArrangement_name", cfaName(sensor.frameCfa())}};
+}
+
 // The sensor stage on band irradiance E: raw.png, preview.png, electrons.exr, metadata.
 void runSensorStage(const Config& cfg, const IrradianceImage& image, const WavelengthGrid& grid, int threads,
                     OutputDir& out, StageClock& clock, json& meta, json& outputs,
@@ -132,24 +148,43 @@ void runSensorStage(const Config& cfg, const IrradianceImage& image, const Wavel
     });
     outputs.push_back("electrons.exr");
   }
-  json& sm = meta["sensor"] = sensorMetadata(*sensor, frameSeed, raw);
-  sm["white_balance_gains"] = cr.whiteBalance;
-  sm["colour_matrix_camera_to_srgb"] = cr.cameraToSrgb;
+  addSensorMetadata(meta, cfg, *sensor, frameSeed, raw, cr);
   if (!dngMeta.is_null()) meta["dng"] = dngMeta;
-  meta["libcamera_controls"] = libcameraControls(cfg.sensor, cr);
-  // libcamera's properties of this frame: its pattern as seen from its first pixel.
-  meta["libcamera_properties"] = {
-      {"ColorFilterArrangement", cam::properties::colorFilterArrangementOf(sensor->frameCfa())},
-      {"ColorFilterArrangement_name", cfaName(sensor->frameCfa())}};
+}
+
+// What a rendered frame says about itself: the config, camera, grid, sampling, cost, error, ids.
+void addRenderMetadata(json& meta, const Config& cfg, const FrameJob& job, const RenderedFrame& frame, int threads) {
+  const Camera& camera = *job.camera;
+  const WavelengthGrid& grid = job.grid();
+  meta["resolved_config"] = *cfg.resolved;
+  meta["intrinsics"] = intrinsicsMetadata(camera);
+  meta["pose"] = poseMetadata(camera);
+  meta["camera"] = cameraMetadata(camera);
+  meta["wavelength_grid"] = wavelengthGridMetadata(
+      grid, cfg.render.bands ? "render.bands" : (grid.bands() == 1 ? "every spectrum is flat" : "the scene has non-flat spectra"));
+  addSpectralReach(meta["wavelength_grid"], cfg, grid);
+  meta["sampling"] = samplingMetadata(job, frame, threads);
+  meta["sampling"]["max_bounces_source"] = cfg.render.maxBounces < 0 ? "auto" : "render.max_bounces";
+  meta["rays"] = raysMetadata(frame.stats);
+  if (job.diffraction)
+    meta["diffraction"] = {
+        {"kernel_radius_px", frame.diffractionRadius_px},
+        {"kernel_energy_min", frame.diffractionKernelEnergy},
+        {"kernel_energy_means", "the least fraction of the PSF's energy a band's kernel held; the rest falls beyond it "
+                                "(off the sensor, or beyond 10x the radius of 99 % of the Airy energy)"},
+        {"roi_margin_px", {frame.diffractionMarginX_px, frame.diffractionMarginY_px}},
+        {"roi_margin_means", "columns and rows rendered left of and above a region of interest so that light from "
+                             "outside it diffracts in, as in a full frame (cropped off)"}};
+  meta["error"] = errorMetadata(job, frame.stats);
+  meta["irradiance"] = irradianceMetadata(frame.image, photopicWeights(grid));
+  meta["ids"] = idsMetadata(*job.scene);
 }
 
 }  // namespace
 
 RunSummary runRender(const Config& cfg, const RunOptions& opts) {
   const auto t0 = std::chrono::steady_clock::now();
-  json meta;
-  meta["camsim_version"] = CAMSIM_VERSION;
-  meta["config_source"] = cfg.source;
+  json meta = metadataHeader(cfg);
   json& stages = meta["stages"] = json::array();
   StageClock clock(stages);
   clock.add("config", opts.configSeconds);
@@ -186,28 +221,7 @@ RunSummary runRender(const Config& cfg, const RunOptions& opts) {
   outputs.push_back("metadata.json");
 
   // Each stage describes itself.
-  meta["resolved_config"] = *cfg.resolved;
-  meta["intrinsics"] = intrinsicsMetadata(camera);
-  meta["pose"] = poseMetadata(camera);
-  meta["camera"] = cameraMetadata(camera);
-  meta["wavelength_grid"] = wavelengthGridMetadata(
-      grid, cfg.render.bands ? "render.bands" : (grid.bands() == 1 ? "every spectrum is flat" : "the scene has non-flat spectra"));
-  addSpectralReach(meta["wavelength_grid"], cfg, grid);
-  meta["sampling"] = samplingMetadata(job, frame, opts.threads);
-  meta["sampling"]["max_bounces_source"] = cfg.render.maxBounces < 0 ? "auto" : "render.max_bounces";
-  meta["rays"] = raysMetadata(stats);
-  if (job.diffraction)
-    meta["diffraction"] = {
-        {"kernel_radius_px", frame.diffractionRadius_px},
-        {"kernel_energy_min", frame.diffractionKernelEnergy},
-        {"kernel_energy_means", "the least fraction of the PSF's energy a band's kernel held; the rest falls beyond it "
-                                "(off the sensor, or beyond 10x the radius of 99 % of the Airy energy)"},
-        {"roi_margin_px", {frame.diffractionMarginX_px, frame.diffractionMarginY_px}},
-        {"roi_margin_means", "columns and rows rendered left of and above a region of interest so that light from "
-                             "outside it diffracts in, as in a full frame (cropped off)"}};
-  meta["error"] = errorMetadata(job, stats);
-  meta["irradiance"] = irradianceMetadata(img, photopic);
-  meta["ids"] = idsMetadata(*job.scene);
+  addRenderMetadata(meta, cfg, job, frame, opts.threads);
   meta["outputs"] = outputs;
 
   finishRun(meta, clock, out, opts, t0);
@@ -303,9 +317,7 @@ IrradianceInput readIrradianceInput(const Config& cfg, const std::string& exrPat
 
 RunSummary runExpose(const Config& cfg, const std::string& exrPath, const RunOptions& opts) {
   const auto t0 = std::chrono::steady_clock::now();
-  json meta;
-  meta["camsim_version"] = CAMSIM_VERSION;
-  meta["config_source"] = cfg.source;
+  json meta = metadataHeader(cfg);
   meta["irradiance_source"] = exrPath;
   json& stages = meta["stages"] = json::array();
   StageClock clock(stages);
@@ -334,6 +346,80 @@ RunSummary runExpose(const Config& cfg, const std::string& exrPath, const RunOpt
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   s.outDir = out.dir();
   return s;
+}
+
+namespace {
+
+// The sensor stage in memory: the raw frame, the expected electrons, the preview, metadata.
+void exposeInto(InMemoryFrame& f, const Config& cfg, std::shared_ptr<const Sensor> sensor, int threads, json& meta) {
+  const uint64_t frameSeed = frameSeedOf(cfg);
+  if (!sensor) sensor = std::make_shared<const Sensor>(cfg.sensor, cfg.pixels, f.grid);
+  ExposedFrame exposed = exposeFrame(*sensor, f.image, frameSeed, threads, true);
+  const ColourRendering cr = colourRendering(*sensor, f.grid);
+  f.previewBgr = rawPreviewBgr(exposed.raw, *sensor, cr);
+  addSensorMetadata(meta, cfg, *sensor, frameSeed, exposed.raw, cr);
+  f.raw = std::move(exposed.raw);
+  f.electrons = std::move(exposed.electrons);
+  f.sensorRan = true;
+}
+
+}  // namespace
+
+InMemoryFrame renderInMemory(const Config& cfg, int threads, const std::atomic<bool>* interrupt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  json meta = metadataHeader(cfg);
+  json& stages = meta["stages"] = json::array();
+  StageClock clock(stages);
+  std::shared_ptr<const Sensor> budgetSensor;
+  FrameJob job = makeFrameJob(cfg, &clock, &budgetSensor);
+  job.sampling.interrupt = interrupt;
+  RenderedFrame frame = renderFrame(job, threads);
+  clock.add(frame.stages);
+  addRenderMetadata(meta, cfg, job, frame, threads);
+  InMemoryFrame f;
+  f.grid = job.grid();
+  f.summary.width = frame.image.width;
+  f.summary.height = frame.image.height;
+  f.summary.bands = frame.image.bands;
+  f.summary.spp = job.sampling.spp;
+  f.summary.rays = frame.stats.rays.total() + frame.stats.aovRays;
+  f.summary.meanRelativeStdError = frame.stats.meanRelativeStdError;
+  f.image = std::move(frame.image);
+  if (cfg.sensorEnabled) {
+    clock.run("sensor", [&] { exposeInto(f, cfg, std::move(budgetSensor), threads, meta); });
+  } else {
+    clock.run("preview", [&] { f.previewBgr = previewBgr(f.image, f.grid); });
+  }
+  meta["outputs"] = json::array();
+  f.summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  meta["wall_seconds"] = f.summary.seconds;
+  requireFiniteJson(meta, "metadata");
+  f.metadataJson = meta.dump(-1, ' ', false, json::error_handler_t::replace);
+  return f;
+}
+
+InMemoryFrame exposeInMemory(const Config& cfg, IrradianceImage image, const WavelengthGrid& grid, int threads) {
+  const auto t0 = std::chrono::steady_clock::now();
+  json meta = metadataHeader(cfg);
+  meta["irradiance_source"] = "memory";
+  meta["stages"] = json::array();
+  InMemoryFrame f;
+  f.grid = grid;
+  f.image = std::move(image);
+  exposeInto(f, cfg, nullptr, threads, meta);
+  meta["resolved_config"] = *cfg.resolved;
+  std::vector<double> lo, hi;
+  for (int b = 0; b < grid.bands(); ++b) lo.push_back(grid.lower_nm(b)), hi.push_back(grid.upper_nm(b));
+  meta["wavelength_grid"] = {{"bands", grid.bands()}, {"lower_nm", lo}, {"upper_nm", hi}, {"reason", "given with the irradiance"}};
+  meta["outputs"] = json::array();
+  f.summary.width = f.image.width;
+  f.summary.height = f.image.height;
+  f.summary.bands = f.image.bands;
+  f.summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  meta["wall_seconds"] = f.summary.seconds;
+  requireFiniteJson(meta, "metadata");
+  f.metadataJson = meta.dump(-1, ' ', false, json::error_handler_t::replace);
+  return f;
 }
 
 }  // namespace camsim

@@ -2,12 +2,15 @@
 // per-stage timings in metadata.json.
 #pragma once
 
+#include <atomic>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "core/irradiance_image.h"
 #include "core/spectrum.h"
+#include "sensor/sensor.h"
 #include "sim/config.h"
 
 namespace camsim {
@@ -41,6 +44,24 @@ struct IrradianceInput {
 };
 /// Reads and validates `exrPath`; every problem is a ConfigError naming the file.
 IrradianceInput readIrradianceInput(const Config& cfg, const std::string& exrPath);
+
+/// \brief A frame rendered (and exposed) in memory: what `camsim render` writes, as arrays, for
+/// an embedding (the Python module). Nothing is written to disk.
+struct InMemoryFrame {
+  IrradianceImage image;  ///< the bands and the AOVs
+  WavelengthGrid grid;
+  bool sensorRan = false;
+  RawFrame raw;                      ///< the raw frame (when the sensor ran)
+  std::vector<float> electrons;      ///< expected electrons per pixel before noise (when the sensor ran)
+  std::vector<uint8_t> previewBgr;   ///< preview.png's pixels, H×W×3, B G R
+  std::string metadataJson;          ///< metadata.json's content (its `outputs` empty)
+  RunSummary summary;
+};
+/// Renders `cfg` as runRender does, into memory. `interrupt`, when set and true, stops the
+/// render at its next tile with RenderInterrupted (render/sampling.h).
+InMemoryFrame renderInMemory(const Config& cfg, int threads, const std::atomic<bool>* interrupt = nullptr);
+/// Exposes an irradiance image on `grid` with the config's sensor and seeds, as runExpose does.
+InMemoryFrame exposeInMemory(const Config& cfg, IrradianceImage image, const WavelengthGrid& grid, int threads);
 
 /// Runs only the sensor stage on a saved irradiance.exr (the irradiance seam): the config's
 /// sensor section and seeds apply; its size and bands must match the EXR.

@@ -26,7 +26,7 @@ uint8_t encodeSrgb(double v) {
 
 }  // namespace
 
-void writePreviewPng(const std::string& path, const IrradianceImage& img, const WavelengthGrid& grid) {
+std::vector<uint8_t> previewBgr(const IrradianceImage& img, const WavelengthGrid& grid) {
   const int nb = img.bands;
   const size_t n = img.pixels();
   std::vector<double> xb(nb), yb(nb), zb(nb);
@@ -81,7 +81,13 @@ void writePreviewPng(const std::string& path, const IrradianceImage& img, const 
       cv::Vec3b& o = out.at<cv::Vec3b>(y, x);
       for (int k = 0; k < 3; ++k) o[2 - k] = encodeSrgb(rgb[p * 3 + k] * s);
     }
-  if (!cv::imwrite(path, out)) throw RunError("cannot write '" + path + "'");
+  return std::vector<uint8_t>(out.datastart, out.dataend);
+}
+
+void writePreviewPng(const std::string& path, const IrradianceImage& img, const WavelengthGrid& grid) {
+  std::vector<uint8_t> bgr = previewBgr(img, grid);
+  const cv::Mat m(img.height, img.width, CV_8UC3, bgr.data());
+  if (!cv::imwrite(path, m)) throw RunError("cannot write '" + path + "'");
 }
 
 }  // namespace camsim

@@ -161,7 +161,7 @@ int demosaicCode(Cfa c) {
 }
 }  // namespace
 
-void writeRawPreview(const std::string& path, const RawFrame& raw, const Sensor& sensor, const ColourRendering& cr) {
+std::vector<uint8_t> rawPreviewBgr(const RawFrame& raw, const Sensor& sensor, const ColourRendering& cr) {
   const double black = sensor.desc().blackLevel_DN;
   const double range = std::max(1.0, std::ldexp(1.0, raw.bits) - 1.0 - black);
   cv::Mat lin(raw.height, raw.width, CV_32FC1);
@@ -193,7 +193,13 @@ void writeRawPreview(const std::string& path, const RawFrame& raw, const Sensor&
         }
       }
   }
-  if (!cv::imwrite(path, out)) throw RunError("cannot write '" + path + "'");
+  return std::vector<uint8_t>(out.datastart, out.dataend);
+}
+
+void writeRawPreview(const std::string& path, const RawFrame& raw, const Sensor& sensor, const ColourRendering& cr) {
+  std::vector<uint8_t> bgr = rawPreviewBgr(raw, sensor, cr);
+  const cv::Mat m(raw.height, raw.width, CV_8UC3, bgr.data());
+  if (!cv::imwrite(path, m)) throw RunError("cannot write '" + path + "'");
 }
 
 }  // namespace camsim

@@ -3,7 +3,9 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "core/spectrum.h"
 #include "sensor/sensor.h"
@@ -34,5 +36,7 @@ ColourRendering colourRendering(const Sensor& sensor, const WavelengthGrid& grid
 /// demosaic (bilinear, OpenCV), white balance, colour matrix, sRGB transfer; grey for mono.
 void writeRawPreview(const std::string& path, const RawFrame& raw, const Sensor& sensor,
                      const ColourRendering& cr);
+/// The same picture in memory: H×W×3 bytes, rows top to bottom, B G R (OpenCV's order).
+std::vector<uint8_t> rawPreviewBgr(const RawFrame& raw, const Sensor& sensor, const ColourRendering& cr);
 
 }  // namespace camsim

@@ -39,7 +39,13 @@ set(CAMSIM_RUNS_EXECUTABLES test_bad_input.cpp test_characterize.cpp test_cli.cp
     test_frame_interface.cpp test_sensor_pipeline.cpp test_sfr.cpp test_sweep.cpp)
 set_property(SOURCE ${CAMSIM_RUNS_EXECUTABLES} APPEND PROPERTY COMPILE_DEFINITIONS
   CAMSIM_EXE="$<TARGET_FILE:camsim>" CAMSIM_CAPTURE_EXE="$<TARGET_FILE:camsim_capture>")
+set_property(SOURCE test_frame_interface.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+  CAMSIM_SIMPLE_CAM_EXE="$<TARGET_FILE:camsim_simple_cam>")
+add_dependencies(camsim_tests camsim_simple_cam)
 if(CAMSIM_HAVE_LIBCAMERA)
+  set_property(SOURCE test_frame_interface.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+    CAMSIM_SIMPLE_CAM_LIBCAMERA_EXE="$<TARGET_FILE:camsim_simple_cam_libcamera>")
+  add_dependencies(camsim_tests camsim_simple_cam_libcamera)
   set_property(SOURCE test_frame_interface.cpp APPEND PROPERTY COMPILE_DEFINITIONS CAMSIM_HAVE_LIBCAMERA=1)
   set_property(SOURCE test_frame_interface.cpp APPEND PROPERTY INCLUDE_DIRECTORIES "${CAMSIM_LIBCAMERA_INCLUDES}")
 endif()

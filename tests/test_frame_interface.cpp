@@ -12,6 +12,12 @@
 #include <condition_variable>
 #include <deque>
 #include <thread>
+#include <cstring>
+#include <functional>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <span>
 
 #include <fmt/format.h>
 
@@ -33,15 +39,8 @@
 namespace camsim::cam {
 namespace {
 
-// A small, dim scene: 64×48 RGGB, far from saturation at 1–10 ms.
-const char* kScene = R"(
-render: {spp: 2}
-camera: {position_m: [0, -1.55, 0.55], look_at_m: [0, 0.1, 0.16], up: [0, 0, 1], focal_length_mm: 3.5, f_number: 2.8}
-sensor: {resolution_px: [64, 48], pixel_pitch_um: 34.5, cfa: RGGB, black_level_DN: 64, exposure_time_ms: 2}
-lights: [{type: environment, radiance_W_per_sr_m2: 0.01}]
-objects: [{shape: rectangle, size_m: [3, 3], material: m, transform: {rotate_deg: [90, 0, 0], translate_m: [0, 1, 0]}}]
-materials: {m: {type: lambert, albedo: 0.5}}
-)";
+// A small, dim scene: 64×48 RGGB, far from saturation at 1–10 ms (the one docs/frame-interface.md uses).
+const std::string kScene = test::slurp(CAMSIM_SOURCE_DIR "/configs/examples/frame_interface.yaml");
 
 std::shared_ptr<Camera> camera(const std::string& yaml = kScene) {
   return makeSimCamera("camsim:test", test::configFrom(yaml), 2);
@@ -121,7 +120,8 @@ TEST(FrameInterface, ConfigurationValidatesAndSaysWhatItAdjusted) {
   auto cam = camera();
   EXPECT_EQ(cam->acquire(), 0);
   EXPECT_EQ(cam->acquire(), -EBUSY);
-  EXPECT_EQ(cam->generateConfiguration({StreamRole::Viewfinder}), nullptr) << "raw streams only";
+  EXPECT_EQ(cam->generateConfiguration({StreamRole::Raw, StreamRole::Raw}), nullptr) << "one raw stream";
+  EXPECT_EQ(cam->generateConfiguration({StreamRole::Viewfinder, StreamRole::StillCapture}), nullptr) << "one processed";
   auto cfg = cam->generateConfiguration({StreamRole::Raw});
   ASSERT_TRUE(cfg);
   EXPECT_EQ(cfg->validate(), CameraConfiguration::Valid);
@@ -194,7 +194,7 @@ TEST(FrameInterface, RequestsCompleteInOrderWithIncreasingSequenceAndTimestamps)
     EXPECT_EQ(q->status(), Request::RequestComplete);
     const FrameBuffer* fb = q->findBuffer(r.stream);
     EXPECT_EQ(fb->metadata().status, FrameBuffer::Metadata::FrameSuccess);
-    EXPECT_EQ(fb->metadata().bytesused.at(0), r.stream->configuration().frameSize);
+    EXPECT_EQ(fb->metadata().planes().at(0).bytesused, r.stream->configuration().frameSize);
     EXPECT_EQ(static_cast<int64_t>(fb->metadata().timestamp), q->metadata().get(controls::SensorTimestamp).value());
     cookies.push_back(q->cookie());
     seq.push_back(fb->metadata().sequence);
@@ -462,6 +462,210 @@ TEST(FrameInterface, TheCaptureExampleRunsAndAutoExposureSettles) {
   EXPECT_NE(log.find("auto-exposure settled"), std::string::npos) << log;
   EXPECT_EQ(log.find("WARN"), std::string::npos) << "libcamera's warnings are silenced:\n" << log;
   for (int i = 0; i < 10; ++i) EXPECT_TRUE(std::filesystem::exists(d / "frames" / fmt::format("frame_{:03d}.png", i))) << i;
+}
+
+// One request with a buffer on each stream of these roles and formats, through frame 0; the
+// bytes each stream's buffer holds (its planes one after another) and the request's metadata.
+struct Captured {
+  std::vector<std::vector<uint8_t>> bytes;
+  std::vector<StreamConfiguration> streams;
+  ControlList metadata;
+};
+Captured captureFrames(const std::vector<std::pair<StreamRole, PixelFormat>>& want, int frames = 1,
+                       const std::function<void(ControlList&)>& controls = {}, std::vector<ControlList>* everyFrame = nullptr) {
+  Captured out;
+  auto cam = camera();
+  EXPECT_EQ(cam->acquire(), 0);
+  std::vector<StreamRole> roles;
+  for (const auto& w : want) roles.push_back(w.first);
+  auto cfg = cam->generateConfiguration(std::span<const StreamRole>(roles));
+  EXPECT_TRUE(cfg);
+  if (!cfg) return out;
+  for (size_t i = 0; i < want.size(); ++i)
+    if (want[i].second) cfg->at(i).pixelFormat = want[i].second;
+  EXPECT_EQ(cfg->validate(), CameraConfiguration::Valid);
+  EXPECT_EQ(cam->configure(cfg.get()), 0);
+  FrameBufferAllocator alloc(cam);
+  auto req = cam->createRequest();
+  for (size_t i = 0; i < cfg->size(); ++i) {
+    EXPECT_GT(alloc.allocate(cfg->at(i).stream()), 0);
+    EXPECT_EQ(req->addBuffer(cfg->at(i).stream(), alloc.buffers(cfg->at(i).stream())[0].get()), 0);
+  }
+  Completions done;
+  done.attach(*cam);
+  EXPECT_EQ(cam->start(), 0);
+  for (int f = 0; f < frames; ++f) {
+    if (f) req->reuse(Request::ReuseBuffers);
+    if (controls) controls(req->controls());
+    EXPECT_EQ(cam->queueRequest(req.get()), 0);
+    Request* r = done.next();
+    EXPECT_EQ(r, req.get());
+    if (everyFrame) everyFrame->push_back(r->metadata());
+  }
+  for (size_t i = 0; i < cfg->size(); ++i) {
+    const FrameBuffer* fb = req->findBuffer(cfg->at(i).stream());
+    const auto& planes = fb->planes();
+    const unsigned total = planes.back().offset + planes.back().length - planes[0].offset;
+    void* m = mmap(nullptr, planes[0].offset + total, PROT_READ, MAP_SHARED, planes[0].fd.get(), 0);
+    EXPECT_NE(m, MAP_FAILED);
+    const uint8_t* p = static_cast<const uint8_t*>(m) + planes[0].offset;
+    out.bytes.emplace_back(p, p + total);
+    munmap(m, planes[0].offset + total);
+    unsigned used = 0;
+    for (const auto& mp : fb->metadata().planes()) used += mp.bytesused;
+    EXPECT_EQ(used, cfg->at(i).frameSize);
+    out.streams.push_back(cfg->at(i));
+  }
+  out.metadata = req->metadata();
+  cam->stop();
+  alloc.free(cfg->at(0).stream());
+  cam->release();
+  return out;
+}
+
+TEST(FrameInterface, ProcessedStreamsAreThePreviewInLibcamerasFormats) {
+  // Frame 0 at the config's exposure and gain is the render's own frame (same seeds), so a
+  // processed stream must be preview.png's pixels byte for byte (the preview ISP: demosaic,
+  // white balance, QE-derived colour matrix, sRGB), and the raw stream raw.png's DN. The YUV
+  // formats are OpenCV's BT.601 I420 of the same picture; libcamera's strides and plane sizes.
+  const auto d = test::tempDir("fi", "isp");
+  RunOptions opts;
+  opts.outDir = (d / "out").string();
+  opts.threads = 2;
+  runRender(test::configFrom(kScene), opts);
+  const cv::Mat preview = cv::imread((d / "out" / "preview.png").string());
+  const cv::Mat rawPng = cv::imread((d / "out" / "raw.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(preview.cols, 64);
+  const std::vector<uint8_t> bgr(preview.datastart, preview.dataend);
+
+  const Captured both = captureFrames({{StreamRole::Raw, {}}, {StreamRole::Viewfinder, {}}});
+  ASSERT_EQ(both.bytes.size(), 2u);
+  EXPECT_EQ(both.streams[1].pixelFormat, formats::RGB888);
+  EXPECT_EQ(both.streams[1].stride, 64u * 3);
+  EXPECT_EQ(both.bytes[1], bgr) << "RGB888 is B, G, R in memory: preview.png's bytes";
+  std::vector<uint16_t> dn(64 * 48);
+  std::memcpy(dn.data(), both.bytes[0].data(), dn.size() * 2);  // SRGGB12: little-endian words
+  EXPECT_EQ(0, std::memcmp(dn.data(), rawPng.data, dn.size() * 2));
+
+  const Captured rgb = captureFrames({{StreamRole::StillCapture, formats::BGR888}});
+  for (size_t p = 0; p < 64 * 48; ++p)
+    ASSERT_TRUE(rgb.bytes[0][3 * p] == bgr[3 * p + 2] && rgb.bytes[0][3 * p + 2] == bgr[3 * p]) << "BGR888 is R, G, B";
+
+  cv::Mat i420;
+  cv::cvtColor(preview, i420, cv::COLOR_BGR2YUV_I420);
+  const std::vector<uint8_t> yuv(i420.datastart, i420.dataend);
+  const Captured planar = captureFrames({{StreamRole::VideoRecording, formats::YUV420}});
+  EXPECT_EQ(planar.streams[0].frameSize, 64u * 48 * 3 / 2);
+  EXPECT_EQ(planar.bytes[0], yuv);
+  const Captured nv12 = captureFrames({{StreamRole::VideoRecording, {}}});
+  EXPECT_EQ(nv12.streams[0].pixelFormat, formats::NV12);
+  ASSERT_EQ(nv12.bytes[0].size(), yuv.size());
+  const size_t n = 64 * 48;
+  EXPECT_TRUE(std::equal(yuv.begin(), yuv.begin() + n, nv12.bytes[0].begin()));
+  for (size_t k = 0; k < n / 4; ++k)
+    ASSERT_TRUE(nv12.bytes[0][n + 2 * k] == yuv[n + k] && nv12.bytes[0][n + 2 * k + 1] == yuv[n + n / 4 + k]) << k;
+}
+
+TEST(FrameInterface, WithAeOffTheManualExposureHoldsAndWithAeOnTheSignalReachesItsTarget) {
+  // AE off (the default, as a libcamera app sets it for manual control): every frame reports
+  // the ExposureTime the application set. AE on: the mean signal above black settles on 18 %
+  // of the range (the scene is linear in exposure: 31.7 DN/ms, so within 1 %).
+  std::vector<ControlList> md;
+  captureFrames({{StreamRole::Raw, {}}}, 4, [](ControlList& c) {
+    c.set(controls::AeEnable, false);
+    c.set(controls::ExposureTime, 3000);
+  }, &md);
+  for (const ControlList& m : md) {
+    EXPECT_EQ(m.get(controls::ExposureTime), 3000);
+    EXPECT_EQ(m.get(controls::AeEnable), false);
+  }
+  md.clear();
+  const Captured ae = captureFrames({{StreamRole::Raw, {}}}, 6, [](ControlList& c) { c.set(controls::AeEnable, true); }, &md);
+  std::vector<uint16_t> dn(64 * 48);
+  std::memcpy(dn.data(), ae.bytes[0].data(), dn.size() * 2);
+  const double fraction = meanAboveBlack(dn, 64.0) / (4095.0 - 64.0);
+  EXPECT_NEAR(fraction, 0.18, 0.18 * 0.01) << "exposure " << *md.back().get(controls::ExposureTime) << " us";
+  EXPECT_GT(*md.back().get(controls::ExposureTime), 10000);  // from 2 ms
+  EXPECT_EQ(md.back().get(controls::AeEnable), true);
+}
+
+TEST(FrameInterface, AwbGivesGreyWorldGainsAndManualColourGainsHold) {
+  // AWB on: ColourGains are the grey world of the raw frame (G/R, G/B of the mean signal above
+  // black per CFA colour, computed here from the raw stream), and the processed frame uses them.
+  const Captured awb = captureFrames({{StreamRole::Raw, {}}, {StreamRole::Viewfinder, {}}}, 1,
+                                     [](ControlList& c) { c.set(controls::AwbEnable, true); });
+  std::vector<uint16_t> dn(64 * 48);
+  std::memcpy(dn.data(), awb.bytes[0].data(), dn.size() * 2);
+  double sum[3] = {0, 0, 0}, n[3] = {0, 0, 0};
+  for (int y = 0; y < 48; ++y)
+    for (int x = 0; x < 64; ++x) {
+      const int c = (y % 2 == 0 && x % 2 == 0) ? 0 : (y % 2 == 1 && x % 2 == 1) ? 2 : 1;  // RGGB
+      sum[c] += std::max(0.0, dn[y * 64 + x] - 64.0);
+      ++n[c];
+    }
+  const auto gains = awb.metadata.get(controls::ColourGains);
+  ASSERT_TRUE(gains);
+  EXPECT_NEAR((*gains)[0], (sum[1] / n[1]) / (sum[0] / n[0]), 1e-5);
+  EXPECT_NEAR((*gains)[1], (sum[1] / n[1]) / (sum[2] / n[2]), 1e-5);
+  // Manual gains hold, and change the processed frame (not the raw one).
+  const Captured manual = captureFrames({{StreamRole::Raw, {}}, {StreamRole::Viewfinder, {}}}, 1, [](ControlList& c) {
+    c.set(controls::AwbEnable, false);
+    c.set(controls::ColourGains, {2.0f, 1.0f});
+  });
+  EXPECT_EQ(manual.metadata.get(controls::ColourGains), (std::vector<float>{2.0f, 1.0f}));
+  EXPECT_EQ(manual.bytes[0], awb.bytes[0]);
+  EXPECT_NE(manual.bytes[1], awb.bytes[1]);
+}
+
+TEST(FrameInterface, SignalsConnectObjectsAndTheirMethodsAsLibcamerasDo) {
+  struct Listener {
+    int calls = 0, last = 0;
+    void onValue(int v) { ++calls, last = v; }
+  } a, b;
+  Signal<int> s;
+  s.connect(&a, &Listener::onValue);
+  s.connect(&b, &Listener::onValue);
+  int lambdaCalls = 0;
+  s.connect([&](int) { ++lambdaCalls; });
+  s.emit(7);
+  EXPECT_EQ(a.calls, 1);
+  EXPECT_EQ(a.last, 7);
+  EXPECT_EQ(b.calls, 1);
+  s.disconnect(&a);
+  s.emit(8);
+  EXPECT_EQ(a.calls, 1);
+  EXPECT_EQ(b.last, 8);
+  EXPECT_EQ(lambdaCalls, 2);
+}
+
+TEST(FrameInterface, ASimpleCamStyleAppRunsOnCamsimAndBuildsAgainstLibcamera) {
+  // examples/simple_cam.cpp: a processed RGB888 viewfinder at 640×480, AeEnable off with
+  // ExposureTime and AnalogueGain set, AWB on, requestCompleted connected to a member function,
+  // requests reused for 8 frames, on the first camera (the built-in scene's). The same source
+  // built against libcamera runs and finds no camera on this machine.
+  const auto d = test::tempDir("fi", "simple_cam");
+  const std::string cmd = "CAMSIM_CAMERAS= " + std::string(CAMSIM_SIMPLE_CAM_EXE) + " " + (d / "f.ppm").string() + " > " +
+                          (d / "log").string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  const std::string log = test::slurp(d / "log");
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << log;
+  EXPECT_NE(log.find("default viewfinder configuration is: 640x480-RGB888 stride 1920 frameSize 921600"), std::string::npos) << log;
+  for (int seq = 0; seq < 8; ++seq)
+    EXPECT_NE(log.find(fmt::format(" seq: {} ", seq)), std::string::npos) << log;
+  size_t manual = 0;
+  for (size_t at = 0; (at = log.find("ExposureTime: 4000 ", at)) != std::string::npos; ++at) ++manual;
+  EXPECT_EQ(manual, 8u) << "AE off: the manual exposure holds\n" << log;
+  const cv::Mat ppm = cv::imread((d / "f.ppm").string());
+  EXPECT_EQ(ppm.cols, 640);
+  EXPECT_EQ(ppm.rows, 480);
+#ifdef CAMSIM_HAVE_LIBCAMERA
+  const std::string lc = std::string(CAMSIM_SIMPLE_CAM_LIBCAMERA_EXE) + " " + (d / "g.ppm").string() + " > " +
+                         (d / "lc.log").string() + " 2>&1";
+  const int ls = std::system(lc.c_str());
+  const std::string lclog = test::slurp(d / "lc.log");
+  EXPECT_TRUE(WIFEXITED(ls)) << lclog;  // no crash: libcamera found no camera on this machine
+  EXPECT_NE(lclog.find("No cameras were identified on the system."), std::string::npos) << lclog;
+#endif
 }
 
 }  // namespace camsim::cam

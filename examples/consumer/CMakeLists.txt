@@ -12,5 +12,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs)
 
 add_executable(capture ../capture.cpp)
 target_link_libraries(capture PRIVATE camsim::camsim CLI11::CLI11 fmt::fmt opencv_core opencv_imgcodecs)
+add_executable(simple_cam ../simple_cam.cpp)
+target_link_libraries(simple_cam PRIVATE camsim::camsim)
 add_executable(render_frame ../render_frame.cpp)
 target_link_libraries(render_frame PRIVATE camsim::camsim opencv_core opencv_imgcodecs)

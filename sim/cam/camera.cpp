@@ -4,6 +4,7 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <sstream>
@@ -21,9 +22,14 @@ std::string StreamConfiguration::toString() const {
 }
 
 FrameBuffer::~FrameBuffer() {
-  if (owned_)
-    for (const Plane& p : planes_)
-      if (p.fd >= 0) ::close(p.fd);
+  if (!owned_) return;
+  // Planes of one buffer share its descriptor: close each once.
+  std::vector<int> closed;
+  for (const Plane& p : planes_)
+    if (p.fd >= 0 && std::find(closed.begin(), closed.end(), p.fd.get()) == closed.end()) {
+      ::close(p.fd);
+      closed.push_back(p.fd);
+    }
 }
 
 int Request::addBuffer(const Stream* stream, FrameBuffer* buffer) {
@@ -161,7 +167,12 @@ int FrameBufferAllocator::allocate(Stream* stream) {
       ::close(fd);
       return -e;
     }
-    auto fb = std::make_unique<FrameBuffer>(std::vector<FrameBuffer::Plane>{{fd, 0, sc.frameSize}}, i);
+    // A processed format's planes (Y, U, V) lie one after another in the one buffer.
+    std::vector<FrameBuffer::Plane> planes;
+    for (const PlaneLayout& pl : processedPlanes(sc.pixelFormat, sc.size.width, sc.size.height))
+      planes.push_back({fd, pl.offset, pl.length});
+    if (planes.empty()) planes.push_back({fd, 0, sc.frameSize});
+    auto fb = std::make_unique<FrameBuffer>(std::move(planes), i);
     fb->owned_ = true;
     list.push_back(std::move(fb));
   }

@@ -20,19 +20,31 @@
 
 namespace camsim::cam {
 
-/// \brief A minimal libcamera Signal: connect slots, emit to them in order.
+/// \brief A minimal libcamera Signal: connect slots (callables, free functions, or an object
+/// and its member function, as libcamera's connect(obj, &Class::method)), emit to them in order.
 template <typename... Args>
 class Signal {
  public:
   using Slot = std::function<void(Args...)>;
-  int connect(Slot s) {
-    std::lock_guard<std::mutex> lock(mu_);
-    slots_.emplace_back(++next_, std::move(s));
-    return next_;
+  int connect(Slot s) { return add(std::move(s), nullptr); }
+  template <typename T, typename R>
+  int connect(T* object, R (T::*method)(Args...)) {
+    return add([object, method](Args... a) { (object->*method)(a...); }, object);
   }
+  /// Every slot (0), or the slot that connect() returned.
   void disconnect(int handle = 0) {
     std::lock_guard<std::mutex> lock(mu_);
     std::erase_if(slots_, [&](const auto& p) { return handle == 0 || p.first == handle; });
+  }
+  /// The slots connected with this object, as libcamera's disconnect(object).
+  template <typename T>
+  void disconnect(T* object) {
+    std::lock_guard<std::mutex> lock(mu_);
+    std::erase_if(objects_, [&](const auto& p) {
+      if (p.second != static_cast<const void*>(object)) return false;
+      std::erase_if(slots_, [&](const auto& s) { return s.first == p.first; });
+      return true;
+    });
   }
   void emit(Args... args) {
     std::vector<Slot> copy;
@@ -44,8 +56,15 @@ class Signal {
   }
 
  private:
+  int add(Slot s, const void* object) {
+    std::lock_guard<std::mutex> lock(mu_);
+    slots_.emplace_back(++next_, std::move(s));
+    if (object) objects_.emplace_back(next_, object);
+    return next_;
+  }
   std::mutex mu_;
   std::vector<std::pair<int, Slot>> slots_;
+  std::vector<std::pair<int, const void*>> objects_;  ///< slots that belong to an object
   int next_ = 0;
 };
 
@@ -100,16 +119,29 @@ class CameraConfiguration {
 /// \brief A buffer of one or more planes backed by file descriptors (memfd), as libcamera's.
 class FrameBuffer {
  public:
+  /// A file descriptor as libcamera's SharedFD shows it (get()); also an int.
+  struct Fd {
+    int value = -1;
+    Fd() = default;
+    Fd(int v) : value(v) {}  // NOLINT: an int is a descriptor
+    int get() const { return value; }
+    operator int() const { return value; }  // NOLINT
+  };
   struct Plane {
-    int fd = -1;
+    Fd fd;
     unsigned offset = 0, length = 0;
   };
   struct Metadata {
     enum Status { FrameSuccess, FrameError, FrameCancelled };
+    struct Plane {
+      unsigned bytesused = 0;
+    };
     Status status = FrameSuccess;
     unsigned sequence = 0;
     uint64_t timestamp = 0;  ///< ns
-    std::vector<unsigned> bytesused;  ///< per plane
+    std::vector<Plane> planes_;
+    /// Bytes written per plane, as libcamera's FrameMetadata::planes().
+    const std::vector<Plane>& planes() const { return planes_; }
   };
   explicit FrameBuffer(std::vector<Plane> planes, uint64_t cookie = 0) : planes_(std::move(planes)), cookie_(cookie) {}
   ~FrameBuffer();

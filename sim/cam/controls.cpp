@@ -23,6 +23,8 @@ const Control<std::vector<int32_t>> SensorBlackLevels{{10, "SensorBlackLevels", 
 const Control<float> Lux{{11, "Lux", ControlType::Float, 0}};
 const Control<int32_t> ColourTemperature{{12, "ColourTemperature", ControlType::Int32, 0}};
 const Control<float> SensorTemperature{{13, "SensorTemperature", ControlType::Float, 0}};
+const Control<bool> AeEnable{{14, "AeEnable", ControlType::Bool, 0}};
+const Control<bool> AwbEnable{{15, "AwbEnable", ControlType::Bool, 0}};
 }  // namespace controls
 
 namespace properties {
@@ -48,7 +50,7 @@ const std::vector<const ControlId*>& allControlIds() {
   static const std::vector<const ControlId*> all = {
       &ExposureTime, &ExposureTimeMode, &AnalogueGain, &AnalogueGainMode, &DigitalGain, &ColourGains,
       &FrameDurationLimits, &FrameDuration, &SensorTimestamp, &SensorBlackLevels, &Lux, &ColourTemperature,
-      &SensorTemperature, &properties::Model, &properties::PixelArraySize, &properties::UnitCellSize,
+      &SensorTemperature, &AeEnable, &AwbEnable, &properties::Model, &properties::PixelArraySize, &properties::UnitCellSize,
       &properties::ColorFilterArrangement};
   return all;
 }

@@ -55,6 +55,8 @@ extern const Control<std::vector<int32_t>> SensorBlackLevels;   ///< 4 values (C
 extern const Control<float> Lux;
 extern const Control<int32_t> ColourTemperature;                ///< K
 extern const Control<float> SensorTemperature;                  ///< °C
+extern const Control<bool> AeEnable;   ///< auto-exposure on processed and raw frames (off: the manual exposure holds)
+extern const Control<bool> AwbEnable;  ///< auto white balance (grey world) in the preview ISP
 }  // namespace controls
 
 namespace properties {
@@ -93,9 +95,15 @@ class ControlList {
   /// Bound to a camera's controls: values are checked against their ControlInfo on set().
   explicit ControlList(const ControlInfoMap& info) : info_(&info) {}
 
+  /// libcamera's set(control, value): the value converts to the control's type (10000 for
+  /// an int32 control, 2.0 for a float one).
+  template <typename T, typename V>
+  void set(const Control<T>& c, const V& v) {
+    setValue(c, ControlValue(T(v)));
+  }
   template <typename T>
-  void set(const Control<T>& c, const T& v) {
-    setValue(c, ControlValue(v));
+  void set(const Control<T>& c, std::initializer_list<typename T::value_type> v) {
+    setValue(c, ControlValue(T(v)));
   }
   template <typename T>
   std::optional<T> get(const Control<T>& c) const {

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cstring>
 #include <map>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace camsim::cam {
 
@@ -48,7 +50,65 @@ const std::vector<PixelFormatInfo>& table() {
 
 }  // namespace
 
+namespace {
+const std::vector<std::pair<PixelFormat, const char*>>& processedTable() {
+  static const std::vector<std::pair<PixelFormat, const char*>> t = {
+      {formats::RGB888, "RGB888"}, {formats::BGR888, "BGR888"}, {formats::NV12, "NV12"}, {formats::YUV420, "YUV420"}};
+  return t;
+}
+}  // namespace
+
+bool isProcessedFormat(PixelFormat f) {
+  for (const auto& [pf, name] : processedTable())
+    if (pf == f) return true;
+  return false;
+}
+
+const std::vector<PixelFormat>& processedFormats() {
+  static const std::vector<PixelFormat> v = [] {
+    std::vector<PixelFormat> r;
+    for (const auto& [pf, name] : processedTable()) r.push_back(pf);
+    return r;
+  }();
+  return v;
+}
+
+std::vector<PlaneLayout> processedPlanes(PixelFormat f, unsigned w, unsigned h) {
+  if (f == formats::RGB888 || f == formats::BGR888) return {{0, 3 * w * h, 3 * w}};
+  if (f == formats::NV12) return {{0, w * h, w}, {w * h, w * (h / 2), w}};
+  if (f == formats::YUV420) return {{0, w * h, w}, {w * h, (w / 2) * (h / 2), w / 2}, {w * h + (w / 2) * (h / 2), (w / 2) * (h / 2), w / 2}};
+  return {};
+}
+
+void packProcessed(const uint8_t* bgr, unsigned w, unsigned h, PixelFormat f, const std::vector<PlaneLayout>& planes,
+                   uint8_t* dst) {
+  const size_t n = static_cast<size_t>(w) * h;
+  if (f == formats::RGB888) {
+    std::memcpy(dst + planes[0].offset, bgr, 3 * n);
+  } else if (f == formats::BGR888) {
+    uint8_t* o = dst + planes[0].offset;
+    for (size_t p = 0; p < n; ++p) o[3 * p] = bgr[3 * p + 2], o[3 * p + 1] = bgr[3 * p + 1], o[3 * p + 2] = bgr[3 * p];
+  } else {
+    const cv::Mat in(static_cast<int>(h), static_cast<int>(w), CV_8UC3, const_cast<uint8_t*>(bgr));
+    cv::Mat i420;  // h·3/2 rows of w: Y, then U (w/2 × h/2), then V
+    cv::cvtColor(in, i420, cv::COLOR_BGR2YUV_I420);
+    const uint8_t* y = i420.data;
+    const uint8_t* u = y + n;
+    const uint8_t* v = u + n / 4;
+    std::memcpy(dst + planes[0].offset, y, n);
+    if (f == formats::YUV420) {
+      std::memcpy(dst + planes[1].offset, u, n / 4);
+      std::memcpy(dst + planes[2].offset, v, n / 4);
+    } else {
+      uint8_t* uv = dst + planes[1].offset;
+      for (size_t k = 0; k < n / 4; ++k) uv[2 * k] = u[k], uv[2 * k + 1] = v[k];
+    }
+  }
+}
+
 std::string PixelFormat::toString() const {
+  for (const auto& [pf, name] : processedTable())
+    if (pf == *this) return name;
   const PixelFormatInfo& i = formatInfo(*this);
   if (i.isValid()) return i.name;
   if (!isValid()) return "<INVALID>";
@@ -61,6 +121,8 @@ std::string PixelFormat::toString() const {
 }
 
 PixelFormat PixelFormat::fromString(const std::string& name) {
+  for (const auto& [pf, n] : processedTable())
+    if (name == n) return pf;
   for (const auto& i : table())
     if (i.name == name) return i.format;
   return {};

@@ -74,6 +74,13 @@ constexpr PixelFormat SRGGB12_CSI2P{fourcc('R', 'G', '1', '2'), kCsi2Packed};
 constexpr PixelFormat SGRBG12_CSI2P{fourcc('B', 'A', '1', '2'), kCsi2Packed};
 constexpr PixelFormat SGBRG12_CSI2P{fourcc('G', 'B', '1', '2'), kCsi2Packed};
 constexpr PixelFormat SBGGR12_CSI2P{fourcc('B', 'G', '1', '2'), kCsi2Packed};
+// Processed (the preview ISP's output): DRM's byte orders, so RGB888 is B, G, R in memory
+// (OpenCV's BGR) and BGR888 is R, G, B; NV12 is Y then interleaved U, V at half resolution;
+// YUV420 is Y, U, V planes (I420).
+constexpr PixelFormat RGB888{fourcc('R', 'G', '2', '4')};
+constexpr PixelFormat BGR888{fourcc('B', 'G', '2', '4')};
+constexpr PixelFormat NV12{fourcc('N', 'V', '1', '2')};
+constexpr PixelFormat YUV420{fourcc('Y', 'U', '1', '2')};
 }  // namespace formats
 
 /// \brief What libcamera's PixelFormatInfo says of a raw format (single plane).
@@ -95,6 +102,22 @@ const PixelFormatInfo& formatInfo(PixelFormat f);
 const std::vector<PixelFormat>& rawFormats();
 /// The raw format with this CFA order (0–3, or 5 for mono), bit depth and packing; invalid if none.
 PixelFormat rawFormat(int cfaOrder, int bits, bool packed);
+
+/// \brief One plane of a processed frame: where it starts in the buffer, its bytes, its stride.
+struct PlaneLayout {
+  unsigned offset = 0, length = 0, stride = 0;
+};
+/// Whether `f` is one of the processed formats (RGB888, BGR888, NV12, YUV420).
+bool isProcessedFormat(PixelFormat f);
+const std::vector<PixelFormat>& processedFormats();
+/// libcamera's planes of a processed frame of width × height (even sizes for the YUV formats):
+/// RGB888/BGR888 one plane of stride 3w; NV12 Y (stride w) and UV (stride w, h/2 rows); YUV420
+/// Y (stride w), U and V (stride w/2, h/2 rows), one after another in one buffer.
+std::vector<PlaneLayout> processedPlanes(PixelFormat f, unsigned width, unsigned height);
+/// \brief Writes an 8-bit B, G, R image (3·width bytes a row) in processed format `f` into the
+/// planes of `dst`; the YUV formats are OpenCV's BT.601 conversion (cv::COLOR_BGR2YUV_I420).
+void packProcessed(const uint8_t* bgr, unsigned width, unsigned height, PixelFormat f, const std::vector<PlaneLayout>& planes,
+                   uint8_t* dst);
 
 /// \brief Writes a frame of DN (`bits` significant bits each, row-major) into `dst` in format
 /// `f` with `stride` bytes per row: the DN are shifted to the format's bit depth (up or down),

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <deque>
+#include <optional>
 #include <thread>
 
 #include "core/cie_tables.h"
@@ -64,6 +65,8 @@ class SimCamera : public Camera {
     info_[&DigitalGain] = {1.0f, 16.0f, 1.0f};
     info_[&ColourGains] = {0.0f, 32.0f, std::vector<float>{1.0f, 1.0f}};
     info_[&FrameDurationLimits] = {int64_t{1000}, int64_t{20000000}, std::vector<int64_t>{33333, 10000100}};
+    info_[&AeEnable] = {false, true, false};
+    info_[&AwbEnable] = {false, true, false};
     properties_.set(properties::Model, std::string("camsim ") + id_);
     properties_.set(properties::PixelArraySize, Size{static_cast<unsigned>(cfg_.pixels.width),
                                                      static_cast<unsigned>(cfg_.pixels.height)});
@@ -79,20 +82,41 @@ class SimCamera : public Camera {
   const ControlInfoMap& controls() const override { return info_; }
   const ControlList& properties() const override { return properties_; }
 
+  // A raw stream and a processed one (the preview ISP's): at most one of each. Viewfinder and
+  // StillCapture default to RGB888 (B, G, R bytes), VideoRecording to NV12.
   std::unique_ptr<CameraConfiguration> generateConfiguration(std::span<const StreamRole> roles) override {
     auto c = std::make_unique<SimConfiguration>(*this);
+    int raw = 0, processed = 0;
     for (StreamRole r : roles) {
-      if (r != StreamRole::Raw) return nullptr;  // raw streams only: there is no ISP
       StreamConfiguration sc;
-      sc.pixelFormat = native_;
+      if (r == StreamRole::Raw) {
+        ++raw;
+        sc.pixelFormat = native_;
+      } else {
+        ++processed;
+        sc.pixelFormat = r == StreamRole::VideoRecording && evenSize() ? formats::NV12 : formats::RGB888;
+      }
       sc.size = {static_cast<unsigned>(width_), static_cast<unsigned>(height_)};
       sc.bufferCount = kDefaultBuffers;
-      sc.stride = formatInfo(native_).stride(sc.size.width);
-      sc.frameSize = sc.stride * sc.size.height;
+      layout(sc);
       c->addConfiguration(sc);
     }
-    if (roles.size() > 1) return nullptr;  // one raw stream
+    if (raw > 1 || processed > 1) return nullptr;  // one raw and one processed stream at most
     return c;
+  }
+
+  bool evenSize() const { return width_ % 2 == 0 && height_ % 2 == 0; }
+  /// libcamera's stride (plane 0) and frame size (every plane) of the configuration's format.
+  static void layout(StreamConfiguration& sc) {
+    if (isProcessedFormat(sc.pixelFormat)) {
+      const std::vector<PlaneLayout> planes = processedPlanes(sc.pixelFormat, sc.size.width, sc.size.height);
+      sc.stride = planes[0].stride;
+      sc.frameSize = 0;
+      for (const PlaneLayout& p : planes) sc.frameSize += p.length;
+    } else {
+      sc.stride = formatInfo(sc.pixelFormat).stride(sc.size.width);
+      sc.frameSize = sc.stride * sc.size.height;
+    }
   }
 
   int width_ = 0, height_ = 0;
@@ -129,7 +153,7 @@ class SimCamera : public Camera {
       for (const auto& [stream, fb] : r->buffers()) {
         FrameBuffer::Metadata md;
         md.status = FrameBuffer::Metadata::FrameCancelled;
-        md.bytesused = {0};
+        md.planes_.assign(std::max<size_t>(1, fb->planes().size()), {0});
         completeBuffer(r, fb, md);
       }
       completeRequest(r, Request::RequestCancelled);
@@ -154,6 +178,41 @@ class SimCamera : public Camera {
     if (auto v = c.get(controls::DigitalGain)) digitalGain_ = *v;
     if (auto v = c.get(controls::ColourGains)) colourGains_ = *v;
     if (auto v = c.get(controls::FrameDurationLimits)) fdLimits_ = {std::min((*v)[0], (*v)[1]), std::max((*v)[0], (*v)[1])};
+    if (auto v = c.get(controls::AeEnable)) aeEnable_ = *v;
+    if (auto v = c.get(controls::AwbEnable)) awbEnable_ = *v;
+  }
+
+  // The white balance the ISP applies: grey world on this frame (AWB), the application's
+  // ColourGains, or the D65 balance of the QE curves; red and blue over green.
+  std::vector<float> whiteBalanceFor(const RawFrame& raw, const Sensor& sensor, const ColourRendering& cr) const {
+    if (awbEnable_ && sensor.desc().cfa != Cfa::Mono) {
+      double sum[3] = {0, 0, 0};
+      size_t n[3] = {0, 0, 0};
+      const double black = sensor.desc().blackLevel_DN;
+      for (int y = 0; y < raw.height; ++y)
+        for (int x = 0; x < raw.width; ++x) {
+          const int c = sensor.channelAt(x, y);
+          sum[c] += std::max(0.0, raw.dn[static_cast<size_t>(y) * raw.width + x] - black);
+          ++n[c];
+        }
+      const double m[3] = {sum[0] / std::max<size_t>(1, n[0]), sum[1] / std::max<size_t>(1, n[1]), sum[2] / std::max<size_t>(1, n[2])};
+      if (m[0] > 0 && m[2] > 0) return {static_cast<float>(m[1] / m[0]), static_cast<float>(m[1] / m[2])};
+    }
+    if (!colourGains_.empty()) return colourGains_;
+    return {static_cast<float>(cr.whiteBalance[0] / cr.whiteBalance[1]), static_cast<float>(cr.whiteBalance[2] / cr.whiteBalance[1])};
+  }
+
+  // Auto-exposure, frame to frame: the mean signal above black toward kAeTarget of the range
+  // (an 18 % grey card at full scale), by at most a factor of 8 a frame, within the frame limits.
+  void autoExpose(const RawFrame& raw, const SensorDesc& d) {
+    constexpr double kAeTarget = 0.18;
+    const double black = d.blackLevel_DN, range = std::ldexp(1.0, d.adcBits) - 1.0 - black;
+    double sum = 0.0;
+    for (uint16_t v : raw.dn) sum += std::max(0.0, v - black);
+    const double mean = range > 0 && !raw.dn.empty() ? sum / static_cast<double>(raw.dn.size()) / range : 0.0;
+    const double ratio = mean > 0 ? std::clamp(kAeTarget / mean, 0.125, 8.0) : 8.0;
+    const double next = std::clamp(exposure_us_ * ratio, 1.0, static_cast<double>(fdLimits_[1] - kReadoutOverhead_us));
+    exposure_us_ = static_cast<int32_t>(std::lround(next));
   }
 
   void ensureRendered() {
@@ -197,12 +256,20 @@ class SimCamera : public Camera {
     rendered_ = true;
   }
 
-  uint8_t* mapped(const FrameBuffer::Plane& p) {
+  // The buffer's first plane, mapped with every plane after it (a YUV frame's U and V).
+  uint8_t* mapped(const FrameBuffer& fb) {
+    const FrameBuffer::Plane& p = fb.planes()[0];
+    size_t extent = 0;
+    for (const auto& q : fb.planes()) extent = std::max<size_t>(extent, q.offset + q.length);
     auto it = maps_.find(p.fd);
-    if (it != maps_.end()) return static_cast<uint8_t*>(it->second.first);
-    void* m = ::mmap(nullptr, p.offset + p.length, PROT_READ | PROT_WRITE, MAP_SHARED, p.fd, 0);
+    if (it != maps_.end() && it->second.second >= extent) return static_cast<uint8_t*>(it->second.first) + p.offset;
+    if (it != maps_.end()) {
+      ::munmap(it->second.first, it->second.second);
+      maps_.erase(it);
+    }
+    void* m = ::mmap(nullptr, extent, PROT_READ | PROT_WRITE, MAP_SHARED, p.fd, 0);
     if (m == MAP_FAILED) return nullptr;
-    maps_[p.fd] = {m, p.offset + p.length};
+    maps_[p.fd] = {m, extent};
     return static_cast<uint8_t*>(m) + p.offset;
   }
 
@@ -222,7 +289,9 @@ class SimCamera : public Camera {
 
   void capture(Request* r) {
     ensureRendered();
+    const int32_t aeExposure = exposure_us_;
     apply(r->controls());
+    if (aeEnable_) exposure_us_ = aeExposure;  // AE owns the exposure; a request's ExposureTime waits for AE off
     // Frame timing: the frame lasts exposure + readout, within the limits; an exposure longer
     // than the longest frame allows is shortened, and the metadata says so.
     int64_t exposure = exposure_us_;
@@ -245,6 +314,8 @@ class SimCamera : public Camera {
     ControlList& md = mutableMetadata(r);
     md.set(controls::ExposureTime, static_cast<int32_t>(exposure));
     md.set(controls::ExposureTimeMode, int32_t{controls::ExposureTimeModeManual});
+    md.set(controls::AeEnable, aeEnable_);
+    md.set(controls::AwbEnable, awbEnable_);
     md.set(controls::AnalogueGain, gain_);
     md.set(controls::AnalogueGainMode, int32_t{controls::AnalogueGainModeManual});
     md.set(controls::DigitalGain, digitalGain_);
@@ -253,37 +324,47 @@ class SimCamera : public Camera {
     md.set(controls::SensorTimestamp, static_cast<int64_t>(ts));
     const int32_t black16 = static_cast<int32_t>(std::lround(d.blackLevel_DN * std::ldexp(1.0, 16 - d.adcBits)));
     md.set(controls::SensorBlackLevels, std::vector<int32_t>(4, black16));
-    if (!colourGains_.empty()) {
-      md.set(controls::ColourGains, colourGains_);  // set by the application (raw frames do not change)
-    } else if (d.cfa != Cfa::Mono) {
-      // The QE curves fix the white balance; exposure and gain scale every channel alike, so
-      // it is computed once.
-      if (whiteBalance_.empty()) {
-        const ColourRendering cr = colourRendering(sensor, job_.grid());
-        whiteBalance_ = {static_cast<float>(cr.whiteBalance[0] / cr.whiteBalance[1]),
-                         static_cast<float>(cr.whiteBalance[2] / cr.whiteBalance[1])};
-      }
-      md.set(controls::ColourGains, whiteBalance_);
+    // The colour rendering (white balance and matrix from the QE curves) is the same for every
+    // exposure and gain: computed once.
+    if (!colourRendering_) colourRendering_ = colourRendering(sensor, job_.grid());
+    ColourRendering cr = *colourRendering_;
+    const std::vector<float> gains = whiteBalanceFor(raw, sensor, cr);
+    if (d.cfa != Cfa::Mono) {
+      md.set(controls::ColourGains, gains);  // applied to processed streams; raw frames do not change
+      cr.whiteBalance = {gains[0], 1.0, gains[1]};
     }
     md.set(controls::Lux, lux_);
     if (colourTemperature_ > 0) md.set(controls::ColourTemperature, colourTemperature_);
     md.set(controls::SensorTemperature, static_cast<float>(d.temperature_C));
     sequenceOf(r) = seq;
+    std::vector<uint8_t> bgr;  // the ISP's output, made once for any processed stream
     for (const auto& [stream, fb] : r->buffers()) {
       FrameBuffer::Metadata bm;
       bm.sequence = seq;
       bm.timestamp = ts;
       const StreamConfiguration& sc = stream->configuration();
-      uint8_t* dst = fb->planes().empty() ? nullptr : mapped(fb->planes()[0]);
-      if (!dst || fb->planes()[0].length < sc.frameSize) {
+      const bool processed = isProcessedFormat(sc.pixelFormat);
+      // The buffer's first plane starts at its offset; the planes lie one after another.
+      uint8_t* dst = fb->planes().empty() ? nullptr : mapped(*fb);
+      unsigned have = 0;
+      for (const auto& p : fb->planes()) have += p.length;
+      if (!dst || have < sc.frameSize) {
         bm.status = FrameBuffer::Metadata::FrameError;
-        bm.bytesused = {0};
+        bm.planes_.assign(std::max<size_t>(1, fb->planes().size()), {0});
+      } else if (processed) {
+        if (bgr.empty()) bgr = rawPreviewBgr(raw, sensor, cr);
+        std::vector<PlaneLayout> planes = processedPlanes(sc.pixelFormat, sc.size.width, sc.size.height);
+        const unsigned base = planes[0].offset;
+        for (PlaneLayout& p : planes) p.offset -= base;
+        packProcessed(bgr.data(), sc.size.width, sc.size.height, sc.pixelFormat, planes, dst);
+        for (const PlaneLayout& p : planes) bm.planes_.push_back({p.length});
       } else {
         packFrame(raw.dn.data(), d.adcBits, sc.size.width, sc.size.height, sc.pixelFormat, sc.stride, dst);
-        bm.bytesused = {sc.frameSize};
+        bm.planes_ = {{sc.frameSize}};
       }
       completeBuffer(r, fb, bm);
     }
+    if (aeEnable_) autoExpose(raw, d);
     completeRequest(r, Request::RequestComplete);
   }
 
@@ -302,8 +383,9 @@ class SimCamera : public Camera {
   // Sensor state that controls change (persistent across frames).
   int32_t exposure_us_ = 1000;
   float gain_ = 1.0f, digitalGain_ = 1.0f;
-  std::vector<float> colourGains_;  ///< empty: report the D65 white balance from the QE curves
-  std::vector<float> whiteBalance_;  ///< that white balance, red and blue over green (once known)
+  std::vector<float> colourGains_;  ///< empty: the D65 white balance from the QE curves
+  std::optional<ColourRendering> colourRendering_;  ///< from the QE curves, once known
+  bool aeEnable_ = false, awbEnable_ = false;
   std::array<int64_t, 2> fdLimits_{33333, 10000100};
   uint32_t sequence_ = 0;
   uint64_t nextTimestamp_ = 0;
@@ -325,42 +407,62 @@ CameraConfiguration::Status SimConfiguration::validate() {
     return Invalid;
   }
   Status status = Valid;
-  if (config_.size() > 1) {
-    adjustments_.push_back(fmt::format("{} streams asked for; this camera has one raw stream", config_.size()));
-    config_.resize(1);
+  if (config_.size() > 2) {
+    adjustments_.push_back(fmt::format("{} streams asked for; this camera has one raw and one processed stream", config_.size()));
+    config_.resize(2);
     status = Adjusted;
   }
-  StreamConfiguration& sc = config_[0];
-  const PixelFormatInfo& asked = formatInfo(sc.pixelFormat);
-  if (!asked.isValid() || asked.cfaOrder != cam_.cfaOrder_) {
-    // The same depth and packing in the sensor's CFA order if there is one, else the native format.
-    PixelFormat f = asked.isValid() ? rawFormat(cam_.cfaOrder_, asked.bitsPerPixel, asked.packed) : PixelFormat{};
-    if (!f) f = cam_.native_;
-    adjustments_.push_back(fmt::format("pixelFormat {} is not supported by this sensor; adjusted to {}",
-                                       sc.pixelFormat.toString(), f.toString()));
-    sc.pixelFormat = f;
-    status = Adjusted;
+  bool haveRaw = false, haveProcessed = false;
+  for (size_t i = 0; i < config_.size(); ++i) {
+    StreamConfiguration& sc = config_[i];
+    const PixelFormatInfo& asked = formatInfo(sc.pixelFormat);
+    bool processed = isProcessedFormat(sc.pixelFormat);
+    if (processed) {
+      if ((sc.pixelFormat == formats::NV12 || sc.pixelFormat == formats::YUV420) && !cam_.evenSize()) {
+        adjustments_.push_back(fmt::format("pixelFormat {} needs an even frame size ({}x{}); adjusted to RGB888",
+                                           sc.pixelFormat.toString(), cam_.width_, cam_.height_));
+        sc.pixelFormat = formats::RGB888;
+        status = Adjusted;
+      }
+    } else if (!asked.isValid() || asked.cfaOrder != cam_.cfaOrder_) {
+      // The same depth and packing in the sensor's CFA order if there is one, else the native
+      // format (or, when a raw stream is taken already, the processed RGB888).
+      PixelFormat f = asked.isValid() ? rawFormat(cam_.cfaOrder_, asked.bitsPerPixel, asked.packed) : PixelFormat{};
+      if (!f) f = haveRaw ? formats::RGB888 : cam_.native_;
+      adjustments_.push_back(fmt::format("pixelFormat {} is not supported by this sensor; adjusted to {}",
+                                         sc.pixelFormat.toString(), f.toString()));
+      sc.pixelFormat = f;
+      processed = isProcessedFormat(f);
+      status = Adjusted;
+    }
+    if ((processed && haveProcessed) || (!processed && haveRaw)) {
+      adjustments_.push_back(fmt::format("stream {} is a second {} stream; this camera has one of each", i,
+                                         processed ? "processed" : "raw"));
+      config_.resize(i);
+      status = Adjusted;
+      break;
+    }
+    (processed ? haveProcessed : haveRaw) = true;
+    const Size full{static_cast<unsigned>(cam_.width_), static_cast<unsigned>(cam_.height_)};
+    if (!(sc.size == full)) {
+      adjustments_.push_back(fmt::format("size {} adjusted to the sensor's {} (no scaler)", sc.size.toString(), full.toString()));
+      sc.size = full;
+      status = Adjusted;
+    }
+    if (sc.bufferCount == 0 || sc.bufferCount > kMaxBuffers) {
+      const unsigned b = sc.bufferCount == 0 ? kDefaultBuffers : kMaxBuffers;
+      adjustments_.push_back(fmt::format("bufferCount {} adjusted to {} (1 to {})", sc.bufferCount, b, kMaxBuffers));
+      sc.bufferCount = b;
+      status = Adjusted;
+    }
+    const unsigned stride = sc.stride;
+    SimCamera::layout(sc);
+    if (stride != 0 && stride != sc.stride) {
+      adjustments_.push_back(fmt::format("stride {} adjusted to {} (libcamera's stride for {} at width {})", stride,
+                                         sc.stride, sc.pixelFormat.toString(), sc.size.width));
+      status = Adjusted;
+    }
   }
-  const Size full{static_cast<unsigned>(cam_.width_), static_cast<unsigned>(cam_.height_)};
-  if (!(sc.size == full)) {
-    adjustments_.push_back(fmt::format("size {} adjusted to the sensor's {} (no scaler)", sc.size.toString(), full.toString()));
-    sc.size = full;
-    status = Adjusted;
-  }
-  if (sc.bufferCount == 0 || sc.bufferCount > kMaxBuffers) {
-    const unsigned b = sc.bufferCount == 0 ? kDefaultBuffers : kMaxBuffers;
-    adjustments_.push_back(fmt::format("bufferCount {} adjusted to {} (1 to {})", sc.bufferCount, b, kMaxBuffers));
-    sc.bufferCount = b;
-    status = Adjusted;
-  }
-  const unsigned stride = formatInfo(sc.pixelFormat).stride(sc.size.width);
-  if (sc.stride != 0 && sc.stride != stride) {
-    adjustments_.push_back(fmt::format("stride {} adjusted to {} (libcamera's stride for {} at width {})", sc.stride,
-                                       stride, sc.pixelFormat.toString(), sc.size.width));
-    status = Adjusted;
-  }
-  sc.stride = stride;
-  sc.frameSize = stride * sc.size.height;
   return status;
 }
 

@@ -3,7 +3,7 @@
 # suite (python/tests) runs under ctest.
 set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 CONFIG REQUIRED)
-pybind11_add_module(camsim_python MODULE camsim_module.cpp)
+pybind11_add_module(camsim_python MODULE camsim_module.cpp frame_interface.cpp)
 set_target_properties(camsim_python PROPERTIES OUTPUT_NAME camsim LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
 target_link_libraries(camsim_python PRIVATE camsim_sim)
 # pybind11 hides the module's symbols; its headers warn under our -Wpedantic otherwise.

@@ -198,6 +198,8 @@ Result expose(py::array_t<float, py::array::c_style | py::array::forcecast> E, c
 
 }  // namespace
 
+void bindFrameInterface(py::module_& m);  // frame_interface.cpp
+
 PYBIND11_MODULE(camsim, m) {
   m.doc() = "camsim: a physically based camera and sensor simulator (render, optics, sensor) as numpy arrays";
   m.attr("__version__") = CAMSIM_VERSION;
@@ -286,6 +288,7 @@ PYBIND11_MODULE(camsim, m) {
                " px, " + std::to_string(r.frame->image.bands) + " bands" + (r.frame->sensorRan ? ", raw" : "") + ">";
       });
 
+  bindFrameInterface(m);
   m.def("render", &render, py::arg("config"), py::kw_only(), py::arg("threads") = 0, py::arg("seed") = py::none(),
         "Renders a config (scene → optics → sensor) in memory; the GIL is released while it runs and Ctrl-C "
         "stops it (KeyboardInterrupt). threads=0: every core. seed replaces render.seed.");

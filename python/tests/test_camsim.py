@@ -211,3 +211,34 @@ def test_example_exposure_sweep_is_linear_below_saturation(tmp_path):
     t, mean = np.array(rows)[:, 0], np.array(rows)[:, 1]
     low = mean < 1000
     np.testing.assert_allclose(mean[low] / t[low], (mean[low] / t[low]).mean(), rtol=0.01)
+
+
+def test_the_frame_interface_from_python_gives_the_renders_frames_and_follows_its_controls():
+    scene = os.path.join(SRC, "configs", "examples", "frame_interface.yaml")
+    cm = camsim.CameraManager([scene])
+    assert cm.cameras == ["camsim:" + scene]
+    r = camsim.render(camsim.Config.from_file(scene), threads=2)
+    with cm.get(cm.cameras[0]) as cam:
+        assert cam.controls["ExposureTime"][2] == 2000  # the config's 2 ms is the default
+        c = cam.configure([("raw", None), ("viewfinder", "BGR888")])
+        assert c["status"] == "valid"
+        assert [s["pixel_format"] for s in c["streams"]] == ["SRGGB12", "BGR888"]
+        cam.start()
+        # Frame 0 at the config's exposure: the render's raw frame and its preview (BGR888 holds R, G, B).
+        f = cam.capture()
+        assert f["sequence"] == 0 and f["status"] == "complete"
+        np.testing.assert_array_equal(f["streams"][0], r.raw)
+        np.testing.assert_array_equal(f["streams"][1], r.preview)
+        # Requests in flight complete in order; the mean signal above black follows exposure × gain
+        # (the sensor is linear here: the frame-interface scene is far from saturation).
+        for t, g in [(1000, 1.0), (2000, 1.0), (1000, 4.0)]:
+            cam.queue({"ExposureTime": t, "AnalogueGain": g, "AeEnable": False})
+        means = []
+        for k, (t, g) in enumerate([(1000, 1.0), (2000, 1.0), (1000, 4.0)]):
+            g_ = cam.wait()
+            assert g_["sequence"] == k + 1 and g_["metadata"]["ExposureTime"] == t
+            means.append(g_["streams"][0].mean() - 64.0)
+        assert abs(means[1] / means[0] - 2.0) < 0.02 and abs(means[2] / means[0] - 4.0) < 0.04, means
+        with pytest.raises(ValueError, match="unknown control 'Brightness'"):
+            cam.queue({"Brightness": 0.5})
+        cam.stop()

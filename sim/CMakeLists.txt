@@ -7,6 +7,7 @@ add_library(camsim_sim STATIC
   config/output_section.cpp
   config/reader.cpp
   config/render_section.cpp
+  config/rig_section.cpp
   config/sensor_section.cpp
   config/sweep_file.cpp
   config/values.cpp

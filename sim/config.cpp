@@ -167,6 +167,7 @@ Config parseRoot(const YAML::Node& root, Context& ctx) {
   if (st.noiseBudget && !cfg.sensorEnabled)
     st.noiseBudget->fail("a noise budget needs the sensor stage (sensor.enabled: true)");
   parseOutputSection(r.child("output"), out["output"], cfg.output);
+  if (const CNode rig = r.child("rig"); rig.present()) parseRigSection(rig, out["rig"], root, cfg, ctx);
   r.finish();
   for (size_t i = 0; i < ctx.overrides.size(); ++i)
     if (!ctx.used[i])

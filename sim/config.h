@@ -1,6 +1,7 @@
 // The typed, validated config: YAML (plus --set overrides) → structs in SI units.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <nlohmann/json_fwd.hpp>
 #include <map>
@@ -51,6 +52,16 @@ struct OutputDesc {
   bool dng = false;           ///< raw.dng: the raw frame as DNG 1.4 (when the sensor stage runs)
 };
 
+struct Config;
+/// \brief One camera of a multi-camera rig: its name (its output folder), its place in the rig
+/// frame (the camera section's pose: x right, y down, z forward) and its whole config (the
+/// camera and sensor sections with its own keys, its pose in the world).
+struct RigCamera {
+  std::string name;
+  std::array<double, 3> offset_m{0, 0, 0}, rotate_deg{0, 0, 0};
+  std::shared_ptr<const Config> config;
+};
+
 struct Config {
   std::string source;  ///< the config's file name, or "<built-in default>"
   RenderDesc render;
@@ -60,6 +71,8 @@ struct Config {
   bool sensorEnabled = true;  ///< run the sensor stage after the render
   SceneDesc scene;
   OutputDesc output;
+  /// A multi-camera rig (`rig:`); empty for one camera. The rig's cameras share the scene.
+  std::vector<RigCamera> rig;
   /// The config as resolved: every key with the value used, defaults included, in config units.
   std::shared_ptr<nlohmann::json> resolved;
   /// Every numeric key read (lists and material names generalised: "lights.N.radius_m") and the

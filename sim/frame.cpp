@@ -12,14 +12,18 @@ WavelengthGrid wavelengthGridOf(const Config& cfg) {
 
 namespace {
 
-FrameJob buildJob(const Config& cfg) {
+FrameJob buildJob(const Config& cfg, std::shared_ptr<const Scene> scene) {
   FrameJob job;
   const WavelengthGrid grid = wavelengthGridOf(cfg);
   // Scene build errors (unreadable meshes, textures) are user errors: nothing is written yet.
-  try {
-    job.scene = std::make_shared<const Scene>(cfg.scene, grid);
-  } catch (const std::runtime_error& e) {
-    throw ConfigError(fmt::format("{}: {}", cfg.source, e.what()));
+  if (scene) {
+    job.scene = std::move(scene);
+  } else {
+    try {
+      job.scene = std::make_shared<const Scene>(cfg.scene, grid);
+    } catch (const std::runtime_error& e) {
+      throw ConfigError(fmt::format("{}: {}", cfg.source, e.what()));
+    }
   }
   job.camera = std::make_shared<const Camera>(cfg.camera, cfg.pixels, grid);
   SamplingSettings& s = job.sampling;
@@ -37,8 +41,11 @@ FrameJob buildJob(const Config& cfg) {
 
 }  // namespace
 
-FrameJob makeFrameJob(const Config& cfg, StageClock* clock, std::shared_ptr<const Sensor>* budgetSensor) {
-  FrameJob job = clock ? clock->run("scene_build", [&] { return buildJob(cfg); }) : buildJob(cfg);
+FrameJob makeFrameJob(const Config& cfg, StageClock* clock, std::shared_ptr<const Sensor>* budgetSensor,
+                      std::shared_ptr<const Scene> scene) {
+  const bool shared = scene != nullptr;
+  FrameJob job = clock && !shared ? clock->run("scene_build", [&] { return buildJob(cfg, nullptr); })
+                                  : buildJob(cfg, std::move(scene));
   if (cfg.render.noiseBudget > 0.0) {
     // The budget needs the sensor before the render: its noise sets how long to sample.
     auto setup = [&] { return std::make_shared<const Sensor>(cfg.sensor, cfg.pixels, job.grid()); };

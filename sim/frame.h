@@ -21,8 +21,11 @@ WavelengthGrid wavelengthGridOf(const Config& cfg);
 /// textures are ConfigErrors), the camera over the pixel array, the sampling settings and the
 /// focal-plane optics. With render.noise_budget it also builds the sensor that will expose the
 /// frame (stage "sensor_setup"), whose noise sets the budget; `budgetSensor` receives it then.
+/// With `scene` (a rig's other cameras), the job shares that scene (and its BVH) instead of
+/// building one; its wavelength grid must be the config's.
 FrameJob makeFrameJob(const Config& cfg, StageClock* clock = nullptr,
-                      std::shared_ptr<const Sensor>* budgetSensor = nullptr);
+                      std::shared_ptr<const Sensor>* budgetSensor = nullptr,
+                      std::shared_ptr<const Scene> scene = nullptr);
 
 /// The temporal-noise seed of the config's frame: sensor.frame_seed, else render.seed.
 inline uint64_t frameSeedOf(const Config& cfg) { return cfg.sensor.frameSeed.value_or(cfg.render.seed); }

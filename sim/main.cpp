@@ -49,6 +49,14 @@ camsim::Config loadConfig(const CommonOptions& o, camsim::RunOptions& opts) {
   return cfg;
 }
 
+// The commands that take one camera refuse a rig rather than use its first camera silently.
+void requireOneCamera(const camsim::Config& cfg, const char* command) {
+  if (!cfg.rig.empty())
+    throw camsim::ConfigError(fmt::format("{}: rig: `camsim {}` takes one camera, and this config defines a rig of {}; "
+                                          "render the rig with `camsim render`, or remove `rig:`",
+                                          cfg.source, command, cfg.rig.size()));
+}
+
 void addCommonOptions(CLI::App* cmd, CommonOptions& o) {
   cmd->add_option("--out", o.outDir, "Output folder (written atomically)")->required();
   cmd->add_option("--set", o.sets, "Override a config key by dotted path: key.path=value (YAML value)")->take_all();
@@ -60,6 +68,7 @@ int runExposeCommand(const CommonOptions& o, const std::string& exr) {
   using namespace camsim;
   RunOptions opts;
   const Config cfg = loadConfig(o, opts);
+  requireOneCamera(cfg, "expose");
   const RunSummary s = runExpose(cfg, exr, opts);
   fmt::print("camsim: exposed {}x{} px from {} bands in {:.2f} s; wrote {}\n", s.width, s.height, s.bands,
              s.seconds, s.outDir);
@@ -70,6 +79,7 @@ int runConvergeCommand(const CommonOptions& o, const std::string& reference, dou
   using namespace camsim;
   RunOptions opts;
   const Config cfg = loadConfig(o, opts);
+  requireOneCamera(cfg, "converge");
   ConvergeOptions co;
   co.outDir = opts.outDir;
   co.threads = opts.threads;
@@ -139,6 +149,7 @@ int runCharacterizeCommand(const CommonOptions& o, camsim::CharacterizeOptions c
   using namespace camsim;
   RunOptions opts;
   const Config cfg = loadConfig(o, opts);
+  requireOneCamera(cfg, "characterize");
   co.outDir = opts.outDir;
   co.threads = opts.threads;
   co.seed = cfg.render.seed;
@@ -156,6 +167,7 @@ int runSfrCommand(const CommonOptions& o, camsim::SfrOptions so) {
   using namespace camsim;
   RunOptions opts;
   const Config cfg = loadConfig(o, opts);
+  requireOneCamera(cfg, "sfr");
   so.outDir = opts.outDir;
   so.threads = opts.threads;
   so.reload = [&o](const std::vector<Override>& extra) {
@@ -203,10 +215,12 @@ int runRenderCommand(const CommonOptions& o) {
   const RunSummary s = runRender(cfg, opts);
   const std::string spp = s.adaptiveMeanSpp > 0 ? fmt::format("adaptive, mean {:.1f} spp", s.adaptiveMeanSpp)
                                                 : fmt::format("{} spp", s.spp);
-  fmt::print("camsim: rendered {}x{} px, {} band{}, {} in {:.2f} s ({:.3g} rays); "
+  const std::string rig = cfg.rig.empty() ? std::string()
+                                           : fmt::format("a rig of {} cameras (the first: ", cfg.rig.size());
+  fmt::print("camsim: rendered {}{}x{} px, {} band{}, {}{} in {:.2f} s ({:.3g} rays); "
              "mean relative std. error {:.2g}; wrote {}\n",
-             s.width, s.height, s.bands, s.bands == 1 ? "" : "s", spp, s.seconds, static_cast<double>(s.rays),
-             s.meanRelativeStdError, s.outDir);
+             rig, s.width, s.height, s.bands, s.bands == 1 ? "" : "s", spp, rig.empty() ? "" : ")", s.seconds,
+             static_cast<double>(s.rays), s.meanRelativeStdError, s.outDir);
   return 0;
 }
 

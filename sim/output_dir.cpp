@@ -134,7 +134,14 @@ OutputDir::~OutputDir() {
 
 std::string OutputDir::stage(const std::string& name) {
   names_.push_back(name);
-  return (fs::path(staging_) / name).string();
+  const fs::path p = fs::path(staging_) / name;
+  // A name in a subfolder (a rig camera's "left/raw.png"): the subfolder is staged too.
+  if (name.find('/') != std::string::npos) {
+    std::error_code ec;
+    fs::create_directories(p.parent_path(), ec);
+    if (ec) throw OutputWriteError("cannot create '" + p.parent_path().string() + "': " + ec.message());
+  }
+  return p.string();
 }
 
 void OutputDir::commit() {

@@ -62,14 +62,19 @@ void addSpectralReach(json& g, const Config& cfg, const WavelengthGrid& grid) {
 }
 
 // Writes metadata.json (timed, with the run's wall time) and moves every output into place.
+// Writes metadata (finite numbers only) as indented JSON to `path`, named `name` in errors.
+void writeMetadataFile(const json& meta, const std::string& path, const std::string& name) {
+  requireFiniteJson(meta, name);
+  std::ofstream f(path);
+  f << meta.dump(2, ' ', false, json::error_handler_t::replace) << "\n";
+  if (!f) throw OutputWriteError("cannot write " + name);
+}
+
 void finishRun(json& meta, StageClock& clock, OutputDir& out, const RunOptions& opts,
                std::chrono::steady_clock::time_point t0) {
   clock.run("metadata", [&] {
     meta["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() + opts.configSeconds;
-    requireFiniteJson(meta, "metadata.json");
-    std::ofstream f(out.stage("metadata.json"));
-    f << meta.dump(2, ' ', false, json::error_handler_t::replace) << "\n";
-    if (!f) throw OutputWriteError("cannot write metadata.json");
+    writeMetadataFile(meta, out.stage("metadata.json"), "metadata.json");
   });
   commitOutputFolder(out, opts.outDir);
 }
@@ -104,7 +109,7 @@ void addSensorMetadata(json& meta, const Config& cfg, const Sensor& sensor, uint
 // The sensor stage on band irradiance E: raw.png, preview.png, electrons.exr, metadata.
 void runSensorStage(const Config& cfg, const IrradianceImage& image, const WavelengthGrid& grid, int threads,
                     OutputDir& out, StageClock& clock, json& meta, json& outputs,
-                    std::shared_ptr<const Sensor> sensor = nullptr) {
+                    std::shared_ptr<const Sensor> sensor = nullptr, const std::string& prefix = "") {
   const uint64_t frameSeed = frameSeedOf(cfg);
   if (!sensor)
     clock.run("sensor_setup", [&] { sensor = std::make_shared<const Sensor>(cfg.sensor, cfg.pixels, grid); });
@@ -114,23 +119,23 @@ void runSensorStage(const Config& cfg, const IrradianceImage& image, const Wavel
   const RawFrame& raw = exposed.raw;
   const std::vector<float>& meanE = exposed.electrons;
   if (cfg.output.rawPng) {
-    clock.run("write_raw", [&] { writeRawPng(out.stage("raw.png"), raw, *sensor); });
-    outputs.push_back("raw.png");
+    clock.run("write_raw", [&] { writeRawPng(out.stage(prefix + "raw.png"), raw, *sensor); });
+    outputs.push_back(prefix + "raw.png");
   }
   ColourRendering cr;
   if (cfg.output.previewPng) {
     clock.run("preview", [&] {
       cr = colourRendering(*sensor, grid);
-      writeRawPreview(out.stage("preview.png"), raw, *sensor, cr);
+      writeRawPreview(out.stage(prefix + "preview.png"), raw, *sensor, cr);
     });
-    outputs.push_back("preview.png");
+    outputs.push_back(prefix + "preview.png");
   }
   json dngMeta;
   if (cfg.output.dng) {
     clock.run("write_dng", [&] {
       if (!cfg.output.previewPng) cr = colourRendering(*sensor, grid);
       const DngDescription dd = dngDescription(*sensor, grid, cr);
-      writeDng(out.stage("raw.dng"), raw, dd);
+      writeDng(out.stage(prefix + "raw.dng"), raw, dd);
       dngMeta = {{"iso_saturation_speed", dd.isoSpeed},
                  {"as_shot_neutral", dd.asShotNeutral},
                  {"model", dd.model}};
@@ -139,14 +144,14 @@ void runSensorStage(const Config& cfg, const IrradianceImage& image, const Wavel
         dngMeta["calibration_illuminant_1"] = "D65";
       }
     });
-    outputs.push_back("raw.dng");
+    outputs.push_back(prefix + "raw.dng");
   }
   if (cfg.output.electronsExr) {
     clock.run("write_electrons", [&] {
-      writeScalarExr(out.stage("electrons.exr"), raw.width, raw.height, meanE, "electrons",
+      writeScalarExr(out.stage(prefix + "electrons.exr"), raw.width, raw.height, meanE, "electrons",
                      "expected electrons per pixel before noise (photo + dark), e-");
     });
-    outputs.push_back("electrons.exr");
+    outputs.push_back(prefix + "electrons.exr");
   }
   addSensorMetadata(meta, cfg, *sensor, frameSeed, raw, cr);
   if (!dngMeta.is_null()) meta["dng"] = dngMeta;
@@ -182,65 +187,152 @@ void addRenderMetadata(json& meta, const Config& cfg, const FrameJob& job, const
 
 }  // namespace
 
-RunSummary runRender(const Config& cfg, const RunOptions& opts) {
-  const auto t0 = std::chrono::steady_clock::now();
-  json meta = metadataHeader(cfg);
-  json& stages = meta["stages"] = json::array();
-  StageClock clock(stages);
-  clock.add("config", opts.configSeconds);
+namespace {
 
-  // The render job; with a noise budget also the sensor, before the render.
-  std::shared_ptr<const Sensor> budgetSensor;
-  const FrameJob job = makeFrameJob(cfg, &clock, &budgetSensor);
+// One camera's frame into `out` (file names after `prefix`): render, irradiance.exr, the sensor
+// stage, and its metadata (without `outputs`, which the caller completes).
+RenderedFrame renderCameraInto(const Config& cfg, const FrameJob& job, std::shared_ptr<const Sensor> budgetSensor,
+                               OutputDir& out, const std::string& prefix, const RunOptions& opts, json& meta,
+                               StageClock& clock, json& outputs, const std::string& label) {
   const WavelengthGrid& grid = job.grid();
-  const Camera& camera = *job.camera;
-  const SamplingSettings& rs = job.sampling;
-
-  std::unique_ptr<OutputDir> outPtr = openOutputFolder(opts.outDir);
-  OutputDir& out = *outPtr;
-  Progress progress("render", static_cast<uint64_t>(job.tileCount()), Progress::stderrIsTty());
-  const RenderedFrame frame = renderFrame(job, opts.threads, [&](uint64_t tiles, uint64_t samples) {
+  Progress progress(label, static_cast<uint64_t>(job.tileCount()), Progress::stderrIsTty());
+  RenderedFrame frame = renderFrame(job, opts.threads, [&](uint64_t tiles, uint64_t samples) {
     progress.advance(tiles, samples);
   });
   progress.finish();
   clock.add(frame.stages);
   const IrradianceImage& img = frame.image;
-  const RenderStats& stats = frame.stats;
-  const BandValues photopic = photopicWeights(grid);
-  json outputs = json::array();
   if (cfg.output.irradianceExr) {
-    clock.run("write_exr", [&] { writeIrradianceExr(out.stage("irradiance.exr"), img, grid, photopic, opts.threads, &camera); });
-    outputs.push_back("irradiance.exr");
+    clock.run("write_exr", [&] {
+      writeIrradianceExr(out.stage(prefix + "irradiance.exr"), img, grid, photopicWeights(grid), opts.threads, job.camera.get());
+    });
+    outputs.push_back(prefix + "irradiance.exr");
   }
   if (cfg.sensorEnabled) {
-    runSensorStage(cfg, img, grid, opts.threads, out, clock, meta, outputs, std::move(budgetSensor));
+    runSensorStage(cfg, img, grid, opts.threads, out, clock, meta, outputs, std::move(budgetSensor), prefix);
   } else if (cfg.output.previewPng) {
-    clock.run("preview", [&] { writePreviewPng(out.stage("preview.png"), img, grid); });
-    outputs.push_back("preview.png");
+    clock.run("preview", [&] { writePreviewPng(out.stage(prefix + "preview.png"), img, grid); });
+    outputs.push_back(prefix + "preview.png");
   }
-  outputs.push_back("metadata.json");
-
-  // Each stage describes itself.
   addRenderMetadata(meta, cfg, job, frame, opts.threads);
-  meta["outputs"] = outputs;
+  return frame;
+}
 
-  finishRun(meta, clock, out, opts, t0);
-
+RunSummary summaryOf(const FrameJob& job, const RenderedFrame& frame, std::chrono::steady_clock::time_point t0,
+                     const OutputDir& out) {
+  const IrradianceImage& img = frame.image;
   RunSummary s;
   s.width = img.width;
   s.height = img.height;
   s.bands = img.bands;
-  s.spp = rs.spp;
+  s.spp = job.sampling.spp;
   if (!img.spp.empty()) {
     double m = 0.0;
     for (uint32_t k : img.spp) m += k;
     s.adaptiveMeanSpp = m / img.spp.size();
   }
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  s.rays = stats.rays.total() + stats.aovRays;
-  s.meanRelativeStdError = stats.meanRelativeStdError;
+  s.rays = frame.stats.rays.total() + frame.stats.aovRays;
+  s.meanRelativeStdError = frame.stats.meanRelativeStdError;
   s.outDir = out.dir();
   return s;
+}
+
+// A rig: the scene built once, then each camera into its own folder, with the rig's metadata
+// (each camera's pose and the extrinsics between them) beside them.
+RunSummary runRigRender(const Config& cfg, const RunOptions& opts) {
+  const auto t0 = std::chrono::steady_clock::now();
+  json top = metadataHeader(cfg);
+  json& stages = top["stages"] = json::array();
+  StageClock clock(stages);
+  clock.add("config", opts.configSeconds);
+  std::unique_ptr<OutputDir> outPtr = openOutputFolder(opts.outDir);
+  OutputDir& out = *outPtr;
+  std::shared_ptr<const Sensor> budget0;
+  const FrameJob first = makeFrameJob(*cfg.rig[0].config, &clock, &budget0);
+  json outputs = json::array(), cameras = json::array();
+  RunSummary s;
+  std::vector<json> poses;
+  for (size_t i = 0; i < cfg.rig.size(); ++i) {
+    const RigCamera& rc = cfg.rig[i];
+    const Config& ci = *rc.config;
+    const auto tc = std::chrono::steady_clock::now();
+    json meta = metadataHeader(ci);
+    json& camStages = meta["stages"] = json::array();
+    StageClock camClock(camStages);
+    std::shared_ptr<const Sensor> budget = i == 0 ? budget0 : nullptr;
+    const FrameJob job = i == 0 ? first : makeFrameJob(ci, &camClock, &budget, first.scene);
+    const std::string prefix = rc.name + "/";
+    json camOutputs = json::array();
+    const RenderedFrame frame =
+        renderCameraInto(ci, job, budget, out, prefix, opts, meta, camClock, camOutputs, "render " + rc.name);
+    meta["rig_camera"] = {{"name", rc.name}, {"index", i}, {"offset_m", rc.offset_m}, {"rotate_deg", rc.rotate_deg}};
+    camOutputs.push_back(prefix + "metadata.json");
+    meta["outputs"] = camOutputs;
+    for (const auto& o : camOutputs) outputs.push_back(o);
+    writeMetadataFile(meta, out.stage(prefix + "metadata.json"), prefix + "metadata.json");
+    poses.push_back(meta["pose"]);
+    cameras.push_back({{"name", rc.name}, {"folder", rc.name}, {"pose", meta["pose"]}, {"intrinsics", meta["intrinsics"]}});
+    clock.add("camera " + rc.name, std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count());
+    if (i == 0) s = summaryOf(job, frame, t0, out);
+  }
+  // Extrinsics from the first camera to each: X_i = R·X_0 + t (OpenCV's stereoCalibrate R, T).
+  json extrinsics = json::array();
+  auto mat = [](const json& m) {
+    std::array<std::array<double, 3>, 3> r{};
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) r[a][b] = m[a][b].get<double>();
+    return r;
+  };
+  const auto R0 = mat(poses[0]["R_world_to_camera"]);
+  const std::array<double, 3> t0v = {poses[0]["t_world_to_camera_m"][0], poses[0]["t_world_to_camera_m"][1],
+                                     poses[0]["t_world_to_camera_m"][2]};
+  for (size_t i = 0; i < poses.size(); ++i) {
+    const auto Ri = mat(poses[i]["R_world_to_camera"]);
+    std::array<std::array<double, 3>, 3> R{};
+    std::array<double, 3> t{};
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b)
+        for (int k = 0; k < 3; ++k) R[a][b] += Ri[a][k] * R0[b][k];  // Ri · R0ᵀ
+      t[a] = poses[i]["t_world_to_camera_m"][a].get<double>();
+      for (int b = 0; b < 3; ++b) t[a] -= R[a][b] * t0v[b];
+    }
+    const double angle = std::acos(std::clamp((R[0][0] + R[1][1] + R[2][2] - 1.0) / 2.0, -1.0, 1.0)) * 180.0 / 3.14159265358979323846;
+    extrinsics.push_back({{"from", cfg.rig[0].name}, {"to", cfg.rig[i].name}, {"R", R}, {"t_m", t},
+                          {"baseline_m", std::sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2])}, {"rotation_deg", angle}});
+  }
+  top["rig"] = {{"cameras", cameras},
+                {"extrinsics", extrinsics},
+                {"convention", "X_to = R * X_from + t, camera frames as OpenCV's (x right, y down, z forward), metres; "
+                               "cv::stereoCalibrate's R and T from the first camera to each"}};
+  top["resolved_config"] = *cfg.resolved;
+  outputs.push_back("metadata.json");
+  top["outputs"] = outputs;
+  finishRun(top, clock, out, opts, t0);
+  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return s;
+}
+
+}  // namespace
+
+RunSummary runRender(const Config& cfg, const RunOptions& opts) {
+  if (!cfg.rig.empty()) return runRigRender(cfg, opts);
+  const auto t0 = std::chrono::steady_clock::now();
+  json meta = metadataHeader(cfg);
+  json& stages = meta["stages"] = json::array();
+  StageClock clock(stages);
+  clock.add("config", opts.configSeconds);
+  // The render job; with a noise budget also the sensor, before the render.
+  std::shared_ptr<const Sensor> budgetSensor;
+  const FrameJob job = makeFrameJob(cfg, &clock, &budgetSensor);
+  std::unique_ptr<OutputDir> outPtr = openOutputFolder(opts.outDir);
+  OutputDir& out = *outPtr;
+  json outputs = json::array();
+  const RenderedFrame frame = renderCameraInto(cfg, job, std::move(budgetSensor), out, "", opts, meta, clock, outputs, "render");
+  outputs.push_back("metadata.json");
+  meta["outputs"] = outputs;
+  finishRun(meta, clock, out, opts, t0);
+  return summaryOf(job, frame, t0, out);
 }
 
 IrradianceInput readIrradianceInput(const Config& cfg, const std::string& exrPath) {

@@ -55,7 +55,12 @@ Config pointConfig(const Sweep& sw, const Point& pt, uint64_t renderSeed) {
   for (const auto& [k, v] : pt.params) add(k, v);
   add("render.seed", std::to_string(renderSeed));
   add("sensor.frame_seed", std::to_string(pt.seed));
-  return parseConfig(sw.baseText, sw.baseName, sw.baseDir, ov);
+  Config cfg = parseConfig(sw.baseText, sw.baseName, sw.baseDir, ov);
+  if (!cfg.rig.empty())
+    throw ConfigError(fmt::format("{}: rig: a sweep takes one camera, and its config defines a rig of {} (sweeps over "
+                                  "rigs are not supported yet); render the rig with `camsim render`",
+                                  sw.baseName, cfg.rig.size()));
+  return cfg;
 }
 
 const char* channelName(Cfa cfa, int c) {

@@ -22,6 +22,7 @@ add_executable(camsim_tests
   test_poisson.cpp
   test_radiometry.cpp
   test_raw_files.cpp
+  test_rig.cpp
   test_scale.cpp
   test_sensor.cpp
   test_nir.cpp

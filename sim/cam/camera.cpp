@@ -212,7 +212,11 @@ int CameraManager::start() {
     try {
       Config cfg = s.configPath.empty() ? parseConfig(defaultConfigYaml(), "<built-in default.yaml>", ".", {})
                                         : loadConfigFile(s.configPath, {});
-      cameras_.push_back(makeSimCamera(s.id, std::move(cfg)));
+      // A rig's cameras are cameras of their own: "<id>:<name>".
+      if (cfg.rig.empty())
+        cameras_.push_back(makeSimCamera(s.id, std::move(cfg)));
+      else
+        for (const RigCamera& rc : cfg.rig) cameras_.push_back(makeSimCamera(s.id + ":" + rc.name, *rc.config));
     } catch (const ConfigError& e) {
       lastError_ = fmt::format("camera {}: {}", s.id, e.what());
       cameras_.clear();

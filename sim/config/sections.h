@@ -30,5 +30,9 @@ void parseLightsSection(const CNode& n, json& out, SceneDesc& scene);
 void parseCameraSection(const CNode& n, json& out, CameraDesc& c, ParseState& st);
 void parseSensorSection(const CNode& n, json& out, PixelArray& pixels, SensorDesc& sd, bool& enabled, ParseState& st);
 void parseOutputSection(const CNode& n, json& out, OutputDesc& o);
+/// The rig: each camera parsed as the whole config (`root`) with its camera and sensor keys.
+void parseRigSection(const CNode& n, json& out, const YAML::Node& root, Config& cfg, Context& ctx);
+/// The whole config (sim/config.cpp).
+Config parseRoot(const YAML::Node& root, Context& ctx);
 
 }  // namespace camsim::config

@@ -88,6 +88,22 @@ void overflowCases(std::vector<Case>& v) {
                "--set 'materials.m.albedo={tabulated: [[380, 0.5], [730, 0.5]]}'",
                2, {"materials.m.albedo.tabulated: the table covers 380–730 nm but the render's wavelength grid is 380–",
                    "render.wavelength_max_nm is auto", "give sensor.ir_cut"}});
+  // A rig camera's pose is its place in the rig frame; a key of its own camera map is named by
+  // its rig path; two cameras cannot share a name (their output folders).
+  v.push_back({"rig_camera_with_its_own_position", "overflow", {scene},
+               "render scene.yaml --out out --set 'rig=[{name: a}, {name: b, camera: {position_m: [0, 0, 1]}}]'", 2,
+               {"rig.1.camera.position_m: a rig camera's pose is its offset_m and rotate_deg in the rig frame"}});
+  v.push_back({"rig_camera_with_an_unknown_key", "overflow", {scene},
+               "render scene.yaml --out out --set 'rig=[{name: a, camera: {focal_length_cm: 3}}]'", 2,
+               {"rig.0.camera.focal_length_cm: unknown key"}});
+  v.push_back({"rig_cameras_with_one_name", "overflow", {scene},
+               "render scene.yaml --out out --set 'rig=[{name: a}, {name: a, offset_m: [0.1, 0, 0]}]'", 2,
+               {"rig.1.name: two rig cameras are named 'a'"}});
+  // Commands that take one camera refuse a rig rather than use its first camera.
+  v.push_back({"rig_given_to_sfr", "overflow", {scene}, "sfr scene.yaml --out out --set 'rig=[{name: a}]'", 2,
+               {"scene.yaml: rig: `camsim sfr` takes one camera"}});
+  v.push_back({"rig_given_to_characterize", "overflow", {scene},
+               "characterize scene.yaml --out out --set 'rig=[{name: a}]'", 2, {"rig: `camsim characterize` takes one camera"}});
 }
 
 }  // namespace camsim::hostile

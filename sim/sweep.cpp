@@ -55,12 +55,7 @@ Config pointConfig(const Sweep& sw, const Point& pt, uint64_t renderSeed) {
   for (const auto& [k, v] : pt.params) add(k, v);
   add("render.seed", std::to_string(renderSeed));
   add("sensor.frame_seed", std::to_string(pt.seed));
-  Config cfg = parseConfig(sw.baseText, sw.baseName, sw.baseDir, ov);
-  if (!cfg.rig.empty())
-    throw ConfigError(fmt::format("{}: rig: a sweep takes one camera, and its config defines a rig of {} (sweeps over "
-                                  "rigs are not supported yet); render the rig with `camsim render`",
-                                  sw.baseName, cfg.rig.size()));
-  return cfg;
+  return parseConfig(sw.baseText, sw.baseName, sw.baseDir, ov);
 }
 
 const char* channelName(Cfa cfa, int c) {
@@ -253,9 +248,18 @@ struct GroupWork {
   std::vector<size_t> pending;
 };
 
+// A point's cameras: its own, or its rig's (each with its folder name, "" for one camera).
+std::vector<std::pair<std::string, const Config*>> camerasOf(const Config& cfg) {
+  std::vector<std::pair<std::string, const Config*>> v;
+  if (cfg.rig.empty()) v.emplace_back("", &cfg);
+  for (const RigCamera& rc : cfg.rig) v.emplace_back(rc.name, rc.config.get());
+  return v;
+}
+
+// One render of a point's cameras (a rig's share the first one's scene).
 struct Rendered {
-  FrameJob job;
-  RenderedFrame frame;
+  std::vector<FrameJob> jobs;
+  std::vector<RenderedFrame> frames;
 };
 
 // One invocation's share of the points: validated, resumed, rendered once per group and
@@ -343,7 +347,7 @@ class SweepRun {
     const Config first = pointConfig(sw_, sw_.points[gw.pending.front()], renderSeed);
     std::shared_ptr<const Rendered> rd;
     if (first.render.noiseBudget == 0.0) rd = render(first, renderThreads);
-    saveRender(gw, rd, renderThreads);
+    saveRender(gw, rd, renderThreads, first);
     if (parallelPoints)
       parallel(gw.pending.size(), [&](size_t k) { runPoint(gw.pending[k], renderSeed, rd, pointThreads); });
     else
@@ -352,19 +356,25 @@ class SweepRun {
 
   std::shared_ptr<const Rendered> render(const Config& cfg, int threads) {
     auto r = std::make_shared<Rendered>();
-    r->job = makeFrameJob(cfg);
-    r->frame = renderFrame(r->job, threads);
+    for (const auto& [name, c] : camerasOf(cfg)) {
+      r->jobs.push_back(makeFrameJob(*c, nullptr, nullptr, r->jobs.empty() ? nullptr : r->jobs.front().scene));
+      r->frames.push_back(renderFrame(r->jobs.back(), threads));
+    }
     std::lock_guard<std::mutex> lock(mu_);
     ++rep_.renders;
     return r;
   }
 
   // The shared render's irradiance, once per render group, for `camsim expose` later.
-  void saveRender(const GroupWork& gw, const std::shared_ptr<const Rendered>& rd, int threads) {
+  void saveRender(const GroupWork& gw, const std::shared_ptr<const Rendered>& rd, int threads, const Config& cfg) {
     if (!sw_.irradianceExr || !rd) return;
     OutputDir rdir((outDir_ / "renders" / fmt::format("{:016x}", fnv1a(gw.key))).string());
-    writeIrradianceExr(rdir.stage("irradiance.exr"), rd->frame.image, rd->job.grid(), photopicWeights(rd->job.grid()),
-                       threads);
+    const auto cams = camerasOf(cfg);
+    for (size_t c = 0; c < rd->jobs.size(); ++c) {
+      const std::string prefix = cams[c].first.empty() ? "" : cams[c].first + "/";
+      writeIrradianceExr(rdir.stage(prefix + "irradiance.exr"), rd->frames[c].image, rd->jobs[c].grid(),
+                         photopicWeights(rd->jobs[c].grid()), threads);
+    }
     rdir.commit();
   }
 
@@ -373,29 +383,44 @@ class SweepRun {
     const Point& pt = sw_.points[i];
     const Config cfg = pointConfig(sw_, pt, renderSeed);
     std::shared_ptr<const Rendered> rd = shared ? shared : render(cfg, threads);
-    const auto t0 = std::chrono::steady_clock::now();
-    const Sensor sensor(cfg.sensor, cfg.pixels, rd->job.grid());
-    const ExposedFrame a = exposeFrame(sensor, rd->frame.image, pt.seed, threads, sw_.electronsExr);
-    const ExposedFrame b = exposeFrame(sensor, rd->frame.image, pt.seed + 1, threads);  // for temporal noise
-    const double exposeSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     json row = rowOf(sw_, pt);
-    row["channels"] = channelStats(sensor, a.raw, b.raw);
-    row["render_relative_std_error"] = rd->frame.stats.meanRelativeStdError;
+    OutputDir pdir((outDir_ / "points" / pt.id).string());
+    // Each camera (a rig's each in its own folder, its channels named "<camera>.<channel>"):
+    // two sensor passes on its render.
+    const auto cams = camerasOf(cfg);
+    json channels = json::object();
+    double exposeSeconds = 0.0, renderSeconds = 0.0, renderError = 0.0;
+    for (size_t c = 0; c < cams.size(); ++c) {
+      const Config& cc = *cams[c].second;
+      const std::string prefix = cams[c].first.empty() ? "" : cams[c].first + "/";
+      const FrameJob& job = rd->jobs[c];
+      const auto t0 = std::chrono::steady_clock::now();
+      const Sensor sensor(cc.sensor, cc.pixels, job.grid());
+      const ExposedFrame a = exposeFrame(sensor, rd->frames[c].image, pt.seed, threads, sw_.electronsExr);
+      const ExposedFrame b = exposeFrame(sensor, rd->frames[c].image, pt.seed + 1, threads);  // for temporal noise
+      exposeSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      renderSeconds += rd->frames[c].stats.seconds;
+      renderError = std::max(renderError, rd->frames[c].stats.meanRelativeStdError);
+      const json ch = channelStats(sensor, a.raw, b.raw);
+      for (auto it = ch.begin(); it != ch.end(); ++it)
+        channels[cams[c].first.empty() ? it.key() : cams[c].first + "." + it.key()] = it.value();
+      if (sw_.rawPng) writeRawPng(pdir.stage(prefix + "raw.png"), a.raw, sensor);
+      if (sw_.previewPng || sw_.dng) {
+        const ColourRendering cr = colourRendering(sensor, job.grid());
+        if (sw_.previewPng) writeRawPreview(pdir.stage(prefix + "preview.png"), a.raw, sensor, cr);
+        if (sw_.dng) writeDng(pdir.stage(prefix + "raw.dng"), a.raw, dngDescription(sensor, job.grid(), cr));
+      }
+      if (sw_.electronsExr)
+        writeScalarExr(pdir.stage(prefix + "electrons.exr"), a.raw.width, a.raw.height, a.electrons, "electrons",
+                       "expected electrons per pixel before noise (photo + dark), e-");
+    }
+    row["channels"] = channels;
+    row["render_relative_std_error"] = renderError;
     row["render_shared"] = shared != nullptr;
     row["config_hash"] = configHash_.at(i);
     // Wall times differ from run to run: they stay out of the row (so a summary is the same
     // however the points were run) and go to metadata.json's timing and timings.csv.
-    const json timing = {{"render_seconds", rd->frame.stats.seconds}, {"expose_seconds", exposeSeconds}};
-    OutputDir pdir((outDir_ / "points" / pt.id).string());
-    if (sw_.rawPng) writeRawPng(pdir.stage("raw.png"), a.raw, sensor);
-    if (sw_.previewPng || sw_.dng) {
-      const ColourRendering cr = colourRendering(sensor, rd->job.grid());
-      if (sw_.previewPng) writeRawPreview(pdir.stage("preview.png"), a.raw, sensor, cr);
-      if (sw_.dng) writeDng(pdir.stage("raw.dng"), a.raw, dngDescription(sensor, rd->job.grid(), cr));
-    }
-    if (sw_.electronsExr)
-      writeScalarExr(pdir.stage("electrons.exr"), a.raw.width, a.raw.height, a.electrons, "electrons",
-                     "expected electrons per pixel before noise (photo + dark), e-");
+    const json timing = {{"render_seconds", renderSeconds}, {"expose_seconds", exposeSeconds}};
     {
       std::ofstream f(pdir.stage("metadata.json"));
       json meta = {{"sweep", sweepPath_}, {"row", row}, {"timing", timing}, {"resolved_config", *cfg.resolved}};
@@ -404,7 +429,7 @@ class SweepRun {
     }
     pdir.commit();
     std::lock_guard<std::mutex> lock(mu_);
-    rep_.sensorPasses += 2;
+    rep_.sensorPasses += 2 * cams.size();
     ++rep_.pointsRun;
     progress_->pointDone(rep_.renders);
   }

@@ -67,6 +67,54 @@ TEST(Sweep, SensorAxesShareOneRenderAndTheSummaryFollowsExposure) {
   EXPECT_EQ(changed.pointsSkipped, 0u);
 }
 
+TEST(Sweep, ARigSweepsEachCameraAndItsOwnSensorKeysShareTheRender) {
+  // A rig of a mono and a colour camera over one exposure axis and one axis of the colour
+  // camera's own gain: one render of both cameras serves every point, each point writes a
+  // raw frame per camera, and the rows name each camera's channels. The gain of the colour
+  // camera doubles its signal above black and leaves the mono camera's mean as it was (its
+  // 1728 pixels' shot noise moves the mean by ~0.05 %; bounds 1 % and 0.5 %).
+  const auto d = test::tempDir("sweep", "rig");
+  {
+    std::ofstream(d / "base.yaml") << R"(
+render: {spp: 2}
+camera: {position_m: [0, -1.55, 0.55], look_at_m: [0, 0.1, 0.16], up: [0, 0, 1], focal_length_mm: 3.5}
+sensor: {resolution_px: [48, 36], pixel_pitch_um: 46, cfa: mono, black_level_DN: 64}
+lights: [{type: environment, radiance_W_per_sr_m2: 0.01}]
+rig:
+  - {name: mono}
+  - {name: colour, offset_m: [0.05, 0, 0], sensor: {cfa: RGGB}}
+)";
+    std::ofstream(d / "sweep.yaml") << R"(
+base: base.yaml
+axes:
+  - {key: sensor.exposure_time_ms, kind: grid, values: [1, 2]}
+  - {key: rig.1.sensor.analogue_gain, kind: grid, values: [1, 2]}
+)";
+  }
+  SweepOptions o;
+  o.outDir = (d / "out").string();
+  o.threads = 2;
+  const SweepReport r = runSweep((d / "sweep.yaml").string(), o);
+  EXPECT_EQ(r.points, 4u);
+  EXPECT_EQ(r.renders, 1u) << "sensor keys of a rig camera change only its sensor stage";
+  EXPECT_EQ(r.sensorPasses, 16u);  // two frames per point per camera
+  std::ifstream jl(d / "out" / "summary.jsonl");
+  std::vector<nlohmann::json> rows;
+  for (std::string line; std::getline(jl, line);) rows.push_back(nlohmann::json::parse(line));
+  ASSERT_EQ(rows.size(), 4u);
+  for (const auto& row : rows) {
+    EXPECT_TRUE(row["channels"].contains("mono.Y")) << row.dump();
+    EXPECT_TRUE(row["channels"].contains("colour.G")) << row.dump();
+    for (const char* cam : {"mono", "colour"})
+      EXPECT_TRUE(std::filesystem::exists(d / "out" / "points" / row["id"].get<std::string>() / cam / "raw.png")) << cam;
+  }
+  // Points: (1 ms, gain 1), (1 ms, gain 2), (2 ms, gain 1), (2 ms, gain 2).
+  auto signal = [&](int p, const char* ch) { return rows[p]["channels"][ch]["mean_DN"].get<double>() - 64.0; };
+  EXPECT_NEAR(signal(1, "colour.G") / signal(0, "colour.G"), 2.0, 0.02);
+  EXPECT_NEAR(signal(1, "mono.Y") / signal(0, "mono.Y"), 1.0, 0.005);  // only its temporal noise differs (own seeds)
+  EXPECT_NEAR(signal(2, "mono.Y") / signal(0, "mono.Y"), 2.0, 0.02);
+}
+
 TEST(Sweep, ShardsRunConcurrentlyAsProcessesMergeToAByteIdenticalSummary) {
   const auto d = test::tempDir("sweep", "shards");
   { std::ofstream(d / "sweep.yaml") << kSweep; }

@@ -1,5 +1,6 @@
 #include "sim/config/sweep_file.h"
 
+#include <cctype>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -32,6 +33,15 @@ uint64_t fnv1a(const std::string& s) {
 // Sensor-stage keys: changing them needs no new render (the irradiance seam).
 bool sensorOnly(const std::string& key) {
   if (key.rfind("output.", 0) == 0) return true;
+  // A rig camera's sensor key ("rig.1.sensor.exposure_time_ms") as the sensor section's.
+  if (key.rfind("rig.", 0) == 0) {
+    const size_t dot = key.find('.', 4);
+    if (dot == std::string::npos || dot == 4) return false;
+    for (size_t k = 4; k < dot; ++k)
+      if (!std::isdigit(static_cast<unsigned char>(key[k]))) return false;
+    const std::string rest = key.substr(dot + 1);
+    return rest.rfind("sensor.", 0) == 0 && sensorOnly(rest);
+  }
   if (key.rfind("sensor.", 0) != 0) return false;
   for (const char* geometry : {"sensor.resolution_px", "sensor.pixel_pitch_um", "sensor.sensor_size_mm",
                                "sensor.fill_factor", "sensor.roi_px", "sensor.enabled", "sensor.preset"})

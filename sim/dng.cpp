@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <vector>
 
+#include "core/photometry.h"
 #include "generated/version.h"
 #include "sim/errors.h"
 
@@ -38,12 +39,6 @@ struct TiffFile {
 
 void require(bool ok, const std::string& path, const char* what) {
   if (!ok) throw RunError(fmt::format("cannot write '{}': libtiff failed to {}", path, what));
-}
-
-double bandMean(double (*f)(double), double a, double b) {
-  double s = 0.0;
-  for (int i = 0; i < 32; ++i) s += f(a + (i + 0.5) * (b - a) / 32);
-  return s / 32;
 }
 
 }  // namespace
@@ -121,12 +116,13 @@ void writeDng(const std::string& path, const RawFrame& raw, const DngDescription
 
 double saturationIsoSpeed(const Sensor& sensor, const WavelengthGrid& g) {
   const SensorDesc& sd = sensor.desc();
-  // D65 band powers scaled to 1 lx: E_v = 683 lm/W · Σ E_b·ȳ_b.
+  // D65 band powers scaled to 1 lx (E_v = Σ photopic weight × band irradiance).
+  const BandValues d65 = Spectrum(Spectrum::CieD65{}).bandAverages(g), photopic = photopicWeights(g);
   std::vector<double> power(g.bands());
   double lux = 0.0;
   for (int b = 0; b < g.bands(); ++b) {
-    power[b] = bandMean(cieD65, g.lower_nm(b), g.upper_nm(b)) * (g.upper_nm(b) - g.lower_nm(b));
-    lux += 683.0 * power[b] * bandMean(cieY, g.lower_nm(b), g.upper_nm(b));
+    power[b] = d65[b] * (g.upper_nm(b) - g.lower_nm(b));
+    lux += photopic[b] * power[b];
   }
   if (!(lux > 0.0) || !(sd.exposureTime_s > 0.0)) return 0.0;
   double perLuxSecond = 0.0;  // the most sensitive channel's electrons per lx·s

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <fmt/format.h>
+#include <glm/geometric.hpp>
 #include <fstream>
 #include <set>
 #include <nlohmann/json.hpp>
@@ -61,7 +62,6 @@ void addSpectralReach(json& g, const Config& cfg, const WavelengthGrid& grid) {
       "reflectances taken as flat) that lies outside the grid and is not simulated";
 }
 
-// Writes metadata.json (timed, with the run's wall time) and moves every output into place.
 // Writes metadata (finite numbers only) as indented JSON to `path`, named `name` in errors.
 void writeMetadataFile(const json& meta, const std::string& path, const std::string& name) {
   requireFiniteJson(meta, name);
@@ -70,6 +70,7 @@ void writeMetadataFile(const json& meta, const std::string& path, const std::str
   if (!f) throw OutputWriteError("cannot write " + name);
 }
 
+// Writes metadata.json (timed, with the run's wall time) and moves every output into place.
 void finishRun(json& meta, StageClock& clock, OutputDir& out, const RunOptions& opts,
                std::chrono::steady_clock::time_point t0) {
   clock.run("metadata", [&] {
@@ -252,7 +253,7 @@ RunSummary runRigRender(const Config& cfg, const RunOptions& opts) {
   const FrameJob first = makeFrameJob(*cfg.rig[0].config, &clock, &budget0);
   json outputs = json::array(), cameras = json::array();
   RunSummary s;
-  std::vector<json> poses;
+  std::vector<std::shared_ptr<const Camera>> rigCameras;
   for (size_t i = 0; i < cfg.rig.size(); ++i) {
     const RigCamera& rc = cfg.rig[i];
     const Config& ci = *rc.config;
@@ -271,35 +272,27 @@ RunSummary runRigRender(const Config& cfg, const RunOptions& opts) {
     meta["outputs"] = camOutputs;
     for (const auto& o : camOutputs) outputs.push_back(o);
     writeMetadataFile(meta, out.stage(prefix + "metadata.json"), prefix + "metadata.json");
-    poses.push_back(meta["pose"]);
+    rigCameras.push_back(job.camera);
     cameras.push_back({{"name", rc.name}, {"folder", rc.name}, {"pose", meta["pose"]}, {"intrinsics", meta["intrinsics"]}});
     clock.add("camera " + rc.name, std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count());
     if (i == 0) s = summaryOf(job, frame, t0, out);
   }
   // Extrinsics from the first camera to each: X_i = R·X_0 + t (OpenCV's stereoCalibrate R, T).
   json extrinsics = json::array();
-  auto mat = [](const json& m) {
-    std::array<std::array<double, 3>, 3> r{};
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) r[a][b] = m[a][b].get<double>();
-    return r;
-  };
-  const auto R0 = mat(poses[0]["R_world_to_camera"]);
-  const std::array<double, 3> t0v = {poses[0]["t_world_to_camera_m"][0], poses[0]["t_world_to_camera_m"][1],
-                                     poses[0]["t_world_to_camera_m"][2]};
-  for (size_t i = 0; i < poses.size(); ++i) {
-    const auto Ri = mat(poses[i]["R_world_to_camera"]);
+  // With R_i's rows camera i's axes in the world and C_i its centre: R = R_i·R_0ᵀ, t = R_i·(C_0 − C_i).
+  const Camera& c0 = *rigCameras[0];
+  for (size_t i = 0; i < rigCameras.size(); ++i) {
+    const Camera& ci = *rigCameras[i];
+    const glm::dvec3 ai[3] = {ci.right(), ci.down(), ci.axis()}, a0[3] = {c0.right(), c0.down(), c0.axis()};
     std::array<std::array<double, 3>, 3> R{};
     std::array<double, 3> t{};
-    for (int a = 0; a < 3; ++a) {
-      for (int b = 0; b < 3; ++b)
-        for (int k = 0; k < 3; ++k) R[a][b] += Ri[a][k] * R0[b][k];  // Ri · R0ᵀ
-      t[a] = poses[i]["t_world_to_camera_m"][a].get<double>();
-      for (int b = 0; b < 3; ++b) t[a] -= R[a][b] * t0v[b];
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) R[r][c] = glm::dot(ai[r], a0[c]);
+      t[r] = glm::dot(ai[r], c0.position() - ci.position());
     }
     const double angle = std::acos(std::clamp((R[0][0] + R[1][1] + R[2][2] - 1.0) / 2.0, -1.0, 1.0)) * 180.0 / 3.14159265358979323846;
     extrinsics.push_back({{"from", cfg.rig[0].name}, {"to", cfg.rig[i].name}, {"R", R}, {"t_m", t},
-                          {"baseline_m", std::sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2])}, {"rotation_deg", angle}});
+                          {"baseline_m", glm::length(ci.position() - c0.position())}, {"rotation_deg", angle}});
   }
   top["rig"] = {{"cameras", cameras},
                 {"extrinsics", extrinsics},

@@ -194,7 +194,8 @@ TEST(RawFiles, TheDngsIsoSpeedIsTheSaturationSpeedOfIso12232) {
   const double expected = 78.0 * perLuxSecond / 8000.0;
   const double written = meta["dng"]["iso_saturation_speed"].get<double>();
   std::printf("[ iso     ] saturation speed %.2f (expected %.2f)\n", written, expected);
-  EXPECT_NEAR(written / expected, 1.0, 2e-3);  // the band quadrature of the 16 bands against 1 nm
+  // D65 and λ taken as band means over 21.9 nm bands against the 1 nm sums: 6.8e-4 measured.
+  EXPECT_NEAR(written / expected, 1.0, 1e-3);
   const auto [s, id] = run("dcraw -i -v '" + (o / "raw.dng").string() + "' 2>&1");
   EXPECT_NE(id.find(fmt::format("ISO speed: {}\n", std::lround(written))), std::string::npos) << id;
 }

@@ -209,7 +209,9 @@ def test_example_exposure_sweep_is_linear_below_saturation(tmp_path):
     out = run_example("exposure_sweep.py", "--size", "160", "120", cwd=tmp_path)
     rows = [list(map(float, l.split())) for l in out.splitlines()[1:9]]
     t, mean = np.array(rows)[:, 0], np.array(rows)[:, 1]
-    low = mean < 1000
+    low = mean < 1000  # well below the 4031 DN range: the linear sensor model, no clipping
+    # The patch's mean of ~500 pixels (the average of two frames) carries ~0.3 % shot noise at
+    # 0.25 ms; 1 % is ~3σ at the shortest exposure.
     np.testing.assert_allclose(mean[low] / t[low], (mean[low] / t[low]).mean(), rtol=0.01)
 
 

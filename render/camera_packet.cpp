@@ -7,7 +7,10 @@
 
 namespace camsim {
 
-CameraPacket::CameraPacket() { initRayPacket(rh); }
+CameraPacket::CameraPacket() {
+  initRayPacket(rh);
+  for (float& t : time) t = 0.0f;
+}
 
 Sampler CameraPacket::sampler(uint64_t seed, int i, int sample) const {
   const uint32_t first[4] = {block[0][i], block[1][i], block[2][i], block[3][i]};
@@ -17,7 +20,8 @@ Sampler CameraPacket::sampler(uint64_t seed, int i, int sample) const {
   return smp;
 }
 
-CameraRayGenerator::CameraRayGenerator(const Camera& camera, uint64_t seed, int spp) : camera_(camera), seed_(seed) {
+CameraRayGenerator::CameraRayGenerator(const Camera& camera, uint64_t seed, int spp, const FrameTiming* timing)
+    : camera_(camera), seed_(seed), timing_(timing) {
   strataX_ = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(spp))));
   strataY_ = (spp + strataX_ - 1) / strataX_;
   activeSide_ = std::sqrt(camera.pixels().fillFactor);
@@ -30,12 +34,16 @@ CameraRayGenerator::CameraRayGenerator(const Camera& camera, uint64_t seed, int 
   }
   lensStride_ = 7919;  // a prime; stepped up until coprime with the cell count
   while (std::gcd(lensStride_, static_cast<uint64_t>(cells)) != 1) lensStride_ += 2;
+  timeStride_ = 104729;  // another prime, for the time strata
+  // Coprime with the cells, and (when there is room) a different step from the lens strata's.
+  while (std::gcd(timeStride_, static_cast<uint64_t>(cells)) != 1 || (cells > 2 && timeStride_ % cells == lensStride_ % cells))
+    timeStride_ += 2;
 
 }
 
 void CameraRayGenerator::strataRotation(const Tile& t, std::vector<uint32_t>& rotation, uint32_t stream) const {
   const int npx = t.pixels();
-  rotation.resize(2 * static_cast<size_t>(npx));  // pixel strata, then aperture strata
+  rotation.resize(3 * static_cast<size_t>(npx));  // pixel strata, aperture strata, time strata
   const uint32_t cells = static_cast<uint32_t>(strataX_ * strataY_);
   // The first words of Philox at counter {pixel, 0xFFFFFFFF, 0}, a packet of pixels at a time.
   for (int k0 = 0; k0 < npx; k0 += kPacketSize) {
@@ -51,6 +59,7 @@ void CameraRayGenerator::strataRotation(const Tile& t, std::vector<uint32_t>& ro
     for (int i = 0; i < kPacketSize && k0 + i < npx; ++i) {
       rotation[k0 + i] = out[0][i] % cells;
       rotation[npx + k0 + i] = out[1][i] % cells;
+      rotation[2 * npx + k0 + i] = out[2][i] % cells;
     }
   }
 }
@@ -115,7 +124,43 @@ void CameraRayGenerator::fill(const Tile& t, int k0, int s, const uint32_t* rota
     }
   }
   camera_.generate<N>(x, y, lu, lv, cp.ox, cp.oy, cp.oz, cp.dx, cp.dy, cp.dz, cp.weight);
+  if (timing_) {
+    // Each ray's time within its row's exposure: strata of the exposure in a third stride
+    // through the cells, jittered by a Philox block of its own (counter word 3 = 1), so that
+    // the shading stream is the same as without a timing.
+    uint32_t tctr[4][N], tout[4][N];
+    for (int i = 0; i < N; ++i) {
+      tctr[0][i] = ctr[0][i];
+      tctr[1][i] = ctr[1][i];
+      tctr[2][i] = ctr[2][i];
+      tctr[3][i] = 1u;
+    }
+    philox4x32x10Lanes(tctr, static_cast<uint32_t>(seed_), static_cast<uint32_t>(seed_ >> 32), tout);
+    const uint64_t step = static_cast<uint64_t>(s) * timeStride_ % cells;
+    int yi = t.y0 + k0 / tw, xi = t.x0 + k0 % tw;
+    for (int i = 0; i < N; ++i) {
+      const int k = std::min(k0 + i, npx - 1);
+      uint32_t timeCell = static_cast<uint32_t>(step) + rotation[2 * npx + k];
+      if (timeCell >= cells) timeCell -= cells;
+      const double u = timing_->motionBlur ? (timeCell + tout[0][i] * 0x1p-32) / cells : 0.5;
+      cp.time[i] = timing_->rayTime(yi, u);
+      if (++xi == t.x1) {
+        xi = t.x0;
+        ++yi;
+      }
+    }
+    if (timing_->cameraMoves) {
+      for (int i = 0; i < N; ++i) {
+        const Pose d = timing_->cameraDelta(cp.time[i]);
+        const glm::dvec3 o = d.point(glm::dvec3(cp.ox[i], cp.oy[i], cp.oz[i]));
+        const glm::dvec3 v = d.q.rotate(glm::dvec3(cp.dx[i], cp.dy[i], cp.dz[i]));
+        cp.ox[i] = static_cast<float>(o.x), cp.oy[i] = static_cast<float>(o.y), cp.oz[i] = static_cast<float>(o.z);
+        cp.dx[i] = static_cast<float>(v.x), cp.dy[i] = static_cast<float>(v.y), cp.dz[i] = static_cast<float>(v.z);
+      }
+    }
+  }
   for (int i = 0; i < N; ++i) {
+    cp.rh.ray.time[i] = cp.time[i];
     cp.valid[i] = i < cp.lanes ? -1 : 0;
     cp.rh.ray.org_x[i] = cp.ox[i];
     cp.rh.ray.org_y[i] = cp.oy[i];

@@ -45,6 +45,7 @@ struct CameraPacket {
   float ox[kPacketSize], oy[kPacketSize], oz[kPacketSize];
   float dx[kPacketSize], dy[kPacketSize], dz[kPacketSize];
   float weight[kPacketSize];  ///< radiance → focal-plane irradiance (before T)
+  float time[kPacketSize];    ///< ray time (0 without a frame timing)
   uint64_t pixel[kPacketSize];
   uint32_t block[4][kPacketSize];  ///< each lane's first Philox block; words 0, 1 jitter the ray
   int lanes = 0;
@@ -59,9 +60,11 @@ struct CameraPacket {
 /// square of side √(fill factor)) and over the aperture, in an order rotated per pixel.
 class CameraRayGenerator {
  public:
-  CameraRayGenerator(const Camera& camera, uint64_t seed, int spp);
+  /// With `timing`, each ray also gets a time within its row's exposure, stratified over the
+  /// samples, and a moving camera's rays are moved to their time.
+  CameraRayGenerator(const Camera& camera, uint64_t seed, int spp, const FrameTiming* timing = nullptr);
 
-  /// Per-pixel rotation of the stratum order (pixel strata, then aperture strata): with
+  /// Per-pixel rotation of the stratum order (pixel strata, aperture strata, time strata): with
   /// spp < strata every stratum is equally likely to be used, so the footprint is sampled
   /// without bias.
   /// `stream` gives independent rotations (adaptive sampling's second phase takes stream 1, so
@@ -81,7 +84,8 @@ class CameraRayGenerator {
   int strataX_ = 1, strataY_ = 1;
   double invStrataX_ = 1.0, invStrataY_ = 1.0;
   std::vector<double> cellX_, cellY_;  // stratum column and row of each cell
-  uint64_t lensStride_ = 1;
+  uint64_t lensStride_ = 1, timeStride_ = 1;
+  const FrameTiming* timing_ = nullptr;
   double activeSide_ = 1.0;
 };
 

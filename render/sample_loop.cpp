@@ -22,7 +22,7 @@ void setLane(Packet& rh, int i, const glm::dvec3& o, const glm::dvec3& d) {
 TileRenderer::TileRenderer(const Scene& scene, const Camera& camera, const SamplingSettings& s, int strataSpp,
                            const PathIntegrator& integrator, const NoiseBudget* budget, IrradianceImage& img)
     : scene_(scene), camera_(camera), s_(s), integrator_(integrator), budget_(budget && budget->enabled() ? budget : nullptr),
-      img_(img), rays_(camera, s.seed, strataSpp) {}
+      img_(img), rays_(camera, s.seed, strataSpp, s.timing.get()) {}
 
 void TileRenderer::renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& acc, RayCounts& counts,
                               uint32_t strataStream) const {
@@ -54,9 +54,10 @@ void TileRenderer::renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& 
         const bool found = rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
         const glm::dvec3 dir = cp.dir(i), org = cp.origin(i);
         if (found)
-          scene_.resolveHit(org, dir, rh.hit.geomID[i], rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i], rh.ray.tfar[i], hit);
+          scene_.resolveHit(org, dir, rh.hit.instID[0][i], rh.hit.geomID[i], rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i],
+                            rh.ray.tfar[i], cp.time[i], hit);
         Sampler sampler = cp.sampler(s_.seed, i, s);
-        const BandValues E = integrator_.radiance(org, dir, found ? &hit : nullptr, sampler, counts) *
+        const BandValues E = integrator_.radiance(org, dir, found ? &hit : nullptr, sampler, counts, cp.time[i]) *
                              camera_.transmittance() * cp.weight[i];
         double total = 0.0;
         for (int b = 0; b < nb; ++b) {
@@ -79,10 +80,11 @@ void TileRenderer::renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& 
 
 void TileRenderer::aovs(const Tile& t, uint64_t& aovRays) const {
   const int tw = t.width(), npx = t.pixels();
-  const glm::dvec3 origin = camera_.position();
+  const FrameTiming* timing = s_.timing.get();
   alignas(32) RTCRayHit8 rh;
   alignas(32) int valid[8];
-  glm::dvec3 dirs[8];
+  glm::dvec3 dirs[8], origins[8];
+  float times[8] = {0, 0, 0, 0, 0, 0, 0, 0};
   for (int k0 = 0; k0 < npx; k0 += 8) {
     initRayPacket(rh);
     const int lanes = std::min(8, npx - k0);
@@ -90,8 +92,20 @@ void TileRenderer::aovs(const Tile& t, uint64_t& aovRays) const {
       valid[i] = i < lanes ? -1 : 0;
       if (i >= lanes) continue;
       const int k = k0 + i;
-      dirs[i] = camera_.direction(t.x0 + k % tw, t.y0 + k / tw);
-      setLane(rh, i, origin, dirs[i]);
+      const int y = t.y0 + k / tw;
+      dirs[i] = camera_.direction(t.x0 + k % tw, y);
+      origins[i] = camera_.position();
+      if (timing) {
+        // Ground truth of the row's mid-exposure: the scene and the camera at that instant.
+        times[i] = timing->rayTime(y, 0.5);
+        if (timing->cameraMoves) {
+          const Pose d = timing->cameraDelta(times[i]);
+          origins[i] = d.point(origins[i]);
+          dirs[i] = d.q.rotate(dirs[i]);
+        }
+      }
+      setLane(rh, i, origins[i], dirs[i]);
+      rh.ray.time[i] = times[i];
     }
     scene_.embree().intersect8(valid, rh);
     aovRays += static_cast<uint64_t>(lanes);
@@ -103,8 +117,12 @@ void TileRenderer::aovs(const Tile& t, uint64_t& aovRays) const {
         continue;
       }
       SurfaceHit hit;
-      scene_.resolveHit(origin, dirs[i], rh.hit.geomID[i], rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i], rh.ray.tfar[i], hit);
-      img_.depth_m[p] = static_cast<float>(camera_.depth(hit.p));
+      scene_.resolveHit(origins[i], dirs[i], rh.hit.instID[0][i], rh.hit.geomID[i], rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i],
+                        rh.ray.tfar[i], times[i], hit);
+      // Depth along the optical axis of the camera as it was when the ray left.
+      glm::dvec3 axis = camera_.axis();
+      if (timing && timing->cameraMoves) axis = timing->cameraDelta(times[i]).q.rotate(axis);
+      img_.depth_m[p] = static_cast<float>(glm::dot(hit.p - origins[i], axis));
       for (int c = 0; c < 3; ++c) img_.normal[p * 3 + c] = static_cast<float>(hit.ng[c]);
       img_.objectId[p] = static_cast<uint32_t>(hit.object + 1);
       img_.materialId[p] = hit.material >= 0 ? static_cast<uint32_t>(hit.material + 1) : 0u;

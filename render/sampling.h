@@ -3,12 +3,44 @@
 
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
 #include "scene/integrator.h"
+#include "scene/motion.h"
 
 namespace camsim {
+
+/// \brief When a frame's rays happen (a sequence's frame). Ray time 0…1 spans [start_s,
+/// start_s + span_s]: from the first row's exposure start to the last row's exposure end. Row y
+/// exposes over [start_s + y·lineTime_s, … + exposure_s] (lineTime_s = 0: a global shutter).
+struct FrameTiming {
+  double start_s = 0.0, span_s = 0.0, exposure_s = 0.0, lineTime_s = 0.0;
+  /// Integrate over each row's exposure (stratified ray times); false: every ray of a row at its
+  /// mid-exposure.
+  bool motionBlur = true;
+  /// The camera's motion (null: it stands still) and the pose the frame's Camera was built at:
+  /// a ray at time t is the Camera's ray moved by pose(t)·reference⁻¹.
+  std::shared_ptr<const Trajectory> camera;
+  Pose cameraReference;
+  /// True when the camera moves during this frame's span.
+  bool cameraMoves = false;
+  /// Ray time of row y's exposure at fraction u ∈ [0, 1] of it.
+  float rayTime(double y, double u) const {
+    if (!(span_s > 0.0)) return 0.0f;
+    const double t = (y * lineTime_s + u * exposure_s) / span_s;
+    return static_cast<float>(t < 0.0 ? 0.0 : t > 1.0 ? 1.0 : t);
+  }
+  /// The rigid motion from the reference pose to the camera's pose at ray time τ.
+  Pose cameraDelta(float tau) const {
+    const Pose p = camera->at(start_s + static_cast<double>(tau) * span_s);
+    Pose d;
+    d.q = p.q * cameraReference.q.conj();
+    d.t = p.t - d.q.rotate(cameraReference.t);
+    return d;
+  }
+};
 
 /// \brief How the render samples each pixel (from the config's render section).
 struct SamplingSettings {
@@ -25,6 +57,9 @@ struct SamplingSettings {
   /// When set and true, the render stops at its next tile by throwing RenderInterrupted (an
   /// embedding's Ctrl-C: the Python module sets it from the interpreter's signal check).
   const std::atomic<bool>* interrupt = nullptr;
+  /// A sequence frame's timing (motion blur, rolling shutter, a moving camera); null: a still
+  /// frame, every ray at time 0.
+  std::shared_ptr<const FrameTiming> timing;
 };
 
 /// \brief Thrown out of a render whose SamplingSettings::interrupt was set.

@@ -5,6 +5,7 @@ add_library(camsim_scene STATIC
   light_units.cpp
   material.cpp
   mesh_obj.cpp
+  motion.cpp
   scene.cpp
   texture.cpp
 )

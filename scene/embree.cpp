@@ -25,6 +25,51 @@ EmbreeScene::EmbreeScene() {
   check("creating the scene");
 }
 
+EmbreeScene::EmbreeScene(RTCDevice device) : device_(device) {
+  rtcRetainDevice(device_);
+  scene_ = rtcNewScene(device_);
+  rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
+  check("creating a child scene");
+}
+
+std::unique_ptr<EmbreeScene> EmbreeScene::makeChild() const {
+  return std::unique_ptr<EmbreeScene>(new EmbreeScene(device_));
+}
+
+unsigned EmbreeScene::addInstance(const EmbreeScene& child) {
+  RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_INSTANCE);
+  rtcSetGeometryInstancedScene(g, child.scene_);
+  rtcSetGeometryTimeStepCount(g, 1);
+  const float identity[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
+  rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, identity);
+  rtcCommitGeometry(g);
+  const unsigned id = rtcAttachGeometry(scene_, g);
+  rtcReleaseGeometry(g);
+  check("adding an instance");
+  return id;
+}
+
+void EmbreeScene::setInstanceMotion(unsigned id, const double* tq, int count) {
+  RTCGeometry g = rtcGetGeometry(scene_, id);
+  rtcSetGeometryTimeStepCount(g, static_cast<unsigned>(count));
+  for (int i = 0; i < count; ++i) {
+    const double* v = tq + 7 * i;
+    RTCQuaternionDecomposition qd;
+    rtcInitQuaternionDecomposition(&qd);
+    qd.translation_x = static_cast<float>(v[0]);
+    qd.translation_y = static_cast<float>(v[1]);
+    qd.translation_z = static_cast<float>(v[2]);
+    qd.quaternion_r = static_cast<float>(v[3]);
+    qd.quaternion_i = static_cast<float>(v[4]);
+    qd.quaternion_j = static_cast<float>(v[5]);
+    qd.quaternion_k = static_cast<float>(v[6]);
+    rtcSetGeometryTransformQuaternion(g, static_cast<unsigned>(i), &qd);
+  }
+  rtcCommitGeometry(g);
+  check("moving an instance");
+}
+
 EmbreeScene::~EmbreeScene() {
   if (scene_) rtcReleaseScene(scene_);
   if (device_) rtcReleaseDevice(device_);

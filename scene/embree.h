@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <memory>
 #include <string>
 
 namespace camsim {
@@ -24,7 +25,17 @@ class EmbreeScene {
                         size_t triangleCount);
   /// \brief Adds one analytic sphere (Embree's sphere point geometry); `xyzr` must stay alive.
   unsigned addSphere(const float* xyzr);
-  /// Builds the BVH. Call once, after all geometry is added.
+  /// \brief A scene on the same device, to be instanced into this one (addInstance): a moving
+  /// object's geometry in its own frame, or the static geometry of a scene that has moving parts.
+  std::unique_ptr<EmbreeScene> makeChild() const;
+  /// Adds an instance of a committed child scene, with the identity transform until
+  /// setInstanceMotion moves it.
+  unsigned addInstance(const EmbreeScene& child);
+  /// \brief The instance's placement at `count` ≥ 1 time steps spread evenly over ray time
+  /// [0, 1]: step i maps local x to q_i·x + t_i (Embree interpolates the translation linearly
+  /// and the rotation by slerp). `tq` holds tx ty tz qw qx qy qz per step. Call commit() after.
+  void setInstanceMotion(unsigned id, const double* tq, int count);
+  /// Builds the BVH, after geometry is added or an instance moved; child scenes first.
   void commit();
 
   RTCScene handle() const { return scene_; }
@@ -64,6 +75,7 @@ class EmbreeScene {
   static void setFlushDenormals();
 
  private:
+  explicit EmbreeScene(RTCDevice device);
   void check(const char* what) const;
   RTCDevice device_ = nullptr;
   RTCScene scene_ = nullptr;

@@ -25,16 +25,16 @@ PathIntegrator::PathIntegrator(const Scene& scene, IntegratorSettings settings)
       needEmissionRays_(scene.hasSampledEmitters() || scene.hasEmissiveSurfaces()) {}
 
 BandValues PathIntegrator::radiance(const glm::dvec3& o, const glm::dvec3& d, Sampler& sampler,
-                                    RayCounts& counts) const {
+                                    RayCounts& counts, float time) const {
   SurfaceHit hit;
   ++counts.camera;
-  const bool found = scene_.intersect(o, d, kInf, hit);
-  return radiance(o, d, found ? &hit : nullptr, sampler, counts);
+  const bool found = scene_.intersect(o, d, kInf, hit, time);
+  return radiance(o, d, found ? &hit : nullptr, sampler, counts, time);
 }
 
 BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& dir,
                                     const SurfaceHit* firstHit, Sampler& sampler,
-                                    RayCounts& counts) const {
+                                    RayCounts& counts, float time) const {
   const int nb = scene_.bands();
   BandValues L(nb), beta(nb, 1.0f);
   SurfaceHit hitStore;
@@ -98,11 +98,11 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
       // light's own surface by that surface's offset.
       ++counts.shadow;
       if (std::isinf(ls.distance)) {
-        if (!scene_.unoccluded(p, ls.wi, kInf)) continue;
+        if (!scene_.unoccluded(p, ls.wi, kInf, time)) continue;
       } else {
         const glm::dvec3 toLight = ls.point - p;
         const double dist = glm::length(toLight);
-        if (!scene_.unoccluded(p, toLight / dist, dist - rayOffset(ls.pointErrorScale))) continue;
+        if (!scene_.unoccluded(p, toLight / dist, dist - rayOffset(ls.pointErrorScale), time)) continue;
       }
       const double w = (ls.delta || !traceBsdf) ? 1.0 : powerHeuristic(ls.pdf, mat.pdf(kd, woL, wiL));
       L += beta * f * ls.Li * static_cast<float>(cosS * w / ls.pdf);
@@ -128,7 +128,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
     prevP = p;
     d = wi;
     ++counts.bounce;
-    hit = scene_.intersect(p, wi, kInf, hitStore) ? &hitStore : nullptr;
+    hit = scene_.intersect(p, wi, kInf, hitStore, time) ? &hitStore : nullptr;
   }
   return L;
 }

@@ -33,12 +33,13 @@ class PathIntegrator {
   PathIntegrator(const Scene& scene, IntegratorSettings settings);
 
   /// \brief Radiance (per band, W·sr⁻¹·m⁻²) arriving at o from direction d (unit).
-  /// `firstHit` is the closest hit already found for this ray, or nullptr when it escaped.
+  /// `firstHit` is the closest hit already found for this ray, or nullptr when it escaped. The
+  /// whole path lives at ray time `time` (motion blur: the scene as it is at that instant).
   BandValues radiance(const glm::dvec3& o, const glm::dvec3& d, const SurfaceHit* firstHit,
-                      Sampler& sampler, RayCounts& counts) const;
+                      Sampler& sampler, RayCounts& counts, float time = 0.0f) const;
   /// Same, tracing the first hit itself.
   BandValues radiance(const glm::dvec3& o, const glm::dvec3& d, Sampler& sampler,
-                      RayCounts& counts) const;
+                      RayCounts& counts, float time = 0.0f) const;
 
   const IntegratorSettings& settings() const { return settings_; }
   /// True when a path can continue past its first hit or pick up emitters by BSDF sampling.

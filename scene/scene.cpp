@@ -78,12 +78,24 @@ Scene::Scene(const SceneDesc& desc, const WavelengthGrid& grid)
   }
 
   std::vector<Object> objects;
+  std::vector<Moving> moving;
   for (const auto& s : desc.shapes) {
     Object o;
     o.name = s.name;
     o.type = s.type;
     o.material = s.material;
-    const Affine xf = Affine::from(s.transform);
+    // A moving object is built in its own frame (scaled only); its instance places it.
+    TransformDesc placed = s.transform;
+    if (!s.motion.empty()) {
+      placed = TransformDesc{};
+      placed.scale = s.transform.scale;
+      o.moving = static_cast<int>(moving.size());
+      Moving m;
+      m.object = static_cast<int>(objects.size());
+      m.motion = s.motion;
+      moving.push_back(std::move(m));
+    }
+    const Affine xf = Affine::from(placed);
     switch (s.type) {
       case ShapeDesc::Type::Sphere: {
         // The config guarantees a uniform scale for spheres.
@@ -94,7 +106,7 @@ Scene::Scene(const SceneDesc& desc, const WavelengthGrid& grid)
         o.sphere[2] = static_cast<float>(o.centre.z);
         o.sphere[3] = static_cast<float>(o.radius);
         TransformDesc rot;
-        rot.rotate_deg = s.transform.rotate_deg;
+        rot.rotate_deg = placed.rotate_deg;
         const Affine r = Affine::from(rot);
         // Rotations are orthonormal: the inverse is the transpose.
         o.objectFromWorldRotation = {{r.col0.x, r.col1.x, r.col2.x},
@@ -119,7 +131,7 @@ Scene::Scene(const SceneDesc& desc, const WavelengthGrid& grid)
       }
       case ShapeDesc::Type::Mesh:
         try {
-          o.mesh = loadObjMesh(s.meshPath, s.transform);
+          o.mesh = loadObjMesh(s.meshPath, placed);
         } catch (const std::runtime_error& e) {
           // Name the config key, as every other config error does.
           throw std::runtime_error("objects." + std::to_string(objects.size()) + ".file: " + e.what());
@@ -160,33 +172,119 @@ Scene::Scene(const SceneDesc& desc, const WavelengthGrid& grid)
     }
   }
 
-  // Attach in order, after the vector stops moving: Embree shares these buffers.
+  // Attach in order, after the vectors stop moving: Embree shares these buffers.
   objects_ = std::move(objects);
-  for (auto& o : objects_) {
+  moving_ = std::move(moving);
+  auto attach = [&](Object& o, EmbreeScene& to) {
+    double reach = 0.0;
     unsigned id;
     if (o.type == ShapeDesc::Type::Sphere) {
-      id = embree_->addSphere(o.sphere);
-      extent_ = std::max(extent_, maxAbsComponent(o.centre) + o.radius);
+      id = to.addSphere(o.sphere);
+      reach = maxAbsComponent(o.centre) + o.radius;
     } else {
       if (o.mesh.indices.empty()) throw std::runtime_error("object '" + o.name + "' has no triangles");
       o.mesh.positions.push_back(0.0f);  // Embree reads vertices as 16 bytes: pad the last
-      id = embree_->addTriangles(o.mesh.positions.data(), o.mesh.uv01.size(), o.mesh.indices.data(),
-                                 o.mesh.indices.size() / 3);
-      for (float x : o.mesh.positions) extent_ = std::max(extent_, static_cast<double>(std::abs(x)));
+      id = to.addTriangles(o.mesh.positions.data(), o.mesh.uv01.size(), o.mesh.indices.data(), o.mesh.indices.size() / 3);
+      for (float x : o.mesh.positions) reach = std::max(reach, static_cast<double>(std::abs(x)));
     }
-    if (id != static_cast<unsigned>(&o - objects_.data()))
-      throw std::logic_error("embree geometry ids out of order");
+    if (o.moving >= 0) {
+      // Its reach from the origin along the whole trajectory.
+      double farthest = 0.0;
+      for (const Keyframe& k : moving_[o.moving].motion.keys()) farthest = std::max(farthest, maxAbsComponent(k.pose.t));
+      reach = reach * std::sqrt(3.0) + farthest;
+    }
+    extent_ = std::max(extent_, reach);
+    return id;
+  };
+  if (moving_.empty()) {
+    for (auto& o : objects_) {
+      const unsigned id = attach(o, *embree_);
+      if (id != static_cast<unsigned>(&o - objects_.data())) throw std::logic_error("embree geometry ids out of order");
+    }
+  } else {
+    // Two levels: the still geometry in one child scene (built once, instanced as it is), each
+    // moving object in its own, instanced with motion; a frame rebuilds only the top level.
+    staticChild_ = embree_->makeChild();
+    for (auto& o : objects_) {
+      if (o.moving >= 0) continue;
+      if (attach(o, *staticChild_) != staticObject_.size()) throw std::logic_error("embree geometry ids out of order");
+      staticObject_.push_back(static_cast<int>(&o - objects_.data()));
+    }
+    staticChild_->commit();
+    instanceObject_.assign(1, -1);
+    if (embree_->addInstance(*staticChild_) != 0) throw std::logic_error("embree instance ids out of order");
+    for (auto& m : moving_) {
+      m.child = embree_->makeChild();
+      attach(objects_[m.object], *m.child);
+      m.child->commit();
+      m.instance = embree_->addInstance(*m.child);
+      if (m.instance != instanceObject_.size()) throw std::logic_error("embree instance ids out of order");
+      instanceObject_.push_back(m.object);
+    }
+    const double t0 = moving_.front().motion.keys().front().t_s;
+    setShutter(t0, t0);
+    return;
   }
   embree_->commit();
 }
 
-void Scene::resolveHit(const glm::dvec3& o, const glm::dvec3& d, unsigned geomId, unsigned primId,
-                       float u, float v, float tfar, SurfaceHit& hit) const {
-  const Object& obj = objects_[geomId];
-  hit.object = static_cast<int>(geomId);
+void Scene::setShutter(double t0, double t1) {
+  for (auto& m : moving_) {
+    // Two steps are exact for one linear (slerp) segment; a keyframe inside the span bends the
+    // path, and 33 steps follow it (Embree needs evenly spaced steps).
+    const int n = t1 > t0 ? (m.motion.bendsWithin(t0, t1) ? 33 : 2) : 1;
+    m.steps.resize(n);
+    std::vector<double> tq(7 * static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      Pose p = m.motion.at(n == 1 ? t0 : t0 + (t1 - t0) * i / (n - 1));
+      // Consecutive steps on the same hemisphere, so that Embree's slerp and ours agree.
+      if (i > 0 && p.q.dot(m.steps[i - 1].q) < 0.0) p.q = {-p.q.w, -p.q.x, -p.q.y, -p.q.z};
+      m.steps[i] = p;
+      const double v[7] = {p.t.x, p.t.y, p.t.z, p.q.w, p.q.x, p.q.y, p.q.z};
+      std::copy(v, v + 7, tq.begin() + 7 * i);
+    }
+    embree_->setInstanceMotion(m.instance, tq.data(), n);
+  }
+  embree_->commit();
+}
+
+Pose Scene::objectPose(int object, float time) const {
+  const int mi = objects_[object].moving;
+  if (mi < 0) return {};
+  const std::vector<Pose>& st = moving_[mi].steps;
+  if (st.size() == 1) return st[0];
+  const double f = std::clamp(static_cast<double>(time), 0.0, 1.0) * static_cast<double>(st.size() - 1);
+  const size_t k = std::min(static_cast<size_t>(f), st.size() - 2);
+  return interpolate(st[k], st[k + 1], f - static_cast<double>(k));
+}
+
+void Scene::resolveHit(const glm::dvec3& o, const glm::dvec3& d, unsigned instId, unsigned geomId, unsigned primId,
+                       float u, float v, float tfar, float time, SurfaceHit& hit) const {
+  int index = static_cast<int>(geomId);
+  if (instId != RTC_INVALID_GEOMETRY_ID) {
+    const int m = instanceObject_[instId];
+    index = m >= 0 ? m : staticObject_[geomId];
+  }
+  const Object& obj = objects_[index];
+  hit.object = index;
   hit.material = obj.material;
   hit.light = obj.light;
   hit.t = tfar;
+  if (obj.moving < 0) {
+    resolveLocal(obj, o, d, primId, u, v, tfar, hit);
+    return;
+  }
+  // A moving object: the hit in its own frame at the ray's time, then placed in the world.
+  const Pose pose = objectPose(index, time);
+  resolveLocal(obj, pose.inversePoint(o), pose.q.unrotate(d), primId, u, v, tfar, hit);
+  hit.p = pose.point(hit.p);
+  hit.ng = pose.q.rotate(hit.ng);
+  hit.ns = pose.q.rotate(hit.ns);
+  hit.errorScale = hit.errorScale * std::sqrt(3.0) + maxAbsComponent(pose.t);
+}
+
+void Scene::resolveLocal(const Object& obj, const glm::dvec3& o, const glm::dvec3& d, unsigned primId, float u, float v,
+                         float tfar, SurfaceHit& hit) const {
   if (obj.type == ShapeDesc::Type::Sphere) {
     // Re-project the hit onto the sphere in double: the error is then relative to |c| + r only.
     const glm::dvec3 p = o + d * static_cast<double>(tfar);
@@ -232,7 +330,7 @@ void Scene::resolveHit(const glm::dvec3& o, const glm::dvec3& d, unsigned geomId
 }
 
 namespace {
-void setRay(RTCRay& r, const glm::dvec3& o, const glm::dvec3& d, double tMax) {
+void setRay(RTCRay& r, const glm::dvec3& o, const glm::dvec3& d, double tMax, float time) {
   r.org_x = static_cast<float>(o.x);
   r.org_y = static_cast<float>(o.y);
   r.org_z = static_cast<float>(o.z);
@@ -243,27 +341,27 @@ void setRay(RTCRay& r, const glm::dvec3& o, const glm::dvec3& d, double tMax) {
   r.tfar = tMax >= std::numeric_limits<float>::max() ? std::numeric_limits<float>::infinity()
                                                       : static_cast<float>(tMax);
   r.mask = 0xFFFFFFFFu;
-  r.time = 0.0f;
+  r.time = time;
   r.id = 0;
   r.flags = 0;
 }
 }  // namespace
 
-bool Scene::intersect(const glm::dvec3& o, const glm::dvec3& d, double tMax, SurfaceHit& hit) const {
+bool Scene::intersect(const glm::dvec3& o, const glm::dvec3& d, double tMax, SurfaceHit& hit, float time) const {
   RTCRayHit rh;
-  setRay(rh.ray, o, d, tMax);
+  setRay(rh.ray, o, d, tMax, time);
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   embree_->intersect1(rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
-  resolveHit(o, d, rh.hit.geomID, rh.hit.primID, rh.hit.u, rh.hit.v, rh.ray.tfar, hit);
+  resolveHit(o, d, rh.hit.instID[0], rh.hit.geomID, rh.hit.primID, rh.hit.u, rh.hit.v, rh.ray.tfar, time, hit);
   return true;
 }
 
-bool Scene::unoccluded(const glm::dvec3& o, const glm::dvec3& d, double tMax) const {
+bool Scene::unoccluded(const glm::dvec3& o, const glm::dvec3& d, double tMax, float time) const {
   if (!(tMax > 0.0)) return true;
   RTCRay r;
-  setRay(r, o, d, tMax);
+  setRay(r, o, d, tMax, time);
   return !embree_->occluded1(r);
 }
 

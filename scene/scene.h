@@ -9,6 +9,7 @@
 #include "scene/embree.h"
 #include "scene/light.h"
 #include "scene/material.h"
+#include "scene/motion.h"
 #include "scene/scene_desc.h"
 #include "core/spectrum.h"
 #include "scene/texture.h"
@@ -66,13 +67,24 @@ class Scene {
   /// A conservative world-space extent of the scene's geometry (m).
   double extent() const { return extent_; }
 
-  /// Turns Embree's closest hit (geomID, primID, u, v, tfar) on ray o + t·d into a SurfaceHit.
-  void resolveHit(const glm::dvec3& o, const glm::dvec3& d, unsigned geomId, unsigned primId,
-                  float u, float v, float tfar, SurfaceHit& hit) const;
-  /// Closest hit along o + t·d for t in (0, tMax); false when the ray escapes.
-  bool intersect(const glm::dvec3& o, const glm::dvec3& d, double tMax, SurfaceHit& hit) const;
-  /// True when nothing blocks o + t·d for t in (0, tMax).
-  bool unoccluded(const glm::dvec3& o, const glm::dvec3& d, double tMax) const;
+  /// Turns Embree's closest hit (instID, geomID, primID, u, v, tfar) on ray o + t·d at ray time
+  /// `time` into a SurfaceHit.
+  void resolveHit(const glm::dvec3& o, const glm::dvec3& d, unsigned instId, unsigned geomId, unsigned primId,
+                  float u, float v, float tfar, float time, SurfaceHit& hit) const;
+  /// Closest hit along o + t·d for t in (0, tMax) at ray time `time`; false when the ray escapes.
+  bool intersect(const glm::dvec3& o, const glm::dvec3& d, double tMax, SurfaceHit& hit, float time = 0.0f) const;
+  /// True when nothing blocks o + t·d for t in (0, tMax) at ray time `time`.
+  bool unoccluded(const glm::dvec3& o, const glm::dvec3& d, double tMax, float time = 0.0f) const;
+
+  /// True when some object moves: its geometry is then an Embree instance with motion blur.
+  bool hasMovingObjects() const { return !moving_.empty(); }
+  /// \brief Places the moving objects for a frame whose rays span [t0_s, t1_s] (ray time 0 at
+  /// t0, 1 at t1): Embree instance time steps sampled from each trajectory, two when its motion
+  /// is one linear/slerp segment over the span, more when a keyframe bends it inside. Only the
+  /// instances' top-level BVH is rebuilt. Not to be called while rendering.
+  void setShutter(double t0_s, double t1_s);
+  /// The world placement of moving object i's frame at ray time `time` (identity for a still one).
+  Pose objectPose(int object, float time) const;
 
  private:
   struct Object {
@@ -85,12 +97,26 @@ class Scene {
     glm::dvec3 centre{0.0};
     double radius = 0.0;
     Affine objectFromWorldRotation{};  // for sphere texture coordinates
+    int moving = -1;                   // index into moving_, or -1
   };
-  void addObject(Object obj);
+  /// A moving object: its geometry in its own frame (a child scene), instanced with motion.
+  struct Moving {
+    int object = -1;
+    Trajectory motion;
+    std::unique_ptr<EmbreeScene> child;
+    unsigned instance = 0;
+    std::vector<Pose> steps{Pose{}};  // the instance's time steps for the current frame
+  };
+  void resolveLocal(const Object& obj, const glm::dvec3& o, const glm::dvec3& d, unsigned primId, float u, float v,
+                    float tfar, SurfaceHit& hit) const;
 
   WavelengthGrid grid_;
   std::unique_ptr<EmbreeScene> embree_;
-  std::vector<Object> objects_;  // indexed by Embree geomID
+  std::vector<Object> objects_;  // indexed by Embree geomID (without moving objects)
+  std::vector<Moving> moving_;
+  std::unique_ptr<EmbreeScene> staticChild_;  // with moving objects: the still geometry, instanced
+  std::vector<int> staticObject_;    // the still child's geomID → object
+  std::vector<int> instanceObject_;  // a top-level instance's geomID → moving object, or -1 (the still child)
   std::vector<Material> materials_;
   std::vector<Light> lights_;
   int environment_ = -1;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/spectrum.h"
+#include "scene/motion.h"
 
 namespace camsim {
 
@@ -57,6 +58,9 @@ struct ShapeDesc {
   std::string meshPath;                  ///< Mesh: resolved OBJ path
   TransformDesc transform;
   int material = 0;                      ///< index into SceneDesc::materials
+  /// The object's placement over time (translation and rotation; the transform's scale stays),
+  /// or empty for a still object. Only a trajectory that moves is kept here.
+  Trajectory motion;
 };
 
 /// \brief A light. Its strength is the radiometric quantity of its type over the grid's

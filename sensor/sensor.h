@@ -71,6 +71,13 @@ struct SensorDesc {
     bool shot = true, dark = true, read = true, rowColumn = true, dsnu = true, prnu = true,
          fullWell = true;
   } noise;
+  /// \brief Readout timing: a global shutter exposes every row together; a rolling shutter
+  /// starts row y's exposure y·lineTime_s after row 0's. Reading a frame out takes
+  /// rows·lineTime_s either way (0: not modelled).
+  struct Readout {
+    bool rolling = false;
+    double lineTime_s = 0.0;
+  } readout;
 
   /// System gain K = conversion gain × analogue gain, DN/e⁻.
   double K() const { return systemGain_DN_per_e * analogueGain; }

@@ -8,6 +8,7 @@ add_library(camsim_sim STATIC
   config/reader.cpp
   config/render_section.cpp
   config/rig_section.cpp
+  config/sequence_section.cpp
   config/sensor_section.cpp
   config/sweep_file.cpp
   config/values.cpp
@@ -27,6 +28,7 @@ add_library(camsim_sim STATIC
   preview.cpp
   progress.cpp
   raw_preview.cpp
+  sequence.cpp
   sfr.cpp
   spectral_reach.cpp
   sweep.cpp

@@ -8,6 +8,7 @@
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
@@ -138,6 +139,28 @@ void resolveWavelengthGrid(Config& cfg, const ParseState& st) {
           d.wavelengthMaxAuto && hi > d.referenceMax_nm ? ", give sensor.ir_cut, or set render.wavelength_max_nm" : ""));
 }
 
+// The sequence against the rest: motion needs a sequence; exposure plus readout must fit the
+// frame period, as a sensor driver requires (no overlap of one row's exposure with its readout).
+void checkSequence(Config& cfg, const ParseState& st, const CNode& seq) {
+  cfg.cameraMotion = st.cameraMotion;
+  const SequenceDesc& d = cfg.sequence;
+  if (!d.enabled) {
+    if (st.cameraMotionNode) st.cameraMotionNode->fail("motion needs a `sequence:` section (the frames and their times)");
+    if (st.objectMotionNode) st.objectMotionNode->fail("motion needs a `sequence:` section (the frames and their times)");
+    return;
+  }
+  if (!cfg.rig.empty()) seq.fail("a sequence of a rig is not supported yet: render one camera, or remove `rig:`");
+  const int rows = cfg.pixels.hasRoi() ? cfg.pixels.roiHeight : cfg.pixels.height;
+  const double exposure = cfg.sensor.exposureTime_s, readout = rows * cfg.sensor.readout.lineTime_s;
+  const double period = d.framePeriod_s();
+  if (d.frames > 1 && exposure + readout > period * (1.0 + 1e-12))
+    seq.fail(fmt::format("sensor.exposure_time_ms ({:g} ms) plus the readout ({} rows × {:g} µs = {:g} ms) is {:g} ms, "
+                         "longer than the {:g} ms frame period{}: a sensor cannot expose a row while it reads the last "
+                         "frame out; shorten the exposure or the line time (sensor.readout), or lower the frame rate",
+                         exposure * 1e3, rows, cfg.sensor.readout.lineTime_s * 1e6, readout * 1e3, (exposure + readout) * 1e3,
+                         period * 1e3, d.frameTimes_s.empty() ? fmt::format(" at {:g} fps", d.fps) : std::string(" (the closest frame_times_s)")));
+}
+
 }  // namespace
 
 Config parseRoot(const YAML::Node& root, Context& ctx) {
@@ -168,6 +191,12 @@ Config parseRoot(const YAML::Node& root, Context& ctx) {
     st.noiseBudget->fail("a noise budget needs the sensor stage (sensor.enabled: true)");
   parseOutputSection(r.child("output"), out["output"], cfg.output);
   if (const CNode rig = r.child("rig"); rig.present()) parseRigSection(rig, out["rig"], root, cfg, ctx);
+  // A sequence section, in the file or named by a --set (sequence.frames=10).
+  const CNode seq = r.child("sequence");
+  const bool seqSet = std::any_of(ctx.overrides.begin(), ctx.overrides.end(),
+                                  [](const Override& o) { return o.path.rfind("sequence.", 0) == 0 || o.path == "sequence"; });
+  if ((seq.present() && !seq.y.IsNull()) || seqSet) parseSequenceSection(seq, out["sequence"], cfg.sequence);
+  checkSequence(cfg, st, r.child("sequence"));
   r.finish();
   for (size_t i = 0; i < ctx.overrides.size(); ++i)
     if (!ctx.used[i])

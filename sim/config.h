@@ -1,6 +1,7 @@
 // The typed, validated config: YAML (plus --set overrides) → structs in SI units.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <nlohmann/json_fwd.hpp>
@@ -52,7 +53,28 @@ struct OutputDesc {
   bool dng = false;           ///< raw.dng: the raw frame as DNG 1.4 (when the sensor stage runs)
 };
 
+/// \brief An image sequence (`sequence:`): frame k starts its exposure (its first row's) at
+/// start_s + k/fps, or at frameTimes_s[k].
+struct SequenceDesc {
+  bool enabled = false;  ///< a `sequence` section is present
+  int frames = 1;
+  double fps = 30.0;                 ///< when frameTimes_s is empty
+  std::vector<double> frameTimes_s;  ///< explicit start times, increasing
+  double start_s = 0.0;
+  bool motionBlur = true;            ///< integrate each frame over its exposure
+  /// The start of frame k's exposure (s).
+  double frameStart_s(int k) const { return frameTimes_s.empty() ? start_s + k / fps : frameTimes_s[k]; }
+  /// The nominal frame period: 1/fps, or the least gap between explicit start times (0 for one).
+  double framePeriod_s() const {
+    if (frameTimes_s.empty()) return 1.0 / fps;
+    double p = 0.0;
+    for (size_t k = 1; k < frameTimes_s.size(); ++k) p = k == 1 ? frameTimes_s[1] - frameTimes_s[0] : std::min(p, frameTimes_s[k] - frameTimes_s[k - 1]);
+    return p;
+  }
+};
+
 struct Config;
+class Trajectory;
 /// \brief One camera of a multi-camera rig: its name (its output folder), its place in the rig
 /// frame (the camera section's pose: x right, y down, z forward) and its whole config (the
 /// camera and sensor sections with its own keys, its pose in the world).
@@ -73,6 +95,10 @@ struct Config {
   OutputDesc output;
   /// A multi-camera rig (`rig:`); empty for one camera. The rig's cameras share the scene.
   std::vector<RigCamera> rig;
+  /// An image sequence, and the camera's motion over it (null: the camera stands at its pose).
+  /// Poses map OpenCV's camera frame (x right, y down, z forward) to the world.
+  SequenceDesc sequence;
+  std::shared_ptr<const Trajectory> cameraMotion;
   /// The config as resolved: every key with the value used, defaults included, in config units.
   std::shared_ptr<nlohmann::json> resolved;
   /// Every numeric key read (lists and material names generalised: "lights.N.radius_m") and the

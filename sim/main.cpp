@@ -55,6 +55,10 @@ void requireOneCamera(const camsim::Config& cfg, const char* command) {
     throw camsim::ConfigError(fmt::format("{}: rig: `camsim {}` takes one camera, and this config defines a rig of {}; "
                                           "render the rig with `camsim render`, or remove `rig:`",
                                           cfg.source, command, cfg.rig.size()));
+  if (cfg.sequence.enabled)
+    throw camsim::ConfigError(fmt::format("{}: sequence: `camsim {}` takes one still frame, and this config defines a "
+                                          "sequence of {} frames; render it with `camsim render`, or remove `sequence:`",
+                                          cfg.source, command, cfg.sequence.frames));
 }
 
 void addCommonOptions(CLI::App* cmd, CommonOptions& o) {
@@ -215,8 +219,9 @@ int runRenderCommand(const CommonOptions& o) {
   const RunSummary s = runRender(cfg, opts);
   const std::string spp = s.adaptiveMeanSpp > 0 ? fmt::format("adaptive, mean {:.1f} spp", s.adaptiveMeanSpp)
                                                 : fmt::format("{} spp", s.spp);
-  const std::string rig = cfg.rig.empty() ? std::string()
-                                           : fmt::format("a rig of {} cameras (the first: ", cfg.rig.size());
+  const std::string rig = cfg.sequence.enabled ? fmt::format("a sequence of {} frames (the first: ", cfg.sequence.frames)
+                          : cfg.rig.empty()    ? std::string()
+                                               : fmt::format("a rig of {} cameras (the first: ", cfg.rig.size());
   fmt::print("camsim: rendered {}{}x{} px, {} band{}, {}{} in {:.2f} s ({:.3g} rays); "
              "mean relative std. error {:.2g}; wrote {}\n",
              rig, s.width, s.height, s.bands, s.bands == 1 ? "" : "s", spp, rig.empty() ? "" : ")", s.seconds,

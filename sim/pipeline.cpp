@@ -28,6 +28,8 @@
 #include "sim/raw_preview.h"
 #include "sim/spectral_reach.h"
 #include "sim/stage_clock.h"
+#include "scene/motion.h"
+#include "sim/sequence.h"
 
 namespace camsim {
 
@@ -239,6 +241,18 @@ RunSummary summaryOf(const FrameJob& job, const RenderedFrame& frame, std::chron
   return s;
 }
 
+// The top metadata.json of a run of several frames (a rig's cameras, a sequence's frames)
+// beside theirs, and every output moved into place; `s` with the run's wall time.
+RunSummary finishCollection(json& top, const Config& cfg, json& outputs, StageClock& clock, OutputDir& out,
+                            const RunOptions& opts, std::chrono::steady_clock::time_point t0, RunSummary s) {
+  top["resolved_config"] = *cfg.resolved;
+  outputs.push_back("metadata.json");
+  top["outputs"] = outputs;
+  finishRun(top, clock, out, opts, t0);
+  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return s;
+}
+
 // A rig: the scene built once, then each camera into its own folder, with the rig's metadata
 // (each camera's pose and the extrinsics between them) beside them.
 RunSummary runRigRender(const Config& cfg, const RunOptions& opts) {
@@ -298,17 +312,99 @@ RunSummary runRigRender(const Config& cfg, const RunOptions& opts) {
                 {"extrinsics", extrinsics},
                 {"convention", "X_to = R * X_from + t, camera frames as OpenCV's (x right, y down, z forward), metres; "
                                "cv::stereoCalibrate's R and T from the first camera to each"}};
-  top["resolved_config"] = *cfg.resolved;
-  outputs.push_back("metadata.json");
-  top["outputs"] = outputs;
-  finishRun(top, clock, out, opts, t0);
-  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return s;
+  return finishCollection(top, cfg, outputs, clock, out, opts, t0, s);
+}
+
+// A sequence: the scene (and the BVH of its still parts) built once, then each frame with the
+// moving objects placed over its exposure, the camera at its pose, and its own seeds, into
+// frames/NNNNNN/; trajectory.txt (TUM) holds the camera's ground-truth pose at each frame's
+// mid-exposure, metadata.json the sequence.
+RunSummary runSequenceRender(const Config& cfg, const RunOptions& opts) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const SequenceDesc& seq = cfg.sequence;
+  json top = metadataHeader(cfg);
+  json& stages = top["stages"] = json::array();
+  StageClock clock(stages);
+  clock.add("config", opts.configSeconds);
+  SequenceRenderer frames(cfg, &clock);
+  std::unique_ptr<OutputDir> outPtr = openOutputFolder(opts.outDir);
+  OutputDir& out = *outPtr;
+  const int rows = frames.rows();
+  const SensorDesc::Readout& ro = cfg.sensor.readout;
+  const double rowShift = frames.rowShift_s();
+  json outputs = json::array(), list = json::array();
+  std::string trajectory =
+      "# camsim ground truth: the camera's pose at each frame's mid-exposure (the middle of its rows' exposures)\n"
+      "# TUM format: timestamp tx ty tz qx qy qz qw; camera frame x right, y down, z forward (OpenCV), "
+      "camera to world, metres, seconds\n";
+  RunSummary s;
+  double span = 0.0;
+  for (int k = 0; k < seq.frames; ++k) {
+    const auto tf = std::chrono::steady_clock::now();
+    json meta;
+    json frameStages = json::array();
+    StageClock frameClock(frameStages);
+    SequenceFrame f = frames.prepare(k, &frameClock);
+    span = f.span_s;
+    meta = metadataHeader(f.config);
+    meta["stages"] = frameStages;
+    StageClock renderClock(meta["stages"]);
+    const std::string folder = fmt::format("frames/{:06d}", k), prefix = folder + "/";
+    json frameOutputs = json::array();
+    const RenderedFrame frame = renderCameraInto(f.config, f.job, f.budgetSensor, out, prefix, opts, meta, renderClock,
+                                                 frameOutputs, fmt::format("frame {}/{}", k + 1, seq.frames));
+    const double duration = sequenceFrameDuration_s(cfg, k);
+    meta["frame"] = {
+        {"index", k},
+        {"start_s", f.start_s},
+        {"mid_exposure_s", f.mid_s},
+        {"frame_duration_s", duration},
+        {"exposure_s", f.exposure_s},
+        {"first_row_exposure_s", {f.start_s, f.start_s + f.exposure_s}},
+        {"last_row_exposure_s", {f.start_s + rowShift * (rows - 1), f.start_s + rowShift * (rows - 1) + f.exposure_s}},
+        {"shutter", ro.rolling ? "rolling" : "global"},
+        {"line_time_s", ro.lineTime_s},
+        {"readout_s", rows * ro.lineTime_s},
+        {"motion_blur", seq.motionBlur},
+        {"camera_moves", f.timing().cameraMoves},
+        {"moving_objects", frames.movingObjects()},
+        {"pose_tum", tumLine(f.mid_s, f.pose)},
+        {"pose_means", "pose: the camera at mid_exposure_s; rays of row y at time t use the camera's pose at t"}};
+    frameOutputs.push_back(prefix + "metadata.json");
+    meta["outputs"] = frameOutputs;
+    for (const auto& o : frameOutputs) outputs.push_back(o);
+    writeMetadataFile(meta, out.stage(prefix + "metadata.json"), prefix + "metadata.json");
+    trajectory += tumLine(f.mid_s, f.pose) + "\n";
+    list.push_back({{"index", k}, {"folder", folder}, {"start_s", f.start_s}, {"mid_exposure_s", f.mid_s}, {"frame_duration_s", duration}});
+    clock.add(fmt::format("frame {}", k), std::chrono::duration<double>(std::chrono::steady_clock::now() - tf).count());
+    if (k == 0) s = summaryOf(f.job, frame, t0, out);
+  }
+  clock.run("write_trajectory", [&] {
+    std::ofstream f(out.stage("trajectory.txt"));
+    f << trajectory;
+    if (!f) throw OutputWriteError("cannot write trajectory.txt");
+  });
+  outputs.push_back("trajectory.txt");
+  top["sequence"] = {
+      {"frames", list},
+      {"frame_count", seq.frames},
+      {"fps", seq.frameTimes_s.empty() ? json(seq.fps) : json("frame_times_s")},
+      {"shutter", ro.rolling ? "rolling" : "global"},
+      {"line_time_s", ro.lineTime_s},
+      {"exposure_s", cfg.sensor.exposureTime_s},
+      {"ray_time_span_s", span},
+      {"motion_blur", seq.motionBlur},
+      {"camera_motion", cfg.cameraMotion != nullptr},
+      {"moving_objects", frames.movingObjects()},
+      {"still_geometry_built", "once, in stage scene_build; each frame places only the moving objects' instances"},
+      {"trajectory", "trajectory.txt"}};
+  return finishCollection(top, cfg, outputs, clock, out, opts, t0, s);
 }
 
 }  // namespace
 
 RunSummary runRender(const Config& cfg, const RunOptions& opts) {
+  if (cfg.sequence.enabled) return runSequenceRender(cfg, opts);
   if (!cfg.rig.empty()) return runRigRender(cfg, opts);
   const auto t0 = std::chrono::steady_clock::now();
   json meta = metadataHeader(cfg);
@@ -451,6 +547,10 @@ void exposeInto(InMemoryFrame& f, const Config& cfg, std::shared_ptr<const Senso
 }  // namespace
 
 InMemoryFrame renderInMemory(const Config& cfg, int threads, const std::atomic<bool>* interrupt) {
+  if (cfg.sequence.enabled)
+    throw ConfigError(fmt::format("{}: sequence: one frame is rendered in memory, and this config defines a sequence of {} "
+                                  "frames; render it with `camsim render`, or remove `sequence:`",
+                                  cfg.source, cfg.sequence.frames));
   const auto t0 = std::chrono::steady_clock::now();
   json meta = metadataHeader(cfg);
   json& stages = meta["stages"] = json::array();

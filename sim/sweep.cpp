@@ -55,7 +55,12 @@ Config pointConfig(const Sweep& sw, const Point& pt, uint64_t renderSeed) {
   for (const auto& [k, v] : pt.params) add(k, v);
   add("render.seed", std::to_string(renderSeed));
   add("sensor.frame_seed", std::to_string(pt.seed));
-  return parseConfig(sw.baseText, sw.baseName, sw.baseDir, ov);
+  Config cfg = parseConfig(sw.baseText, sw.baseName, sw.baseDir, ov);
+  if (cfg.sequence.enabled)
+    throw ConfigError(fmt::format("{}: sequence: a sweep's points are still frames, and this base config defines a sequence of "
+                                  "{} frames; sweep a config without `sequence:`, or render the sequence with `camsim render`",
+                                  sw.baseName, cfg.sequence.frames));
+  return cfg;
 }
 
 const char* channelName(Cfa cfa, int c) {

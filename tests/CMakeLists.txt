@@ -27,17 +27,18 @@ add_executable(camsim_tests
   test_sensor.cpp
   test_nir.cpp
   test_sensor_pipeline.cpp
+  test_sequence.cpp
   test_sfr.cpp
   test_spectrum.cpp
   test_sweep.cpp
   test_thin_lens.cpp
 )
-target_link_libraries(camsim_tests PRIVATE camsim_sim GTest::gtest_main fmt::fmt opencv_core opencv_imgcodecs opencv_imgproc opencv_calib3d ZLIB::ZLIB)
+target_link_libraries(camsim_tests PRIVATE camsim_sim GTest::gtest_main fmt::fmt opencv_core opencv_imgcodecs opencv_imgproc opencv_calib3d opencv_features2d ZLIB::ZLIB)
 target_compile_definitions(camsim_tests PRIVATE CAMSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # The executables' paths (which name the build folder) go only to the files that run them, and
 # libcamera only to the frame-interface test, so the other files are the same in every build.
 set(CAMSIM_RUNS_EXECUTABLES test_bad_input.cpp test_characterize.cpp test_cli.cpp test_config.cpp test_docs.cpp
-    test_frame_interface.cpp test_sensor_pipeline.cpp test_sfr.cpp test_sweep.cpp)
+    test_frame_interface.cpp test_sensor_pipeline.cpp test_sequence.cpp test_sfr.cpp test_sweep.cpp)
 set_property(SOURCE ${CAMSIM_RUNS_EXECUTABLES} APPEND PROPERTY COMPILE_DEFINITIONS
   CAMSIM_EXE="$<TARGET_FILE:camsim>" CAMSIM_CAPTURE_EXE="$<TARGET_FILE:camsim_capture>")
 set_property(SOURCE test_frame_interface.cpp APPEND PROPERTY COMPILE_DEFINITIONS

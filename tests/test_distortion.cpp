@@ -15,15 +15,15 @@
 namespace camsim {
 namespace {
 
-struct Pose {
+struct CvPose {
   cv::Mat rvec, tvec, K;
 };
 
-Pose poseOf(const Camera& cam) {
+CvPose poseOf(const Camera& cam) {
   // Camera-from-world rotation: rows are the camera's x (right), y (down), z (axis) in world.
   cv::Mat R = (cv::Mat_<double>(3, 3) << cam.right().x, cam.right().y, cam.right().z, cam.down().x, cam.down().y,
                cam.down().z, cam.axis().x, cam.axis().y, cam.axis().z);
-  Pose p;
+  CvPose p;
   cv::Rodrigues(R, p.rvec);
   const cv::Mat C = (cv::Mat_<double>(3, 1) << cam.position().x, cam.position().y, cam.position().z);
   p.tvec = -R * C;
@@ -47,7 +47,7 @@ camera: {position_m: [0.3, -2, 0.7], look_at_m: [0, 0, 0.2], focal_length_mm: 4,
          distortion: {model: brown_conrady, k1: -0.28, k2: 0.09, p1: 0.0012, p2: -0.0007, k3: -0.012}}
 sensor: {resolution_px: [640, 480], pixel_pitch_um: 6}
 )");
-  const Pose p = poseOf(*b.camera);
+  const CvPose p = poseOf(*b.camera);
   const cv::Mat dist = (cv::Mat_<double>(1, 5) << -0.28, 0.09, 0.0012, -0.0007, -0.012);
   std::vector<cv::Point3d> world;
   const std::vector<cv::Point2d> px = pixelGrid(b.camera->intrinsics());
@@ -76,7 +76,7 @@ camera: {position_m: [0, 0, 0], look_at_m: [0, 1, 0], focal_length_mm: 1.56,
          distortion: {model: kannala_brandt, k1: 0.02, k2: -0.004, k3: 0.0006, k4: -0.00005}}
 sensor: {resolution_px: [640, 480], pixel_pitch_um: 6}
 )");
-  const Pose p = poseOf(*b.camera);
+  const CvPose p = poseOf(*b.camera);
   const cv::Mat D = (cv::Mat_<double>(1, 4) << 0.02, -0.004, 0.0006, -0.00005);
   std::vector<cv::Point3d> world;
   const std::vector<cv::Point2d> px = pixelGrid(b.camera->intrinsics());
@@ -126,7 +126,7 @@ materials: {m: {type: lambert, albedo: 0.5}}
   const test::Built b = test::build(cam + objects);
   RenderStats st;
   const IrradianceImage img = test::render(b, 1, &st);
-  const Pose p = poseOf(*b.camera);
+  const CvPose p = poseOf(*b.camera);
   const cv::Mat dist = (cv::Mat_<double>(1, 5) << -0.3, 0.1, 0.0, 0.0, 0.0);
   std::vector<cv::Point2d> uv;
   cv::projectPoints(centres, p.rvec, p.tvec, p.K, dist, uv);

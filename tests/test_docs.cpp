@@ -62,6 +62,15 @@ lights:
 output: {irradiance_exr: true, preview_png: false}
 )";
 
+// A sequence with every key of time: keyframed camera and object motion, a rolling shutter.
+constexpr const char* kSequence = R"(
+sequence: {frames: 2, fps: 10, start_s: 0, motion_blur: true}
+camera: {motion: [{t_s: 0, position_m: [0, -1.5, 0.5]}, {t_s: 1, position_m: [0.1, -1.5, 0.5], look_at_m: [0, 0, 0.2], up: [0, 0, 1], hold: false}]}
+materials: {m: {type: lambert}}
+objects: [{shape: sphere, radius_m: 0.1, material: m, motion: [{t_s: 0}, {t_s: 1, translate_m: [1, 0, 0], rotate_deg: [0, 0, 90]}]}]
+sensor: {readout: {shutter: rolling, line_time_us: 10}}
+)";
+
 }  // namespace
 
 TEST(Docs, ConfigReferenceNamesEveryKey) {
@@ -79,6 +88,8 @@ camera: {model: thin_lens, focal_length_mm: 25, aperture_diameter_mm: 10, focus_
 )").resolved, keys);
   collectKeys(*test::configFrom("camera: {distortion: {model: kannala_brandt, k1: 0.01, k2: 0, k3: 0, k4: 0}}").resolved, keys);
   collectKeys(*test::configFrom("sensor: {roi_px: [10, 20, 100, 50]}\ncamera: {diffraction: true}").resolved, keys);
+  collectKeys(*test::configFrom(kSequence).resolved, keys);
+  collectKeys(*test::configFrom("sequence: {frame_times_s: [0, 0.1]}\nsensor: {readout: {total_time_ms: 5}}").resolved, keys);
   EXPECT_GT(keys.size(), 60u);
   for (const auto& k : keys) {
     const bool listed = doc.find("`" + k + "`") != std::string::npos || doc.find("." + k + "`") != std::string::npos ||
@@ -106,7 +117,8 @@ TEST(Docs, ConfigReferenceListsTheBoundOfEveryNumericKey) {
         "camera: {model: thin_lens, focus_distance_m: 2}",
         "camera: {distortion: {model: kannala_brandt, k1: 0.01}}",
         "render: {target_relative_error: 0.1, max_spp: 64, max_seconds: 10}\nsensor: {roi_px: [10, 20, 100, 50], read_noise_shape: tukey_lambda}",
-        "render: {noise_budget: 0.1}\nsensor: {sensor_size_mm: [2, 1.5]}"}) {
+        "render: {noise_budget: 0.1}\nsensor: {sensor_size_mm: [2, 1.5]}", kSequence,
+        "sequence: {frame_times_s: [0, 0.1]}\nsensor: {readout: {total_time_ms: 5}}"}) {
     const Config c = test::configFrom(yaml);
     for (const auto& [k, v] : *c.bounds) bounds[k] = v;
   }

@@ -22,6 +22,10 @@ void parseCameraSection(const CNode& n, json& out, CameraDesc& c, ParseState& st
   const double upLen = glm::length(c.up);
   if (!(upLen > 0.0) || glm::length(glm::cross(view, c.up / upLen)) < 1e-9)
     up.fail("up must not be zero or parallel to the viewing direction");
+  if (const CNode m = r.child("motion"); m.present()) {
+    st.cameraMotion = parseCameraMotion(m, out["motion"], c);
+    st.cameraMotionNode = m;
+  }
   const CNode fl = r.child("focal_length_mm");
   c.focalLength_m = units::mmToM(r.number("focal_length_mm", c.focalLength_m * 1e3, Range{1e-3, 1e5, true, false}));
   const CNode fn = r.child("f_number"), ad = r.child("aperture_diameter_mm");

@@ -26,6 +26,10 @@ void parseObjectsSection(const CNode& n, json& out, SceneDesc& scene, ParseState
     if (mi == st.materialIndex.end()) matNode.fail(fmt::format("no material named '{}'", mat));
     s.material = mi->second;
     s.transform = parseTransform(r.child("transform"), oj["transform"]);
+    if (const CNode m = r.child("motion"); m.present()) {
+      parseObjectMotion(m, oj["motion"], s);
+      if (!st.objectMotionNode) st.objectMotionNode = m;
+    }
     if (shape == "sphere") {
       s.type = ShapeDesc::Type::Sphere;
       s.radius_m = r.number("radius_m", kSize_m);

@@ -4,11 +4,13 @@
 #pragma once
 
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 
 #include "sim/config.h"
 #include "sim/config/reader.h"
+#include "scene/motion.h"
 
 namespace camsim::config {
 
@@ -20,6 +22,8 @@ struct ParseState {
   CNode wavelengthMax;  ///< render.wavelength_max_nm, for grid errors
   std::optional<CNode> principalPoint, distortion, roi, noiseBudget, resolution, diffraction;
   double workingFNumber = 0.0;
+  std::shared_ptr<const Trajectory> cameraMotion;  ///< camera.motion, when it moves
+  std::optional<CNode> cameraMotionNode, objectMotionNode;  ///< the first motion given, for errors
   double memoryLimit_MiB = 8192.0;  ///< render.memory_limit_MiB, for image textures  ///< N(1+m), for the diffraction kernel's size
 };
 
@@ -32,6 +36,14 @@ void parseSensorSection(const CNode& n, json& out, PixelArray& pixels, SensorDes
 void parseOutputSection(const CNode& n, json& out, OutputDesc& o);
 /// The rig: each camera parsed as the whole config (`root`) with its camera and sensor keys.
 void parseRigSection(const CNode& n, json& out, const YAML::Node& root, Config& cfg, Context& ctx);
+/// The sequence section (sim/config/sequence_section.cpp).
+void parseSequenceSection(const CNode& n, json& out, SequenceDesc& d);
+/// camera.motion: keyframes {t_s, position_m, look_at_m, up, hold} or {tum_file, time_offset_s};
+/// null when absent or still (a still motion sets the camera's pose).
+std::shared_ptr<const Trajectory> parseCameraMotion(const CNode& n, json& out, CameraDesc& c);
+/// objects.N.motion: keyframes {t_s, translate_m, rotate_deg, hold} or {tum_file, time_offset_s}
+/// into s.motion (still keyframes set the transform instead).
+void parseObjectMotion(const CNode& n, json& out, ShapeDesc& s);
 /// The whole config (sim/config.cpp).
 Config parseRoot(const YAML::Node& root, Context& ctx);
 

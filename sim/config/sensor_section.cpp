@@ -261,6 +261,27 @@ void parseSensorSection(const CNode& n, json& out, PixelArray& f, SensorDesc& sd
     dr.finish();
   }
   {
+    // Readout timing: the shutter and the line time (or the whole frame's readout time).
+    const CNode rn = r.child("readout");
+    MapReader rr(rn, out["readout"]);
+    auto& ro = sd.readout;
+    ro.rolling = rr.choice("shutter", ro.rolling ? "rolling" : "global", {"global", "rolling"}) == "rolling";
+    const CNode lt = rr.child("line_time_us"), tt = rr.child("total_time_ms");
+    if (lt.present() && tt.present()) tt.fail("give line_time_us or total_time_ms, not both");
+    const int rows = f.hasRoi() ? f.roiHeight : f.height;
+    if (tt.present()) {
+      const double total = 1e-3 * rr.number("total_time_ms", 0.0, Range{0.0, 1e6, false, false, "up to 1000 s"});
+      ro.lineTime_s = total / rows;
+      out["readout"]["line_time_us"] = ro.lineTime_s * 1e6;
+    } else {
+      ro.lineTime_s = 1e-6 * rr.number("line_time_us", ro.lineTime_s * 1e6, Range{0.0, 1e6, false, false, "up to 1 s per row"});
+      out["readout"]["total_time_ms"] = ro.lineTime_s * rows * 1e3;
+    }
+    if (ro.rolling && !(ro.lineTime_s > 0.0))
+      (lt.present() ? lt : rn).fail("a rolling shutter needs a line time: give line_time_us or total_time_ms (> 0)");
+    rr.finish();
+  }
+  {
     MapReader nr(r.child("noise"), out["noise"]);
     auto& sw = sd.noise;
     sw.shot = nr.boolean("shot", sw.shot);

@@ -1,0 +1,174 @@
+// The config's time: the sequence section (frame count, rate or start times) and the motion of
+// the camera and the objects, as keyframes or as a TUM trajectory file.
+#include <glm/geometric.hpp>
+#include <stdexcept>
+
+#include "scene/motion.h"
+#include "sim/config/sections.h"
+#include "sim/config/values.h"
+
+namespace camsim::config {
+
+namespace {
+
+constexpr Range kTime_s{-1e9, 1e9, false, false, "about 30 years either side of 0"};
+
+// The keyframes of a `motion` list: each map read by `pose` (which reads its own pose keys),
+// with t_s (increasing) and hold.
+template <class PoseOf>
+std::vector<Keyframe> parseKeyframes(const CNode& n, json& out, PoseOf&& pose) {
+  if (!n.y.IsSequence() || n.y.size() == 0)
+    n.fail("expected a list of keyframes ({t_s, ...}) or a map {tum_file, time_offset_s}");
+  out = json::array();
+  std::vector<Keyframe> keys;
+  for (size_t i = 0; i < n.y.size(); ++i) {
+    const CNode k = childOf(n, std::to_string(i), n.y[i]);
+    json& kj = out.emplace_back(json::object());
+    MapReader r(k, kj);
+    const CNode tn = r.child("t_s");
+    Keyframe key;
+    key.t_s = r.number("t_s", kTime_s);
+    if (!keys.empty() && !(key.t_s > keys.back().t_s))
+      tn.fail(fmt::format("{} s does not follow the previous keyframe's {} s: keyframe times must increase", key.t_s,
+                          keys.back().t_s));
+    key.pose = pose(r);
+    key.hold = r.boolean("hold", false);
+    r.finish();
+    keys.push_back(key);
+  }
+  return keys;
+}
+
+// A TUM trajectory file: {tum_file, time_offset_s}.
+Trajectory parseTumMotion(const CNode& n, json& out) {
+  MapReader r(n, out);
+  const CNode f = r.child("tum_file");
+  if (!f.present()) f.fail("required key is missing: the TUM trajectory file (timestamp tx ty tz qx qy qz qw per line)");
+  const std::string path = resolvePath(f, r.string("tum_file", ""));
+  const double offset = r.number("time_offset_s", 0.0, kTime_s);
+  r.finish();
+  Trajectory tr;
+  try {
+    tr = readTumTrajectory(path);
+  } catch (const std::exception& e) {
+    f.fail(e.what());
+  }
+  std::vector<Keyframe> keys = tr.keys();
+  for (Keyframe& k : keys) k.t_s += offset;
+  return Trajectory(std::move(keys));
+}
+
+// The camera frame (x right, y down, z forward) of a camera at `pos` looking at `look` with `up`.
+Pose cameraPose(const glm::dvec3& pos, const glm::dvec3& look, const glm::dvec3& up, const CNode& at) {
+  const glm::dvec3 d = look - pos;
+  if (!(glm::length(d) > 0.0)) at.fail("look_at_m equals position_m");
+  const glm::dvec3 axis = glm::normalize(d);
+  const glm::dvec3 r = glm::cross(axis, up);
+  if (!(glm::length(up) > 0.0) || glm::length(glm::cross(axis, glm::normalize(up))) < 1e-9)
+    at.fail("up must not be zero or parallel to the viewing direction");
+  const glm::dvec3 right = glm::normalize(r);
+  const glm::dvec3 down = glm::cross(axis, right);
+  return {pos, Quat::fromColumns(right, down, axis)};
+}
+
+}  // namespace
+
+void parseSequenceSection(const CNode& n, json& out, SequenceDesc& d) {
+  d.enabled = true;
+  MapReader r(n, out);
+  const CNode times = r.child("frame_times_s"), fps = r.child("fps"), frames = r.child("frames");
+  if (times.present() && (fps.present() || frames.present()))
+    times.fail("give frame_times_s, or frames and fps, not both");
+  d.start_s = r.number("start_s", 0.0, kTime_s);
+  if (times.present()) {
+    if (r.child("start_s").present()) times.fail("frame_times_s gives every start: start_s does not apply");
+    if (!times.y.IsSequence() || times.y.size() == 0) times.fail("expected a list of frame start times (s)");
+    if (times.y.size() > 1000000) times.fail("more than 10^6 frames");
+    for (size_t i = 0; i < times.y.size(); ++i) {
+      CNode e = times;
+      e.y.reset(times.y[i]);
+      e.path = fmt::format("{}[{}]", times.path, i);
+      const double t = checkedNumber(e, kTime_s);
+      if (!d.frameTimes_s.empty() && !(t > d.frameTimes_s.back()))
+        e.fail(fmt::format("{} s does not follow the previous frame's {} s: frame times must increase", t, d.frameTimes_s.back()));
+      d.frameTimes_s.push_back(t);
+    }
+    out["frame_times_s"] = d.frameTimes_s;
+    d.frames = static_cast<int>(d.frameTimes_s.size());
+    d.start_s = d.frameTimes_s.front();
+  } else {
+    d.frames = static_cast<int>(r.integer("frames", 1, 1, 1000000));
+    d.fps = r.number("fps", d.fps, Range{0.0, 1e6, true, false, "up to a million frames per second"});
+  }
+  d.motionBlur = r.boolean("motion_blur", d.motionBlur);
+  r.finish();
+}
+
+std::shared_ptr<const Trajectory> parseCameraMotion(const CNode& n, json& out, CameraDesc& c) {
+  if (!n.present() || n.y.IsNull()) return nullptr;
+  Trajectory tr;
+  if (n.y.IsMap()) {
+    tr = parseTumMotion(n, out);
+  } else {
+    tr = Trajectory(parseKeyframes(n, out, [&](MapReader& r) {
+      const glm::dvec3 pos = v3(r.vector<3>("position_m", a3(c.position_m), kCoordinate_m));
+      const glm::dvec3 look = v3(r.vector<3>("look_at_m", a3(c.lookAt_m), kCoordinate_m));
+      const glm::dvec3 up = v3(r.vector<3>("up", a3(c.up), kDirection));
+      return cameraPose(pos, look, up, r.node());
+    }));
+    if (!tr.moves()) {
+      // Still keyframes: the camera stands at the first, given as the camera section gives a pose.
+      const CNode k0 = childOf(n, "0", n.y[0]);
+      json dummy;
+      MapReader r(k0, dummy);
+      c.position_m = v3(r.vector<3>("position_m", a3(c.position_m), kCoordinate_m));
+      c.lookAt_m = v3(r.vector<3>("look_at_m", a3(c.lookAt_m), kCoordinate_m));
+      c.up = v3(r.vector<3>("up", a3(c.up), kDirection));
+      return nullptr;
+    }
+  }
+  if (!tr.moves()) {
+    const Pose p = tr.keys().front().pose;
+    c.position_m = p.t;
+    c.lookAt_m = p.t + p.q.rotate({0, 0, 1});
+    c.up = -p.q.rotate({0, 1, 0});
+    return nullptr;
+  }
+  for (const Keyframe& k : tr.keys())
+    if (std::max({std::abs(k.pose.t.x), std::abs(k.pose.t.y), std::abs(k.pose.t.z)}) > kCoordinate_m.hi)
+      n.fail(fmt::format("the camera reaches {} m from the origin at {} s, beyond the {:g} m single precision resolves",
+                         std::max({std::abs(k.pose.t.x), std::abs(k.pose.t.y), std::abs(k.pose.t.z)}), k.t_s, kCoordinate_m.hi));
+  return std::make_shared<const Trajectory>(std::move(tr));
+}
+
+void parseObjectMotion(const CNode& n, json& out, ShapeDesc& s) {
+  if (!n.present() || n.y.IsNull()) return;
+  TransformDesc& xf = s.transform;
+  Trajectory tr;
+  if (n.y.IsMap()) {
+    tr = parseTumMotion(n, out);
+  } else {
+    std::vector<std::pair<glm::dvec3, glm::dvec3>> given;  // translate, rotate of each keyframe
+    tr = Trajectory(parseKeyframes(n, out, [&](MapReader& r) {
+      const glm::dvec3 t = v3(r.vector<3>("translate_m", a3(xf.translate_m), kCoordinate_m));
+      const glm::dvec3 rot = v3(r.vector<3>("rotate_deg", a3(xf.rotate_deg), kRotation_deg));
+      given.emplace_back(t, rot);
+      return Pose{t, Quat::fromEulerXyz_deg(rot)};
+    }));
+    bool still = true;
+    for (const auto& g : given) still = still && g == given.front();
+    if (still) {
+      // Still keyframes: the object stands at the first, placed as its transform places it.
+      xf.translate_m = given.front().first;
+      xf.rotate_deg = given.front().second;
+      return;
+    }
+  }
+  for (const Keyframe& k : tr.keys())
+    if (std::max({std::abs(k.pose.t.x), std::abs(k.pose.t.y), std::abs(k.pose.t.z)}) > kCoordinate_m.hi)
+      n.fail(fmt::format("the object reaches {} m from the origin at {} s, beyond the {:g} m single precision resolves",
+                         std::max({std::abs(k.pose.t.x), std::abs(k.pose.t.y), std::abs(k.pose.t.z)}), k.t_s, kCoordinate_m.hi));
+  s.motion = std::move(tr);
+}
+
+}  // namespace camsim::config

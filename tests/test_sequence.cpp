@@ -1,0 +1,398 @@
+// Image sequences: moving objects and cameras, motion blur over the exposure, rolling shutter
+// from the sensor's line time, and the sequence's outputs (numbered frames, the TUM
+// trajectory, per-frame timing). Against closed forms: a moving edge's blur ramp of v·t_exp
+// px, a moving bar's rolling-shutter lean tan φ = v·t_line, the poses of a linear trajectory at
+// each frame's mid-exposure; and against OpenCV: the camera's motion between two frames
+// recovered by ORB, findEssentialMat and recoverPose.
+#include <gtest/gtest.h>
+#include <fmt/format.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "scene/motion.h"
+#include "sim/default_config.h"
+#include "sim/exr_io.h"
+#include "sim/pipeline.h"
+#include "test_util.h"
+
+namespace camsim {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kPi = 3.14159265358979323846;
+
+nlohmann::json metadataOf(const fs::path& p) { return nlohmann::json::parse(test::slurp(p)); }
+
+RunSummary renderTo(const Config& cfg, const fs::path& out) {
+  RunOptions o;
+  o.outDir = out.string();
+  o.threads = 2;
+  return runRender(cfg, o);
+}
+
+// The luminance image of a frame's irradiance.exr.
+cv::Mat luminance(const fs::path& exr) {
+  const ExrChannels c = readExr(exr.string());
+  cv::Mat m(c.height, c.width, CV_64F);
+  const std::vector<float>& y = c.channels.at("Y");
+  for (int j = 0; j < c.height; ++j)
+    for (int i = 0; i < c.width; ++i) m.at<double>(j, i) = y[static_cast<size_t>(j) * c.width + i];
+  return m;
+}
+
+// A 50 mm pinhole at the origin looking along +y (z up) on 10 µm pixels: 1 px is 0.2 mm at 1 m.
+constexpr const char* kBench = R"(
+render: {spp: 64}
+camera: {model: pinhole, position_m: [0, 0, 0], look_at_m: [0, 1, 0], up: [0, 0, 1], focal_length_mm: 50}
+materials: {lamp: {type: emissive, radiance_W_per_sr_m2: 1}}
+)";
+
+}  // namespace
+
+TEST(Sequence, AMovingEdgeBlursOverVTimesTheExposure) {
+  // An emitting half-plane's edge at 1 m crosses the view at 0.8 m/s = 4000 px/s during a 10 ms
+  // exposure: its image ramps over L = v·t_exp = 40 px. The profile's differences are the ramp's
+  // density (a box of L) convolved with the pixel box twice (the pixel's own and the
+  // difference), so their variance is (L² + 2)/12 (the sampling of the variance at whole pixels
+  // errs by at most 1/4 px², 0.2 % of it). With motion blur off the edge is sharp.
+  // Measured at 64 and 256 spp, seeds 1 and 2: L = 39.994–40.017 px.
+  const fs::path d = test::tempDir("sequence", "blur");
+  const std::string yaml = std::string(kBench) + R"(
+sensor: {enabled: false, resolution_px: [160, 40], pixel_pitch_um: 10, exposure_time_ms: 10}
+objects:
+  - shape: rectangle
+    size_m: [0.5, 0.1]
+    material: lamp
+    transform: {rotate_deg: [90, 0, 0]}
+    motion:
+      - {t_s: 0, translate_m: [0.246, 1, 0]}
+      - {t_s: 1, translate_m: [1.046, 1, 0]}
+sequence: {frames: 1}
+)";
+  for (const bool blur : {true, false}) {
+    SCOPED_TRACE(blur ? "motion blur" : "no motion blur");
+    const fs::path out = d / (blur ? "blur" : "sharp");
+    renderTo(test::configFrom(yaml, {{"sequence.motion_blur", blur ? "true" : "false", ""}}), out);
+    cv::Mat y = luminance(out / "frames/000000/irradiance.exr");
+    // The pinhole's cos⁴θ falloff taken out (tan θ = r·pitch/f): over the frame it is 4·10⁻⁴,
+    // which at 50–80 px from the ramp would bias its variance by −1.5 px².
+    for (int j = 0; j < y.rows; ++j)
+      for (int i = 0; i < y.cols; ++i) {
+        const double r = std::hypot(i - 79.5, j - 19.5) * 10e-6 / 50e-3, c2 = 1.0 / (1.0 + r * r);
+        y.at<double>(j, i) /= c2 * c2;
+      }
+    cv::Mat profile;
+    cv::reduce(y, profile, 0, cv::REDUCE_AVG, CV_64F);
+    const double lo = cv::mean(profile.colRange(0, 10))[0], hi = cv::mean(profile.colRange(150, 160))[0];
+    ASSERT_GT(hi, 0.0);
+    EXPECT_LT(lo, 1e-9 * hi);
+    double s = 0, m1 = 0, m2 = 0;
+    for (int x = 0; x + 1 < profile.cols; ++x) {
+      const double dx = (profile.at<double>(0, x + 1) - profile.at<double>(0, x)) / (hi - lo);
+      s += dx, m1 += dx * (x + 0.5), m2 += dx * (x + 0.5) * (x + 0.5);
+    }
+    const double mean = m1 / s, var = m2 / s - mean * mean;
+    EXPECT_NEAR(s, 1.0, 1e-3);
+    // The ramp is centred where the edge is at mid-exposure: the image centre, x = 79.5.
+    EXPECT_NEAR(mean, 79.5, 0.05);
+    if (blur) {
+      const double L = std::sqrt(12.0 * var - 2.0);
+      EXPECT_NEAR(L, 40.0, 0.02 * 40.0) << "ramp length " << L;
+      EXPECT_NEAR(L, 40.0, 0.002 * 40.0) << "ramp length " << L;  // the spread over seeds and spp
+    } else {
+      EXPECT_LT(var, 2.5 / 12.0);  // the two pixel boxes' 2/12 and the edge's sub-pixel place
+    }
+  }
+}
+
+TEST(Sequence, ARollingShutterLeansAMovingBarByVTimesTheLineTime) {
+  // A 4 mm bar at 1 m moving at 0.8 m/s (4000 px/s), rows read 20 µs apart: row y sees the bar
+  // 4000·20e-6 = 0.08 px further right than row y − 1, tan φ = v·t_line. The 1 ms exposure blurs
+  // each row's bar symmetrically about its mid-exposure place, so the centroids keep the lean. A
+  // global shutter with the same line time does not lean.
+  const fs::path d = test::tempDir("sequence", "rolling");
+  const std::string yaml = std::string(kBench) + R"(
+sensor: {enabled: false, resolution_px: [160, 100], pixel_pitch_um: 10, exposure_time_ms: 1,
+         readout: {shutter: rolling, line_time_us: 20}}
+objects:
+  - shape: rectangle
+    size_m: [0.004, 0.03]
+    material: lamp
+    transform: {rotate_deg: [90, 0, 0]}
+    motion:
+      - {t_s: 0, translate_m: [-0.0016, 1, 0]}
+      - {t_s: 1, translate_m: [0.7984, 1, 0]}
+sequence: {frames: 1}
+)";
+  for (const char* shutter : {"rolling", "global"}) {
+    SCOPED_TRACE(shutter);
+    const fs::path out = d / shutter;
+    renderTo(test::configFrom(yaml, {{"sensor.readout.shutter", shutter, ""}}), out);
+    const cv::Mat y = luminance(out / "frames/000000/irradiance.exr");
+    // Least squares of the row centroids against the row.
+    double sy = 0, sx = 0, syy = 0, sxy = 0;
+    for (int j = 0; j < y.rows; ++j) {
+      double w = 0, wx = 0;
+      for (int i = 0; i < y.cols; ++i) w += y.at<double>(j, i), wx += y.at<double>(j, i) * i;
+      ASSERT_GT(w, 0.0);
+      const double cx = wx / w;
+      sy += j, sx += cx, syy += double(j) * j, sxy += j * cx;
+    }
+    const double n = y.rows, slope = (n * sxy - sy * sx) / (n * syy - sy * sy);
+    if (std::string(shutter) == "rolling") {
+      EXPECT_NEAR(slope, 0.08, 0.02 * 0.08) << "tan φ " << slope;
+      EXPECT_NEAR(slope, 0.08, 0.002 * 0.08) << "tan φ " << slope;  // centroids to ~0.005 px at 64 spp
+      const nlohmann::json f = metadataOf(out / "frames/000000/metadata.json")["frame"];
+      EXPECT_EQ(f["shutter"], "rolling");
+      EXPECT_NEAR(f["last_row_exposure_s"][0].get<double>(), 99 * 20e-6, 1e-12);
+      EXPECT_NEAR(f["last_row_exposure_s"][1].get<double>(), 99 * 20e-6 + 1e-3, 1e-12);
+      EXPECT_NEAR(f["readout_s"].get<double>(), 100 * 20e-6, 1e-12);
+    } else {
+      EXPECT_NEAR(slope, 0.0, 2e-4);
+    }
+  }
+}
+
+TEST(Sequence, AStillSceneWithMotionOnIsBitIdenticalToAStillRender) {
+  // The default scene as a one-frame sequence with motion blur on, the camera and a ball given
+  // keyframes that do not move: every ray carries a time, and nothing else changes.
+  const fs::path d = test::tempDir("sequence", "still");
+  const std::vector<Override> base = {{"render.spp", "4", ""}, {"sensor.roi_px", "[200, 120, 160, 120]", ""}};
+  std::vector<Override> seq = base;
+  seq.push_back({"sequence.frames", "1", ""});
+  seq.push_back({"sequence.motion_blur", "true", ""});
+  seq.push_back({"camera.motion", "[{t_s: 0}, {t_s: 0.5, hold: true}, {t_s: 1}]", ""});
+  seq.push_back({"objects.2.motion", "[{t_s: 0}, {t_s: 1}]", ""});
+  renderTo(parseConfig(defaultConfigYaml(), "default", ".", base), d / "still");
+  renderTo(parseConfig(defaultConfigYaml(), "default", ".", seq), d / "seq");
+  const ExrChannels a = readExr((d / "still/irradiance.exr").string());
+  const ExrChannels b = readExr((d / "seq/frames/000000/irradiance.exr").string());
+  ASSERT_EQ(a.channels.size(), b.channels.size());
+  for (const auto& [name, data] : a.channels) EXPECT_TRUE(data == b.channels.at(name)) << name;
+  EXPECT_EQ(test::slurp(d / "still/raw.png"), test::slurp(d / "seq/frames/000000/raw.png"));
+}
+
+TEST(Sequence, FramesTrajectoryAndTimingFollowTheSequence) {
+  // A camera gliding 0.1 m/s along x and turning 10°/s about z (keyframes 0 s and 1 s), three
+  // frames at 10 fps, 5 ms exposures: frame k's mid-exposure is k/10 + 2.5 ms, where the pose is
+  // the linear and slerp interpolation of the keyframes (written here from the closed form).
+  const fs::path d = test::tempDir("sequence", "trajectory");
+  const std::string yaml = R"(
+render: {spp: 2}
+camera:
+  position_m: [0, -1, 0.3]
+  look_at_m: [0, 0, 0.3]
+  motion:
+    - {t_s: 0, position_m: [0, -1, 0.3], look_at_m: [0, 0, 0.3]}
+    - {t_s: 1, position_m: [0.1, -1, 0.3], look_at_m: [-0.07632698, 0, 0.3]}
+sensor: {resolution_px: [64, 48], exposure_time_ms: 5}
+materials: {m: {type: lambert, albedo: 0.5}}
+objects: [{shape: rectangle, size_m: [4, 4], material: m, transform: {rotate_deg: [90, 0, 0], translate_m: [0, 1, 0]}}]
+lights: [{type: environment, radiance_W_per_sr_m2: 1}]
+sequence: {frames: 3, fps: 10}
+)";
+  renderTo(test::configFrom(yaml), d / "a");
+  const Trajectory tr = readTumTrajectory((d / "a/trajectory.txt").string());
+  ASSERT_EQ(tr.keys().size(), 3u);
+  const double yaw = std::atan(0.17632698);  // 10° to 1e-8
+  for (int k = 0; k < 3; ++k) {
+    SCOPED_TRACE(k);
+    const double t = k / 10.0 + 0.0025;
+    const Keyframe& key = tr.keys()[k];
+    EXPECT_NEAR(key.t_s, t, 1e-9);
+    EXPECT_NEAR(key.pose.t.x, 0.1 * t, 1e-11);
+    EXPECT_NEAR(key.pose.t.y, -1.0, 1e-11);
+    // The optical axis turned by t·yaw about +z from +y (leftwards: towards −x).
+    const glm::dvec3 axis = key.pose.q.rotate({0, 0, 1});
+    EXPECT_NEAR(axis.x, -std::sin(t * yaw), 1e-9);
+    EXPECT_NEAR(axis.y, std::cos(t * yaw), 1e-9);
+    EXPECT_NEAR(axis.z, 0.0, 1e-9);
+    const nlohmann::json m = metadataOf(d / fmt::format("a/frames/{:06d}/metadata.json", k));
+    EXPECT_NEAR(m["frame"]["start_s"].get<double>(), k / 10.0, 1e-12);
+    EXPECT_NEAR(m["frame"]["frame_duration_s"].get<double>(), 0.1, 1e-12);
+    EXPECT_NEAR(m["frame"]["first_row_exposure_s"][1].get<double>(), k / 10.0 + 0.005, 1e-12);
+    EXPECT_NEAR(m["pose"]["position_m"][0].get<double>(), 0.1 * t, 1e-11);
+    EXPECT_TRUE(fs::exists(d / fmt::format("a/frames/{:06d}/raw.png", k)));
+  }
+  const nlohmann::json top = metadataOf(d / "a/metadata.json");
+  EXPECT_EQ(top["sequence"]["frame_count"], 3);
+  int sceneBuilds = 0;
+  for (const auto& st : top["stages"]) sceneBuilds += st["stage"] == "scene_build";
+  EXPECT_EQ(sceneBuilds, 1);
+  // The trajectory read back as the camera's motion: the same poses to the file's 12 digits.
+  std::ofstream(d / "b.yaml") << std::string(yaml).replace(yaml.find("  motion:"), yaml.find("sensor:") - yaml.find("  motion:"),
+                                                           "  motion: {tum_file: a/trajectory.txt}\n");
+  renderTo(loadConfigFile((d / "b.yaml").string(), {}), d / "b");
+  const Trajectory back = readTumTrajectory((d / "b/trajectory.txt").string());
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(back.keys()[k].pose.t.x, tr.keys()[k].pose.t.x, 1e-11);
+    EXPECT_NEAR(std::abs(back.keys()[k].pose.q.dot(tr.keys()[k].pose.q)), 1.0, 1e-11);
+  }
+}
+
+TEST(Sequence, TheMotionBetweenTwoFramesIsRecoveredByTheEssentialMatrix) {
+  // A floor, a wall and two boxes textured with random blobs, seen by a 640×480 camera that moves
+  // 0.3 m sideways and 0.05 m forward and turns 20.5° between two frames. SIFT features (Lowe's
+  // ratio test, 0.75), cv::findEssentialMat (RANSAC, 1 px) and cv::recoverPose give the rotation
+  // within 0.5° and the translation's direction within 2° of the ground truth in trajectory.txt
+  // (measured: 0.150° and 0.145°; ORB's corners on these blobs are too coarse: 2° and 5.6°).
+  const fs::path d = test::tempDir("sequence", "essential");
+  {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    cv::Mat noise(64, 64, CV_32F);
+    for (int j = 0; j < noise.rows; ++j)
+      for (int i = 0; i < noise.cols; ++i) noise.at<float>(j, i) = u(rng);
+    cv::Mat big;
+    cv::resize(noise, big, {1024, 1024}, 0, 0, cv::INTER_CUBIC);
+    cv::GaussianBlur(big, big, {0, 0}, 4.0);
+    cv::normalize(big, big, 10, 245, cv::NORM_MINMAX);
+    big.convertTo(big, CV_8U);
+    cv::imwrite((d / "blobs.png").string(), big);
+  }
+  std::ofstream(d / "room.yaml") << R"(
+render: {spp: 8, bands: 3}
+camera:
+  position_m: [0, -1, 0.5]
+  look_at_m: [0, 0, 0.3]
+  focal_length_mm: 4
+  motion:
+    - {t_s: 0, position_m: [-0.15, -1.0, 0.5], look_at_m: [0.0, 0, 0.3]}
+    - {t_s: 1, position_m: [0.15, -0.95, 0.53], look_at_m: [-0.05, 0, 0.3]}
+sensor: {resolution_px: [640, 480], pixel_pitch_um: 6, exposure_time_ms: 0.2, cfa: mono, full_well_e: 20000}
+materials: {tex: {type: lambert, albedo: {image: {file: blobs.png}}}}
+objects:
+  - {shape: rectangle, size_m: [3, 3], material: tex, transform: {translate_m: [0, 0.5, 0]}}
+  - {shape: rectangle, size_m: [3, 1.5], material: tex, transform: {rotate_deg: [90, 0, 0], translate_m: [0, 1.0, 0.75]}}
+  - {shape: box, size_m: [0.4, 0.4, 0.4], material: tex, transform: {rotate_deg: [0, 0, 20], translate_m: [-0.35, 0.2, 0.2]}}
+  - {shape: box, size_m: [0.3, 0.3, 0.3], material: tex, transform: {rotate_deg: [0, 0, -30], translate_m: [0.4, -0.1, 0.15]}}
+lights: [{type: environment, radiance_W_per_sr_m2: 20}]
+sequence: {frame_times_s: [0, 0.997]}
+)";
+  renderTo(loadConfigFile((d / "room.yaml").string(), {}), d / "out");
+  const cv::Mat a = cv::imread((d / "out/frames/000000/preview.png").string(), cv::IMREAD_GRAYSCALE);
+  const cv::Mat b = cv::imread((d / "out/frames/000001/preview.png").string(), cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(a.empty());
+  ASSERT_FALSE(b.empty());
+  auto sift = cv::SIFT::create(3000);
+  std::vector<cv::KeyPoint> ka, kb;
+  cv::Mat da, db;
+  sift->detectAndCompute(a, cv::noArray(), ka, da);
+  sift->detectAndCompute(b, cv::noArray(), kb, db);
+  std::vector<std::vector<cv::DMatch>> knn;
+  cv::BFMatcher(cv::NORM_L2).knnMatch(da, db, knn, 2);
+  std::vector<cv::Point2f> pa, pb;
+  for (const auto& m : knn)
+    if (m.size() == 2 && m[0].distance < 0.75f * m[1].distance)
+      pa.push_back(ka[m[0].queryIdx].pt), pb.push_back(kb[m[0].trainIdx].pt);
+  ASSERT_GT(pa.size(), 200u);
+  const nlohmann::json meta = metadataOf(d / "out/frames/000000/metadata.json");
+  cv::Mat K(3, 3, CV_64F);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) K.at<double>(r, c) = meta["intrinsics"]["camera_matrix"][r][c].get<double>();
+  cv::Mat inliers;
+  const cv::Mat E = cv::findEssentialMat(pa, pb, K, cv::RANSAC, 0.9999, 1.0, inliers);
+  cv::Mat R, t;
+  const int good = cv::recoverPose(E, pa, pb, K, R, t, inliers);
+  EXPECT_GT(good, 100);
+  // Ground truth from the trajectory: X_k = R_kᵀ(X − C_k), so X_1 = R_1ᵀR_0·X_0 + R_1ᵀ(C_0 − C_1).
+  const Trajectory tr = readTumTrajectory((d / "out/trajectory.txt").string());
+  const Pose p0 = tr.keys()[0].pose, p1 = tr.keys()[1].pose;
+  const Quat qRel = p1.q.conj() * p0.q;
+  const glm::dvec3 tRel = p1.q.unrotate(p0.t - p1.t);
+  cv::Mat Rt(3, 3, CV_64F);
+  for (int c = 0; c < 3; ++c) {
+    const glm::dvec3 col = qRel.rotate({c == 0, c == 1, c == 2});
+    for (int r = 0; r < 3; ++r) Rt.at<double>(r, c) = col[r];
+  }
+  cv::Mat dR = R * Rt.t(), rvec;
+  cv::Rodrigues(dR, rvec);
+  const double rotErr = cv::norm(rvec) * 180.0 / kPi;
+  const double truthAngle = 2.0 * std::acos(std::min(1.0, std::abs(qRel.w))) * 180.0 / kPi;
+  const glm::dvec3 te(t.at<double>(0), t.at<double>(1), t.at<double>(2));
+  const double tAngle = std::acos(std::clamp(glm::dot(glm::normalize(te), glm::normalize(tRel)), -1.0, 1.0)) * 180.0 / kPi;
+  EXPECT_GT(truthAngle, 20.0);
+  EXPECT_LT(rotErr, 0.5) << "rotation error (deg), truth " << truthAngle << "°";
+  EXPECT_LT(tAngle, 2.0) << "translation direction error (deg)";
+  RecordProperty("rotation_error_deg", fmt::format("{:.4f}", rotErr));
+  RecordProperty("translation_angle_deg", fmt::format("{:.4f}", tAngle));
+  std::printf("essential matrix (SIFT): %zu matches, %d inliers, rotation error %.4f deg (of %.3f), translation direction error %.4f deg\n",
+              pa.size(), good, rotErr, truthAngle, tAngle);
+}
+
+TEST(Sequence, BadTimingAndTrajectoriesAreFileLineErrors) {
+  const fs::path d = test::tempDir("sequence", "bad");
+  auto run = [&](const std::string& yaml, const std::string& tum, const std::vector<std::string>& want) {
+    std::ofstream(d / "s.yaml") << yaml;
+    if (!tum.empty()) std::ofstream(d / "traj.txt") << tum;
+    const fs::path err = d / "stderr.txt";
+    const int status = std::system((std::string(CAMSIM_EXE) + " render " + (d / "s.yaml").string() + " --out " +
+                                    (d / "out").string() + " >/dev/null 2>" + err.string())
+                                       .c_str());
+    const std::string e = test::slurp(err);
+    EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 2) << e;
+    for (const auto& w : want) EXPECT_NE(e.find(w), std::string::npos) << "want '" << w << "' in: " << e;
+    EXPECT_FALSE(fs::exists(d / "out"));
+  };
+  const std::string scene = "sensor: {resolution_px: [32, 24]}\nmaterials: {m: {type: lambert}}\n";
+  const std::string seq = "sequence: {frames: 2, fps: 10}\n";
+  // Keyframe times out of order: the second keyframe's t_s, at its line.
+  run(scene + seq + "camera:\n  motion:\n    - {t_s: 0.2, position_m: [0, -1, 0.5]}\n    - {t_s: 0.1, position_m: [0.1, -1, 0.5]}\n",
+      "", {"s.yaml:7:", "camera.motion.1.t_s", "does not follow the previous keyframe's 0.2 s"});
+  // TUM files: NaN, a missing column, a zero quaternion, time going back.
+  const std::string tumCamera = scene + seq + "camera: {motion: {tum_file: traj.txt}}\n";
+  run(tumCamera, "# t x y z qx qy qz qw\n0 0 -1 0.5 0 0 0 1\n0.1 nan -1 0.5 0 0 0 1\n",
+      {"camera.motion.tum_file", "traj.txt:3: column 2 (tx): 'nan' is not finite"});
+  run(tumCamera, "0 0 -1 0.5 0 0 0 1\n0.1 0 -1 0.5 0 0 0\n", {"traj.txt:2: 7 columns, expected 8", "'qw' is missing"});
+  run(tumCamera, "0 0 -1 0.5 0 0 0 0\n", {"traj.txt:1: the quaternion (qx qy qz qw) has norm 0"});
+  run(tumCamera, "0 0 -1 0.5 0 0 0 1\n0 0 -1 0.6 0 0 0 1\n", {"traj.txt:2: timestamp 0 does not follow 0"});
+  // Motion without a sequence; frame times out of order.
+  run(scene + "objects: [{shape: sphere, radius_m: 0.1, material: m, motion: [{t_s: 0}, {t_s: 1, translate_m: [1, 0, 0]}]}]\n", "",
+      {"s.yaml:3:", "objects.0.motion", "motion needs a `sequence:` section"});
+  run(scene + "sequence: {frame_times_s: [0, 0.1, 0.05]}\n", "", {"s.yaml:3:", "sequence.frame_times_s[2]", "frame times must increase"});
+  // Exposure plus readout longer than the frame period, as a sensor driver refuses it.
+  run("sensor: {resolution_px: [32, 24], exposure_time_ms: 30, readout: {shutter: rolling, line_time_us: 200}}\n"
+      "sequence: {frames: 3, fps: 30}\n",
+      "", {"s.yaml:2:", "sequence:", "30 ms", "24 rows × 200 µs = 4.8 ms", "33.3333 ms frame period at 30 fps"});
+  // A rolling shutter without a line time.
+  run("sensor: {resolution_px: [32, 24], readout: {shutter: rolling}}\n", "", {"sensor.readout", "needs a line time"});
+}
+
+TEST(Sequence, TumTrajectoriesRoundTripAndInterpolate) {
+  // Slerp at constant angular speed: halfway between 0° and 90° about z is 45°; a hold keeps
+  // the pose until the next keyframe; the TUM line carries the pose to 12 significant digits.
+  Keyframe a, b, c;
+  a.t_s = 0;
+  b.t_s = 2;
+  b.pose.q = Quat::fromEulerXyz_deg({0, 0, 90});
+  b.pose.t = {2, 0, 0};
+  b.hold = true;
+  c.t_s = 3;
+  c.pose.t = {5, 0, 0};
+  const Trajectory tr({a, b, c});
+  const Pose h = tr.at(1.0);
+  EXPECT_NEAR(h.t.x, 1.0, 1e-15);
+  const glm::dvec3 x = h.q.rotate({1, 0, 0});
+  EXPECT_NEAR(x.x, std::cos(kPi / 4), 1e-15);
+  EXPECT_NEAR(x.y, std::sin(kPi / 4), 1e-15);
+  EXPECT_NEAR(tr.at(2.9).t.x, 2.0, 0.0);  // held
+  EXPECT_NEAR(tr.at(3.0).t.x, 5.0, 0.0);
+  EXPECT_TRUE(tr.movesDuring(2.5, 3.5));
+  EXPECT_FALSE(tr.movesDuring(2.1, 2.9));
+  const Trajectory back = parseTumTrajectory(tumLine(1.0, h) + "\n", "line");
+  EXPECT_NEAR(back.keys()[0].pose.t.x, 1.0, 1e-12);
+  EXPECT_NEAR(std::abs(back.keys()[0].pose.q.dot(h.q)), 1.0, 1e-12);
+  EXPECT_THROW(Trajectory({b, a}), std::invalid_argument);
+}
+
+}  // namespace camsim

@@ -62,6 +62,7 @@ struct SequenceDesc {
   std::vector<double> frameTimes_s;  ///< explicit start times, increasing
   double start_s = 0.0;
   bool motionBlur = true;            ///< integrate each frame over its exposure
+  bool flowExr = false;              ///< write each frame's forward optical flow (flow.exr)
   /// The start of frame k's exposure (s).
   double frameStart_s(int k) const { return frameTimes_s.empty() ? start_s + k / fps : frameTimes_s[k]; }
   /// The nominal frame period: 1/fps, or the least gap between explicit start times (0 for one).

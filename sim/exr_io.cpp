@@ -205,18 +205,26 @@ ExrChannels readExr(const std::string& path, double memoryLimit_MiB) {
   return out;
 }
 
-void writeScalarExr(const std::string& path, int width, int height, const std::vector<float>& data,
-                    const std::string& name, const std::string& units) {
+void writeFloatChannelsExr(const std::string& path, int width, int height,
+                           const std::vector<std::pair<std::string, const std::vector<float>*>>& channels,
+                           const std::string& units) {
   Imf::Header header(width, height);
   header.compression() = Imf::ZIP_COMPRESSION;
-  header.channels().insert(name, Imf::Channel(Imf::FLOAT));
   header.insert("camsim.units", Imf::StringAttribute(units));
   Imf::FrameBuffer fb;
-  fb.insert(name, Imf::Slice(Imf::FLOAT, const_cast<char*>(reinterpret_cast<const char*>(data.data())),
-                             sizeof(float), sizeof(float) * width));
+  for (const auto& [name, data] : channels) {
+    header.channels().insert(name, Imf::Channel(Imf::FLOAT));
+    fb.insert(name, Imf::Slice(Imf::FLOAT, const_cast<char*>(reinterpret_cast<const char*>(data->data())),
+                               sizeof(float), sizeof(float) * width));
+  }
   Imf::OutputFile file(path.c_str(), header);
   file.setFrameBuffer(fb);
   file.writePixels(height);
+}
+
+void writeScalarExr(const std::string& path, int width, int height, const std::vector<float>& data,
+                    const std::string& name, const std::string& units) {
+  writeFloatChannelsExr(path, width, height, {{name, &data}}, units);
 }
 
 }  // namespace camsim

@@ -3,6 +3,7 @@
 
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/spectrum.h"
@@ -30,6 +31,10 @@ struct ExrChannels {
 };
 ExrChannels readExr(const std::string& path, double memoryLimit_MiB = 8192.0);
 
+/// Writes float32 channels (name, data) of one size as an EXR, with `units` in camsim.units.
+void writeFloatChannelsExr(const std::string& path, int width, int height,
+                           const std::vector<std::pair<std::string, const std::vector<float>*>>& channels,
+                           const std::string& units);
 /// Writes one float32 channel `name` (e.g. mean electrons) as an EXR.
 void writeScalarExr(const std::string& path, int width, int height, const std::vector<float>& data,
                     const std::string& name, const std::string& units);

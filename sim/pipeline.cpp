@@ -354,6 +354,17 @@ RunSummary runSequenceRender(const Config& cfg, const RunOptions& opts) {
     const RenderedFrame frame = renderCameraInto(f.config, f.job, f.budgetSensor, out, prefix, opts, meta, renderClock,
                                                  frameOutputs, fmt::format("frame {}/{}", k + 1, seq.frames));
     const double duration = sequenceFrameDuration_s(cfg, k);
+    if (seq.flowExr) {
+      // Ground truth motion to the next frame (past the last: one frame duration on).
+      renderClock.run("flow", [&] {
+        const SequenceRenderer::Flow fl = frames.flow(f, f.start_s + duration, opts.threads);
+        writeFloatChannelsExr(out.stage(prefix + "flow.exr"), fl.width, fl.height,
+                              {{"flow.u", &fl.u}, {"flow.v", &fl.v}, {"flow.valid", &fl.valid}, {"sceneflow.Z", &fl.depthNext}},
+                              "flow.u, flow.v: px to the next frame (x right, y down); flow.valid: 1 where the pixel sees a "
+                              "surface in front of the next camera; sceneflow.Z: that point's depth in the next frame, m");
+      });
+      frameOutputs.push_back(prefix + "flow.exr");
+    }
     meta["frame"] = {
         {"index", k},
         {"start_s", f.start_s},

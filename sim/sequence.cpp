@@ -1,6 +1,11 @@
 #include "sim/sequence.h"
 
 #include <fmt/format.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <limits>
 
 #include <stdexcept>
 
@@ -75,6 +80,70 @@ SequenceFrame SequenceRenderer::prepare(int index, double start, double exposure
   timing->cameraMoves = cfg_.cameraMotion && cfg_.cameraMotion->movesDuring(start, start + f.span_s);
   f.job.sampling.timing = timing;
   return f;
+}
+
+SequenceRenderer::Flow SequenceRenderer::flow(const SequenceFrame& f, double nextStart, int threads) const {
+  const Camera& cam = *f.job.camera;
+  const Intrinsics& K = cam.intrinsics();
+  const FrameTiming& tm = f.timing();
+  Flow out;
+  out.width = K.width;
+  out.height = K.height;
+  const size_t n = static_cast<size_t>(K.width) * K.height;
+  out.u.assign(n, 0.0f);
+  out.v.assign(n, 0.0f);
+  out.valid.assign(n, 0.0f);
+  out.depthNext.assign(n, 0.0f);
+  const double shift = rowShift_s(), halfExposure = 0.5 * f.exposure_s;
+  const size_t shapes = cfg_.scene.shapes.size();
+  auto row = [&](int y) {
+    for (int x = 0; x < K.width; ++x) {
+      // The chief ray of this pixel at its row's mid-exposure, as the AOVs trace it.
+      const float tau = tm.rayTime(y, 0.5);
+      const CameraRay r = cam.chiefRay(x, y);
+      glm::dvec3 o = r.origin, d = r.direction;
+      if (tm.cameraMoves) {
+        const Pose dp = tm.cameraDelta(tau);
+        o = dp.point(o);
+        d = dp.q.rotate(d);
+      }
+      SurfaceHit hit;
+      if (!scene_->intersect(o, d, std::numeric_limits<double>::infinity(), hit, tau)) continue;
+      // The point in its object's frame: still objects (and lights) are their own frame.
+      const bool moving = hit.object < static_cast<int>(shapes) && !cfg_.scene.shapes[hit.object].motion.empty();
+      const glm::dvec3 local = moving ? scene_->objectPose(hit.object, tau).inversePoint(hit.p) : hit.p;
+      // Where the next frame sees it: the row it lands on sets the time (a fixed point in y).
+      double yNext = y;
+      glm::dvec2 px(0.0);
+      double z = 0.0;
+      bool ok = false;
+      for (int it = 0; it < (shift > 0.0 ? 4 : 1); ++it) {
+        const double t = nextStart + yNext * shift + halfExposure;
+        const glm::dvec3 p = moving ? cfg_.scene.shapes[hit.object].motion.at(t).point(local) : local;
+        const Pose c = cfg_.cameraMotion ? cfg_.cameraMotion->at(t) : f.pose;
+        const glm::dvec3 pc = c.inversePoint(p);
+        if (!(pc.z > 0.0)) {
+          ok = false;
+          break;
+        }
+        glm::dvec2 xn(pc.x / pc.z, pc.y / pc.z);
+        if (cam.distortion().enabled()) xn = cam.distortion().distort(xn);
+        px = {K.fx * xn.x + K.cx, K.fy * xn.y + K.cy};
+        z = pc.z;
+        ok = true;
+        yNext = std::clamp(px.y, 0.0, static_cast<double>(K.height - 1));
+      }
+      if (!ok) continue;
+      const size_t i = static_cast<size_t>(y) * K.width + x;
+      out.u[i] = static_cast<float>(px.x - x);
+      out.v[i] = static_cast<float>(px.y - y);
+      out.valid[i] = 1.0f;
+      out.depthNext[i] = static_cast<float>(z);
+    }
+  };
+  tbb::task_arena arena(std::max(1, threads));
+  arena.execute([&] { tbb::parallel_for(0, K.height, row); });
+  return out;
 }
 
 double sequenceFrameDuration_s(const Config& cfg, int k) {

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <memory>
+#include <vector>
 
 #include "render/frame_job.h"
 #include "scene/motion.h"
@@ -37,6 +38,18 @@ class SequenceRenderer {
   SequenceFrame prepare(int index, double start_s, double exposure_s, StageClock* clock = nullptr);
   /// prepare() at the config's own start time and exposure.
   SequenceFrame prepare(int index, StageClock* clock = nullptr);
+
+  /// \brief The forward optical flow of frame `f` (the last one prepared) to a frame that starts
+  /// at `nextStart_s` with f's exposure: for each pixel centre, the surface its chief ray sees at
+  /// the row's mid-exposure, carried with its object to the time the next frame sees it (that
+  /// row's mid-exposure; with a rolling shutter found by iterating on the row) and projected by
+  /// the camera of that time (its intrinsics and distortion). Pixels that see nothing, or whose
+  /// point falls behind the next camera, have flow 0 and valid 0.
+  struct Flow {
+    int width = 0, height = 0;
+    std::vector<float> u, v, valid, depthNext;  ///< px, px, 0/1, m (the point's depth in the next frame)
+  };
+  Flow flow(const SequenceFrame& f, double nextStart_s, int threads) const;
 
   /// Time from one row's exposure start to the next's: the line time with a rolling shutter, 0 with a global one.
   double rowShift_s() const;

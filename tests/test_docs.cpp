@@ -64,7 +64,7 @@ output: {irradiance_exr: true, preview_png: false}
 
 // A sequence with every key of time: keyframed camera and object motion, a rolling shutter.
 constexpr const char* kSequence = R"(
-sequence: {frames: 2, fps: 10, start_s: 0, motion_blur: true}
+sequence: {frames: 2, fps: 10, start_s: 0, motion_blur: true, flow_exr: true}
 camera: {motion: [{t_s: 0, position_m: [0, -1.5, 0.5]}, {t_s: 1, position_m: [0.1, -1.5, 0.5], look_at_m: [0, 0, 0.2], up: [0, 0, 1], hold: false}]}
 materials: {m: {type: lambert}}
 objects: [{shape: sphere, radius_m: 0.1, material: m, motion: [{t_s: 0}, {t_s: 1, translate_m: [1, 0, 0], rotate_deg: [0, 0, 90]}]}]

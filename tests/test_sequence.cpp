@@ -50,6 +50,22 @@ cv::Mat luminance(const fs::path& exr) {
   return m;
 }
 
+// A texture of random blobs: `cells`² uniform values, upsampled (cubic) to size², blurred by σ px
+// and spread over [lo, hi] of 8 bits.
+void writeBlobTexture(const fs::path& p, unsigned seed, int cells, int size, double sigma, int lo, int hi) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  cv::Mat noise(cells, cells, CV_32F);
+  for (int j = 0; j < noise.rows; ++j)
+    for (int i = 0; i < noise.cols; ++i) noise.at<float>(j, i) = u(rng);
+  cv::Mat big;
+  cv::resize(noise, big, {size, size}, 0, 0, cv::INTER_CUBIC);
+  cv::GaussianBlur(big, big, {0, 0}, sigma);
+  cv::normalize(big, big, lo, hi, cv::NORM_MINMAX);
+  big.convertTo(big, CV_8U);
+  cv::imwrite(p.string(), big);
+}
+
 // A 50 mm pinhole at the origin looking along +y (z up) on 10 µm pixels: 1 px is 0.2 mm at 1 m.
 constexpr const char* kBench = R"(
 render: {spp: 64}
@@ -247,19 +263,7 @@ TEST(Sequence, TheMotionBetweenTwoFramesIsRecoveredByTheEssentialMatrix) {
   // within 0.5° and the translation's direction within 2° of the ground truth in trajectory.txt
   // (measured: 0.150° and 0.145°; ORB's corners on these blobs are too coarse: 2° and 5.6°).
   const fs::path d = test::tempDir("sequence", "essential");
-  {
-    std::mt19937 rng(7);
-    std::uniform_real_distribution<float> u(0.0f, 1.0f);
-    cv::Mat noise(64, 64, CV_32F);
-    for (int j = 0; j < noise.rows; ++j)
-      for (int i = 0; i < noise.cols; ++i) noise.at<float>(j, i) = u(rng);
-    cv::Mat big;
-    cv::resize(noise, big, {1024, 1024}, 0, 0, cv::INTER_CUBIC);
-    cv::GaussianBlur(big, big, {0, 0}, 4.0);
-    cv::normalize(big, big, 10, 245, cv::NORM_MINMAX);
-    big.convertTo(big, CV_8U);
-    cv::imwrite((d / "blobs.png").string(), big);
-  }
+  writeBlobTexture(d / "blobs.png", 7, 64, 1024, 4.0, 10, 245);
   std::ofstream(d / "room.yaml") << R"(
 render: {spp: 8, bands: 3}
 camera:
@@ -328,6 +332,132 @@ sequence: {frame_times_s: [0, 0.997]}
   RecordProperty("translation_angle_deg", fmt::format("{:.4f}", tAngle));
   std::printf("essential matrix (SIFT): %zu matches, %d inliers, rotation error %.4f deg (of %.3f), translation direction error %.4f deg\n",
               pa.size(), good, rotErr, truthAngle, tAngle);
+}
+
+TEST(Sequence, FlowOfASidestepIsFTimesTheStepOverTheDepth) {
+  // A camera stepping 1 mm to the right per frame in front of a plane 1 m away: every point
+  // moves by −fx·ΔX/Z = −5000·0.001/1 = −5 px, with a global shutter and with a rolling one (each
+  // row is seen one frame period later in the next frame, whatever its line time); its depth stays
+  // 1 m. Float32 channels: to 1e-5 px.
+  const fs::path d = test::tempDir("sequence", "sidestep");
+  const std::string yaml = std::string(kBench) + R"(
+sensor: {enabled: false, resolution_px: [64, 48], pixel_pitch_um: 10, exposure_time_ms: 2,
+         readout: {shutter: global, line_time_us: 50}}
+objects: [{shape: rectangle, size_m: [1, 1], material: lamp, transform: {rotate_deg: [90, 0, 0], translate_m: [0, 1, 0]}}]
+sequence: {frames: 2, fps: 10, flow_exr: true}
+)";
+  for (const char* shutter : {"global", "rolling"}) {
+    SCOPED_TRACE(shutter);
+    const fs::path out = d / shutter;
+    renderTo(test::configFrom(yaml, {{"sensor.readout.shutter", shutter, ""},
+                                     {"render.spp", "1", ""},
+                                     {"camera.motion", "[{t_s: 0, position_m: [0, 0, 0], look_at_m: [0, 1, 0]}, "
+                                                       "{t_s: 1, position_m: [0.01, 0, 0], look_at_m: [0.01, 1, 0]}]", ""}}),
+             out);
+    for (int k = 0; k < 2; ++k) {
+      const ExrChannels f = readExr((out / fmt::format("frames/{:06d}/flow.exr", k)).string());
+      for (size_t i = 0; i < f.channels.at("flow.u").size(); ++i) {
+        ASSERT_EQ(f.channels.at("flow.valid")[i], 1.0f);
+        ASSERT_NEAR(f.channels.at("flow.u")[i], -5.0, 1e-5) << i;
+        ASSERT_NEAR(f.channels.at("flow.v")[i], 0.0, 1e-5) << i;
+        ASSERT_NEAR(f.channels.at("sceneflow.Z")[i], 1.0, 1e-6) << i;
+      }
+    }
+  }
+}
+
+TEST(Sequence, WarpingAFrameByItsFlowGivesTheNextFrame) {
+  // A textured box turning and sliding before a textured wall, seen by a camera that moves and
+  // turns, under a uniform sky (direct light only: a Lambertian surface's radiance depends on
+  // its sky view alone). Frame 1 sampled at each pixel of frame 0 moved by frame 0's flow
+  // (bilinear, cv::remap) reproduces frame 0 where the point stays visible (its depth in frame 1
+  // equals sceneflow.Z within 1 %): the mean relative difference is no more than the two frames'
+  // render noise predicts (from var.E), at most 1.15× it. Measured: 0.0328 against 0.0384 of
+  // noise (the bilinear warp smooths frame 1's); the flow moved by 0.5 px gives 0.0442, by 1 px
+  // 0.0606, and no flow 0.183.
+  const fs::path d = test::tempDir("sequence", "warp");
+  writeBlobTexture(d / "blobs.png", 3, 48, 768, 5.0, 20, 235);
+  std::ofstream(d / "warp.yaml") << R"(
+render: {spp: 64, bands: 1, max_bounces: 0}
+camera:
+  position_m: [0, -1, 0.4]
+  look_at_m: [0, 0, 0.3]
+  focal_length_mm: 8
+  motion:
+    - {t_s: 0, position_m: [-0.02, -1.0, 0.4], look_at_m: [0.0, 0, 0.3]}
+    - {t_s: 1, position_m: [0.03, -0.98, 0.41], look_at_m: [0.01, 0, 0.3]}
+sensor: {enabled: false, resolution_px: [320, 240], pixel_pitch_um: 10, exposure_time_ms: 1}
+materials: {tex: {type: lambert, albedo: {image: {file: blobs.png, encoding: linear}}}}
+objects:
+  - {shape: rectangle, size_m: [3, 2], material: tex, transform: {rotate_deg: [90, 0, 0], translate_m: [0, 1.5, 0.3]}}
+  - shape: box
+    size_m: [0.25, 0.25, 0.25]
+    material: tex
+    motion:
+      - {t_s: 0, translate_m: [-0.05, 0.2, 0.3], rotate_deg: [0, 0, 10]}
+      - {t_s: 1, translate_m: [0.05, 0.15, 0.32], rotate_deg: [10, 0, 25]}
+lights: [{type: environment, radiance_W_per_sr_m2: 1}]
+sequence: {frame_times_s: [0, 0.1], motion_blur: false, flow_exr: true}
+)";
+  renderTo(loadConfigFile((d / "warp.yaml").string(), {}), d / "out");
+  auto channel = [&](const fs::path& p, const char* name) {
+    const ExrChannels c = readExr(p.string());
+    return cv::Mat(c.height, c.width, CV_32F, const_cast<float*>(c.channels.at(name).data())).clone();
+  };
+  // Radiance up to a constant: the pinhole's cos⁴θ taken out of the irradiance.
+  auto radiance = [&](const fs::path& p) {
+    cv::Mat e = channel(p, "Y");
+    for (int j = 0; j < e.rows; ++j)
+      for (int i = 0; i < e.cols; ++i) {
+        const double r2 = (std::pow(i - 159.5, 2) + std::pow(j - 119.5, 2)) / (800.0 * 800.0), c2 = 1.0 / (1.0 + r2);
+        e.at<float>(j, i) = static_cast<float>(e.at<float>(j, i) / (c2 * c2));
+      }
+    return e;
+  };
+  const cv::Mat L0 = radiance(d / "out/frames/000000/irradiance.exr"), L1 = radiance(d / "out/frames/000001/irradiance.exr");
+  const cv::Mat z1 = channel(d / "out/frames/000001/irradiance.exr", "depth.Z");
+  const fs::path flow = d / "out/frames/000000/flow.exr";
+  const cv::Mat fu = channel(flow, "flow.u"), fv = channel(flow, "flow.v"), valid = channel(flow, "flow.valid"),
+                zNext = channel(flow, "sceneflow.Z");
+  cv::Mat mapX(L0.size(), CV_32F), mapY(L0.size(), CV_32F), zeroX(L0.size(), CV_32F), zeroY(L0.size(), CV_32F);
+  double maxFlow = 0.0;
+  for (int j = 0; j < L0.rows; ++j)
+    for (int i = 0; i < L0.cols; ++i) {
+      mapX.at<float>(j, i) = i + fu.at<float>(j, i);
+      mapY.at<float>(j, i) = j + fv.at<float>(j, i);
+      zeroX.at<float>(j, i) = static_cast<float>(i);
+      zeroY.at<float>(j, i) = static_cast<float>(j);
+      maxFlow = std::max<double>(maxFlow, std::hypot(fu.at<float>(j, i), fv.at<float>(j, i)));
+    }
+  cv::Mat warped, unwarped, zWarped;
+  cv::remap(L1, warped, mapX, mapY, cv::INTER_LINEAR, cv::BORDER_CONSTANT, -1);
+  cv::remap(L1, unwarped, zeroX, zeroY, cv::INTER_LINEAR, cv::BORDER_CONSTANT, -1);
+  cv::remap(z1, zWarped, mapX, mapY, cv::INTER_NEAREST, cv::BORDER_CONSTANT, -1);
+  // The render noise's share: E|X − Y| = √(2/π)·√(σ₀² + σ₁²) for two independent estimates, σ²
+  // from var.E (the variance of each pixel's mean total irradiance; Y/E converts it to Y).
+  const cv::Mat var0 = channel(d / "out/frames/000000/irradiance.exr", "var.E"), var1 = channel(d / "out/frames/000001/irradiance.exr", "var.E");
+  const cv::Mat E0 = channel(d / "out/frames/000000/irradiance.exr", "E.b00");
+  double err = 0, base = 0, sum = 0, noise = 0;
+  size_t n = 0;
+  for (int j = 1; j + 1 < L0.rows; ++j)
+    for (int i = 1; i + 1 < L0.cols; ++i) {
+      if (valid.at<float>(j, i) != 1.0f || warped.at<float>(j, i) < 0) continue;
+      if (std::abs(zWarped.at<float>(j, i) / zNext.at<float>(j, i) - 1.0f) > 0.01f) continue;  // occluded in frame 1
+      err += std::abs(warped.at<float>(j, i) - L0.at<float>(j, i));
+      base += std::abs(unwarped.at<float>(j, i) - L0.at<float>(j, i));
+      const double k = L0.at<float>(j, i) / E0.at<float>(j, i);  // Y with cos⁴ out, per W/m²
+      noise += std::sqrt(2.0 / kPi) * k * std::sqrt(var0.at<float>(j, i) + var1.at<float>(j, i));
+      sum += L0.at<float>(j, i);
+      ++n;
+    }
+  ASSERT_GT(n, 0.8 * L0.total());
+  const double rel = err / sum, relBase = base / sum, relNoise = noise / sum;
+  std::printf("flow warp: %zu px, max flow %.2f px, mean |warped - frame 0| / mean = %.4f (render noise alone: %.4f; "
+              "zero flow: %.4f)\n",
+              n, maxFlow, rel, relNoise, relBase);
+  EXPECT_GT(maxFlow, 5.0);
+  EXPECT_LT(rel, 1.15 * relNoise);  // the residue beyond noise: bilinear resampling of the texture
+  EXPECT_LT(rel, 0.2 * relBase);
 }
 
 TEST(Sequence, BadTimingAndTrajectoriesAreFileLineErrors) {

@@ -101,6 +101,7 @@ void parseSequenceSection(const CNode& n, json& out, SequenceDesc& d) {
     d.fps = r.number("fps", d.fps, Range{0.0, 1e6, true, false, "up to a million frames per second"});
   }
   d.motionBlur = r.boolean("motion_blur", d.motionBlur);
+  d.flowExr = r.boolean("flow_exr", d.flowExr);
   r.finish();
 }
 

@@ -142,6 +142,26 @@ Result render(const Config& cfg, int threads, std::optional<uint64_t> seed) {
   return r;
 }
 
+// A sequence, frame by frame: the scene built once (at construction), a frame per next().
+struct Sequence {
+  std::shared_ptr<SequenceInMemory> frames;
+};
+
+Sequence makeSequence(const Config& cfg, int threads, std::optional<uint64_t> seed) {
+  const Config c = withSeed(cfg, seed);
+  const int n = threadsOr(threads);
+  py::gil_scoped_release nogil;
+  return Sequence{std::make_shared<SequenceInMemory>(c, n)};
+}
+
+Result nextFrame(Sequence& s) {
+  if (s.frames->next() >= s.frames->frames()) throw py::stop_iteration();
+  Result r;
+  r.frame = std::make_shared<InMemoryFrame>(
+      runInterruptibly([&](const std::atomic<bool>* stop) { return s.frames->render(stop); }));
+  return r;
+}
+
 // The grid of an irradiance array: its band edges (an even split), or the config's own grid.
 WavelengthGrid gridOf(const Config& cfg, int bands, const std::optional<std::vector<double>>& edges) {
   if (!edges) {
@@ -282,11 +302,34 @@ PYBIND11_MODULE(camsim, m) {
               r.metadataCache = py::module_::import("json").attr("loads")(r.frame->metadataJson);
             return r.metadataCache;
           }, "metadata.json's content, as a dict.")
+      .def_property_readonly("flow", [](const Result& r) -> py::object {
+            const InMemoryFrame& f = *r.frame;
+            if (f.flowU.empty()) return py::none();
+            py::array_t<float> a({f.image.height, f.image.width, 2});
+            float* out = a.mutable_data();
+            for (size_t p = 0; p < f.flowU.size(); ++p) out[2 * p] = f.flowU[p], out[2 * p + 1] = f.flowV[p];
+            return a;
+          }, "H×W×2 float32: a sequence frame's optical flow to the next frame (u, v px; sequence.flow_exr), else None.")
+      .def_property_readonly("flow_valid", [](const Result& r) {
+            return view(r.frame, r.frame->flowValid, {r.frame->image.height, r.frame->image.width});
+          }, "H×W float32: 1 where the flow is defined (the pixel sees a surface in front of the next camera).")
+      .def_property_readonly("sceneflow_depth", [](const Result& r) {
+            return view(r.frame, r.frame->flowDepthNext, {r.frame->image.height, r.frame->image.width});
+          }, "H×W float32: each pixel's surface point's depth in the next frame, m.")
       .def_property_readonly("seconds", [](const Result& r) { return r.frame->summary.seconds; })
       .def("__repr__", [](const Result& r) {
         return "<camsim.Result " + std::to_string(r.frame->image.width) + "x" + std::to_string(r.frame->image.height) +
                " px, " + std::to_string(r.frame->image.bands) + " bands" + (r.frame->sensorRan ? ", raw" : "") + ">";
       });
+
+  py::class_<Sequence>(m, "Sequence",
+                       "A config's image sequence, frame by frame: iterate it for a Result per frame (the frames "
+                       "`camsim render` writes to frames/NNNNNN/), metadata['frame'] holding its timing and pose. The "
+                       "scene is built once, when the Sequence is made.")
+      .def(py::init(&makeSequence), py::arg("config"), py::kw_only(), py::arg("threads") = 0, py::arg("seed") = py::none())
+      .def("__len__", [](const Sequence& s) { return s.frames->frames(); })
+      .def("__iter__", [](Sequence& s) -> Sequence& { return s; }, py::return_value_policy::reference_internal)
+      .def("__next__", &nextFrame);
 
   bindFrameInterface(m);
   m.def("render", &render, py::arg("config"), py::kw_only(), py::arg("threads") = 0, py::arg("seed") = py::none(),

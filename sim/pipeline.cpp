@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <glm/geometric.hpp>
 #include <fstream>
+#include <functional>
 #include <set>
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
@@ -315,6 +316,28 @@ RunSummary runRigRender(const Config& cfg, const RunOptions& opts) {
   return finishCollection(top, cfg, outputs, clock, out, opts, t0, s);
 }
 
+// A sequence frame's timing in its metadata.json ("frame").
+json frameTimingMetadata(const SequenceRenderer& frames, const SequenceFrame& f, double duration) {
+  const SensorDesc::Readout& ro = frames.config().sensor.readout;
+  const int rows = frames.rows();
+  const double shift = frames.rowShift_s();
+  return {{"index", f.index},
+          {"start_s", f.start_s},
+          {"mid_exposure_s", f.mid_s},
+          {"frame_duration_s", duration},
+          {"exposure_s", f.exposure_s},
+          {"first_row_exposure_s", {f.start_s, f.start_s + f.exposure_s}},
+          {"last_row_exposure_s", {f.start_s + shift * (rows - 1), f.start_s + shift * (rows - 1) + f.exposure_s}},
+          {"shutter", ro.rolling ? "rolling" : "global"},
+          {"line_time_s", ro.lineTime_s},
+          {"readout_s", rows * ro.lineTime_s},
+          {"motion_blur", frames.config().sequence.motionBlur},
+          {"camera_moves", f.timing().cameraMoves},
+          {"moving_objects", frames.movingObjects()},
+          {"pose_tum", tumLine(f.mid_s, f.pose)},
+          {"pose_means", "pose: the camera at mid_exposure_s; rays of row y at time t use the camera's pose at t"}};
+}
+
 // A sequence: the scene (and the BVH of its still parts) built once, then each frame with the
 // moving objects placed over its exposure, the camera at its pose, and its own seeds, into
 // frames/NNNNNN/; trajectory.txt (TUM) holds the camera's ground-truth pose at each frame's
@@ -329,9 +352,7 @@ RunSummary runSequenceRender(const Config& cfg, const RunOptions& opts) {
   SequenceRenderer frames(cfg, &clock);
   std::unique_ptr<OutputDir> outPtr = openOutputFolder(opts.outDir);
   OutputDir& out = *outPtr;
-  const int rows = frames.rows();
   const SensorDesc::Readout& ro = cfg.sensor.readout;
-  const double rowShift = frames.rowShift_s();
   json outputs = json::array(), list = json::array();
   std::string trajectory =
       "# camsim ground truth: the camera's pose at each frame's mid-exposure (the middle of its rows' exposures)\n"
@@ -365,22 +386,7 @@ RunSummary runSequenceRender(const Config& cfg, const RunOptions& opts) {
       });
       frameOutputs.push_back(prefix + "flow.exr");
     }
-    meta["frame"] = {
-        {"index", k},
-        {"start_s", f.start_s},
-        {"mid_exposure_s", f.mid_s},
-        {"frame_duration_s", duration},
-        {"exposure_s", f.exposure_s},
-        {"first_row_exposure_s", {f.start_s, f.start_s + f.exposure_s}},
-        {"last_row_exposure_s", {f.start_s + rowShift * (rows - 1), f.start_s + rowShift * (rows - 1) + f.exposure_s}},
-        {"shutter", ro.rolling ? "rolling" : "global"},
-        {"line_time_s", ro.lineTime_s},
-        {"readout_s", rows * ro.lineTime_s},
-        {"motion_blur", seq.motionBlur},
-        {"camera_moves", f.timing().cameraMoves},
-        {"moving_objects", frames.movingObjects()},
-        {"pose_tum", tumLine(f.mid_s, f.pose)},
-        {"pose_means", "pose: the camera at mid_exposure_s; rays of row y at time t use the camera's pose at t"}};
+    meta["frame"] = frameTimingMetadata(frames, f, duration);
     frameOutputs.push_back(prefix + "metadata.json");
     meta["outputs"] = frameOutputs;
     for (const auto& o : frameOutputs) outputs.push_back(o);
@@ -557,17 +563,15 @@ void exposeInto(InMemoryFrame& f, const Config& cfg, std::shared_ptr<const Senso
 
 }  // namespace
 
-InMemoryFrame renderInMemory(const Config& cfg, int threads, const std::atomic<bool>* interrupt) {
-  if (cfg.sequence.enabled)
-    throw ConfigError(fmt::format("{}: sequence: one frame is rendered in memory, and this config defines a sequence of {} "
-                                  "frames; render it with `camsim render`, or remove `sequence:`",
-                                  cfg.source, cfg.sequence.frames));
+namespace {
+
+// A frame job rendered and exposed in memory, as renderCameraInto does to files; `extra` adds
+// to the metadata and the frame before the metadata is sealed.
+InMemoryFrame renderJobInMemory(const Config& cfg, FrameJob job, std::shared_ptr<const Sensor> budgetSensor, json meta,
+                                int threads, const std::atomic<bool>* interrupt,
+                                const std::function<void(json&, InMemoryFrame&)>& extra = {}) {
   const auto t0 = std::chrono::steady_clock::now();
-  json meta = metadataHeader(cfg);
-  json& stages = meta["stages"] = json::array();
-  StageClock clock(stages);
-  std::shared_ptr<const Sensor> budgetSensor;
-  FrameJob job = makeFrameJob(cfg, &clock, &budgetSensor);
+  StageClock clock(meta["stages"]);
   job.sampling.interrupt = interrupt;
   RenderedFrame frame = renderFrame(job, threads);
   clock.add(frame.stages);
@@ -586,12 +590,66 @@ InMemoryFrame renderInMemory(const Config& cfg, int threads, const std::atomic<b
   } else {
     clock.run("preview", [&] { f.previewBgr = previewBgr(f.image, f.grid); });
   }
+  if (extra) extra(meta, f);
   meta["outputs"] = json::array();
   f.summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   meta["wall_seconds"] = f.summary.seconds;
   requireFiniteJson(meta, "metadata");
   f.metadataJson = meta.dump(-1, ' ', false, json::error_handler_t::replace);
   return f;
+}
+
+}  // namespace
+
+InMemoryFrame renderInMemory(const Config& cfg, int threads, const std::atomic<bool>* interrupt) {
+  if (cfg.sequence.enabled)
+    throw ConfigError(fmt::format("{}: sequence: one frame is rendered in memory, and this config defines a sequence of {} "
+                                  "frames; iterate it (camsim.Sequence in Python, SequenceInMemory in C++)",
+                                  cfg.source, cfg.sequence.frames));
+  json meta = metadataHeader(cfg);
+  json& stages = meta["stages"] = json::array();
+  StageClock clock(stages);
+  std::shared_ptr<const Sensor> budgetSensor;
+  FrameJob job = makeFrameJob(cfg, &clock, &budgetSensor);
+  return renderJobInMemory(cfg, std::move(job), std::move(budgetSensor), std::move(meta), threads, interrupt);
+}
+
+struct SequenceInMemory::Impl {
+  Config cfg;
+  SequenceRenderer frames;
+  int threads;
+  int next = 0;
+  explicit Impl(const Config& c, int t) : cfg(c), frames(cfg), threads(t) {}
+};
+
+SequenceInMemory::SequenceInMemory(const Config& cfg, int threads) {
+  if (!cfg.sequence.enabled) throw ConfigError(fmt::format("{}: sequence: the config defines no sequence", cfg.source));
+  impl_ = std::make_unique<Impl>(cfg, threads);
+}
+SequenceInMemory::~SequenceInMemory() = default;
+int SequenceInMemory::frames() const { return impl_->cfg.sequence.frames; }
+int SequenceInMemory::next() const { return impl_->next; }
+
+InMemoryFrame SequenceInMemory::render(const std::atomic<bool>* interrupt) {
+  Impl& m = *impl_;
+  if (m.next >= m.cfg.sequence.frames) throw std::out_of_range("the sequence has no more frames");
+  SequenceFrame f = m.frames.prepare(m.next);
+  json meta = metadataHeader(f.config);
+  meta["stages"] = json::array();
+  const double duration = sequenceFrameDuration_s(m.cfg, f.index);
+  InMemoryFrame out = renderJobInMemory(f.config, f.job, f.budgetSensor, std::move(meta), m.threads, interrupt,
+                                        [&](json& md, InMemoryFrame& fr) {
+                                          md["frame"] = frameTimingMetadata(m.frames, f, duration);
+                                          if (m.cfg.sequence.flowExr) {
+                                            SequenceRenderer::Flow fl = m.frames.flow(f, f.start_s + duration, m.threads);
+                                            fr.flowU = std::move(fl.u);
+                                            fr.flowV = std::move(fl.v);
+                                            fr.flowValid = std::move(fl.valid);
+                                            fr.flowDepthNext = std::move(fl.depthNext);
+                                          }
+                                        });
+  ++m.next;
+  return out;
 }
 
 InMemoryFrame exposeInMemory(const Config& cfg, IrradianceImage image, const WavelengthGrid& grid, int threads) {

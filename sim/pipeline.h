@@ -56,10 +56,30 @@ struct InMemoryFrame {
   std::vector<uint8_t> previewBgr;   ///< preview.png's pixels, H×W×3, B G R
   std::string metadataJson;          ///< metadata.json's content (its `outputs` empty)
   RunSummary summary;
+  /// A sequence frame with sequence.flow_exr: flow.exr's channels (px, px, 0/1, m), H×W each.
+  std::vector<float> flowU, flowV, flowValid, flowDepthNext;
 };
 /// Renders `cfg` as runRender does, into memory. `interrupt`, when set and true, stops the
 /// render at its next tile with RenderInterrupted (render/sampling.h).
 InMemoryFrame renderInMemory(const Config& cfg, int threads, const std::atomic<bool>* interrupt = nullptr);
+/// \brief A sequence rendered in memory, frame by frame (the Python module's iterator): the
+/// frames `camsim render` writes to frames/NNNNNN/, with their metadata's `frame` timing.
+class SequenceInMemory {
+ public:
+  /// Builds the scene once; a config without a sequence is a ConfigError.
+  SequenceInMemory(const Config& cfg, int threads);
+  ~SequenceInMemory();
+  int frames() const;
+  /// The index of the frame render() makes next.
+  int next() const;
+  /// Renders and exposes the next frame (std::out_of_range past the last); `interrupt` as renderInMemory.
+  InMemoryFrame render(const std::atomic<bool>* interrupt = nullptr);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 /// Exposes an irradiance image on `grid` with the config's sensor and seeds, as runExpose does.
 InMemoryFrame exposeInMemory(const Config& cfg, IrradianceImage image, const WavelengthGrid& grid, int threads);
 

@@ -13,6 +13,7 @@
 #include <deque>
 #include <thread>
 #include <cstring>
+#include <filesystem>
 #include <functional>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -38,6 +39,8 @@
 
 namespace camsim::cam {
 namespace {
+
+namespace fs = std::filesystem;
 
 // A small, dim scene: 64×48 RGGB, far from saturation at 1–10 ms (the one docs/frame-interface.md uses).
 const std::string kScene = test::slurp(CAMSIM_SOURCE_DIR "/configs/examples/frame_interface.yaml");
@@ -115,6 +118,65 @@ double meanAboveBlack(const std::vector<uint16_t>& dn, double black) {
 }
 
 }  // namespace
+
+TEST(FrameInterface, ASequenceStreamsItsFramesAtTheirSimulatedTimes) {
+  // The docs' scene as a 3-frame sequence at 20 fps with a moving camera: request k gets frame k,
+  // the same raw DN as `camsim render` writes to frames/00000k/raw.png, its SensorTimestamp the
+  // simulated start of its exposure (k/20 s, in ns) and FrameDuration the period. With
+  // FrameDurationLimits of 80 ms the frames are 80 ms apart, and frame 1 is the scene at 80 ms.
+  const std::string seq = kScene + R"(
+sequence: {frames: 3, fps: 20}
+)";
+  const std::vector<Override> moving = {{"camera.motion", "[{t_s: 0}, {t_s: 1, position_m: [0.3, -1.5, 0.5]}]", ""},
+                                        {"materials.m.albedo", "{checker: {a: 0.9, b: 0.1, square_size_m: 0.1}}", ""}};
+  const fs::path d = test::tempDir("frame_interface", "sequence");
+  auto cliFrames = [&](const std::string& yaml, const fs::path& out) {
+    RunOptions o;
+    o.outDir = out.string();
+    o.threads = 2;
+    runRender(test::configFrom(yaml, moving), o);
+  };
+  cliFrames(seq, d / "cli");
+  cliFrames(kScene + "\nsequence: {frame_times_s: [0, 0.08, 0.16]}\n", d / "cli80");
+  for (const bool slow : {false, true}) {
+    SCOPED_TRACE(slow ? "80 ms limits" : "the sequence's rate");
+    Running r;
+    r.cam = makeSimCamera("camsim:seq", test::configFrom(seq, moving), 2);
+    ASSERT_EQ(r.cam->acquire(), 0);
+    r.cfg = r.cam->generateConfiguration({StreamRole::Raw});
+    ASSERT_EQ(r.cam->configure(r.cfg.get()), 0);
+    r.stream = r.cfg->at(0).stream();
+    r.alloc = std::make_unique<FrameBufferAllocator>(r.cam);
+    ASSERT_EQ(r.alloc->allocate(r.stream), 4);
+    for (int i = 0; i < 3; ++i) {
+      r.requests.push_back(r.cam->createRequest(i));
+      ASSERT_EQ(r.requests.back()->addBuffer(r.stream, r.alloc->buffers(r.stream)[i].get()), 0);
+    }
+    if (slow) r.requests[0]->controls().set(controls::FrameDurationLimits, std::vector<int64_t>{80000, 80000});
+    r.completions.attach(*r.cam);
+    ASSERT_EQ(r.cam->start(), 0);
+    for (auto& q : r.requests) ASSERT_EQ(r.cam->queueRequest(q.get()), 0);
+    const int64_t period_us = slow ? 80000 : 50000;
+    for (int k = 0; k < 3; ++k) {
+      Request* q = r.completions.next();
+      ASSERT_TRUE(q);
+      EXPECT_EQ(q->metadata().get(controls::SensorTimestamp).value(), k * period_us * 1000);
+      EXPECT_EQ(q->metadata().get(controls::FrameDuration).value(), period_us);
+      const cv::Mat png = cv::imread((d / (slow ? "cli80" : "cli") / fmt::format("frames/{:06d}/raw.png", k)).string(), cv::IMREAD_UNCHANGED);
+      ASSERT_FALSE(png.empty());
+      const std::vector<uint16_t> dn = frameOf(r, q);
+      ASSERT_EQ(dn.size(), png.total());
+      EXPECT_TRUE(std::equal(dn.begin(), dn.end(), png.ptr<uint16_t>())) << "frame " << k;
+      if (slow && k > 0) {
+        // Not the frame of the other timing: the camera has moved on.
+        const cv::Mat other = cv::imread((d / "cli" / fmt::format("frames/{:06d}/raw.png", k)).string(), cv::IMREAD_UNCHANGED);
+        EXPECT_FALSE(std::equal(dn.begin(), dn.end(), other.ptr<uint16_t>())) << "frame " << k;
+      }
+    }
+    EXPECT_EQ(simRenderCount(*r.cam), 3) << "a render per frame";
+    EXPECT_EQ(r.cam->stop(), 0);
+  }
+}
 
 TEST(FrameInterface, ConfigurationValidatesAndSaysWhatItAdjusted) {
   auto cam = camera();

@@ -117,6 +117,33 @@ def test_the_module_and_the_command_line_make_the_same_bits(tmp_path):
     assert meta["pose"] == r.metadata["pose"] and meta["ids"] == r.metadata["ids"]
 
 
+def test_a_sequence_iterates_the_frames_the_command_line_writes(tmp_path):
+    # The example sequence, 3 frames at 160x120: each iterated frame has the CLI's raw DN, its
+    # timing, and (with flow_exr) the CLI's flow.exr as arrays; a Sequence is refused by render().
+    cfg_path = os.path.join(SRC, "configs", "examples", "sequence.yaml")
+    sets = SMALL + ["sequence.frames=3", "sequence.flow_exr=true"]
+    cfg = camsim.Config.from_file(cfg_path, set=sets)
+    with pytest.raises(camsim.ConfigError, match="sequence"):
+        camsim.render(cfg)
+    out = tmp_path / "cli"
+    subprocess.run([EXE, "render", cfg_path, "--out", str(out)] + sum((["--set", s] for s in sets), []), check=True,
+                   capture_output=True)
+    seq = camsim.Sequence(cfg, threads=2)
+    assert len(seq) == 3
+    frames = list(seq)
+    assert len(frames) == 3
+    for k, f in enumerate(frames):
+        folder = out / "frames" / f"{k:06d}"
+        np.testing.assert_array_equal(cv2.imread(str(folder / "raw.png"), cv2.IMREAD_UNCHANGED), f.raw)
+        meta = json.load(open(folder / "metadata.json"))
+        assert f.metadata["frame"] == meta["frame"]
+        assert f.metadata["frame"]["start_s"] == pytest.approx(k / 30, abs=1e-12)
+        assert f.flow.shape == (120, 160, 2) and f.flow_valid.shape == (120, 160)
+        assert np.all(np.isfinite(f.flow)) and f.flow_valid.max() == 1.0
+    # The camera moves 0.3 m/s sideways: the flow is not zero.
+    assert np.abs(frames[0].flow[..., 0]).mean() > 0.1
+
+
 def test_expose_reexposes_an_irradiance_array():
     cfg = camsim.Config.default(set=SMALL)
     r = camsim.render(cfg, threads=2)

@@ -212,10 +212,6 @@ int CameraManager::start() {
     try {
       Config cfg = s.configPath.empty() ? parseConfig(defaultConfigYaml(), "<built-in default.yaml>", ".", {})
                                         : loadConfigFile(s.configPath, {});
-      if (cfg.sequence.enabled)
-        throw ConfigError(fmt::format("{}: sequence: the frame interface does not stream sequences yet; render it with "
-                                      "`camsim render`, or remove `sequence:`",
-                                      cfg.source));
       // A rig's cameras are cameras of their own: "<id>:<name>".
       if (cfg.rig.empty())
         cameras_.push_back(makeSimCamera(s.id, std::move(cfg)));

@@ -18,6 +18,7 @@
 #include "sensor/sensor.h"
 #include "sim/frame.h"
 #include "sim/raw_preview.h"
+#include "sim/sequence.h"
 
 namespace camsim::cam {
 
@@ -65,6 +66,14 @@ class SimCamera : public Camera {
     info_[&DigitalGain] = {1.0f, 16.0f, 1.0f};
     info_[&ColourGains] = {0.0f, 32.0f, std::vector<float>{1.0f, 1.0f}};
     info_[&FrameDurationLimits] = {int64_t{1000}, int64_t{20000000}, std::vector<int64_t>{33333, 10000100}};
+    if (cfg_.sequence.enabled) {
+      // A sequence streams at its own frame rate until the application sets other limits.
+      const int64_t period = std::clamp<int64_t>(std::llround(cfg_.sequence.framePeriod_s() * 1e6), 1000, 20000000);
+      info_[&FrameDurationLimits] = {int64_t{1000}, int64_t{20000000}, std::vector<int64_t>{period, period}};
+      fdLimits_ = {period, period};
+      const int rows = cfg_.pixels.hasRoi() ? cfg_.pixels.roiHeight : cfg_.pixels.height;
+      readout_us_ = std::max<int64_t>(kReadoutOverhead_us, std::llround(rows * s.readout.lineTime_s * 1e6));
+    }
     info_[&AeEnable] = {false, true, false};
     info_[&AwbEnable] = {false, true, false};
     properties_.set(properties::Model, std::string("camsim ") + id_);
@@ -129,6 +138,7 @@ class SimCamera : public Camera {
   int doStart(const ControlList* controls) override {
     sequence_ = 0;
     nextTimestamp_ = boottimeNs();
+    sceneTime_s_ = cfg_.sequence.start_s;
     if (controls) apply(*controls);
     stopping_ = false;
     producer_ = std::thread([this] { run(); });
@@ -221,6 +231,21 @@ class SimCamera : public Camera {
     job_ = makeFrameJob(cfg_);
     img_ = renderFrame(job_, threads_).image;
     renders_++;
+    measureScene();
+    rendered_ = true;
+  }
+
+  // A sequence's next frame: the scene at this frame's simulated time, this exposure.
+  void renderSequenceFrame(uint32_t index, double exposure_s) {
+    if (!frames_) frames_ = std::make_unique<SequenceRenderer>(cfg_);
+    SequenceFrame f = frames_->prepare(static_cast<int>(index), sceneTime_s_, exposure_s);
+    job_ = f.job;
+    img_ = renderFrame(job_, threads_).image;
+    renders_++;
+    measureScene();
+  }
+
+  void measureScene() {
     // Scene statistics for the metadata: the mean focal-plane spectrum's illuminance and its
     // correlated colour temperature (McCamy's formula on the CIE 1931 chromaticity).
     const WavelengthGrid& g = job_.grid();
@@ -253,7 +278,6 @@ class SimCamera : public Camera {
     // illuminance through the camera equation E = π·L·T/(4N²), L = 0.18·E_scene/π.
     const double N = job_.camera->workingFNumber(), T = cfg_.camera.transmittance.eval(555.0);
     lux_ = static_cast<float>(T > 0 ? 4.0 * N * N * Ev / (0.18 * T) : 0.0);
-    rendered_ = true;
   }
 
   // The buffer's first plane, mapped with every plane after it (a YUV frame's U and V).
@@ -288,16 +312,18 @@ class SimCamera : public Camera {
   }
 
   void capture(Request* r) {
-    ensureRendered();
+    if (!cfg_.sequence.enabled) ensureRendered();
     const int32_t aeExposure = exposure_us_;
     apply(r->controls());
     if (aeEnable_) exposure_us_ = aeExposure;  // AE owns the exposure; a request's ExposureTime waits for AE off
     // Frame timing: the frame lasts exposure + readout, within the limits; an exposure longer
     // than the longest frame allows is shortened, and the metadata says so.
     int64_t exposure = exposure_us_;
-    exposure = std::min<int64_t>(exposure, fdLimits_[1] - kReadoutOverhead_us);
+    exposure = std::min<int64_t>(exposure, fdLimits_[1] - readout_us_);
     exposure = std::max<int64_t>(exposure, 1);
-    const int64_t frameDuration = std::clamp<int64_t>(exposure + kReadoutOverhead_us, fdLimits_[0], fdLimits_[1]);
+    const int64_t frameDuration = std::clamp<int64_t>(exposure + readout_us_, fdLimits_[0], fdLimits_[1]);
+    // A sequence renders each frame at its simulated time, which FrameDuration advances.
+    if (cfg_.sequence.enabled) renderSequenceFrame(sequence_, static_cast<double>(exposure) * 1e-6);
     SensorDesc d = cfg_.sensor;
     d.exposureTime_s = static_cast<double>(exposure) * 1e-6;
     d.analogueGain = gain_;
@@ -309,8 +335,10 @@ class SimCamera : public Camera {
       for (uint16_t& v : raw.dn) v = static_cast<uint16_t>(std::clamp(std::nearbyint((v - black) * digitalGain_ + black), 0.0, maxDn));
     }
     const uint32_t seq = sequence_++;
-    const uint64_t ts = nextTimestamp_;
+    // A sequence's timestamps are its simulated clock: the start of this frame's exposure.
+    const uint64_t ts = cfg_.sequence.enabled ? static_cast<uint64_t>(std::llround(sceneTime_s_ * 1e9)) : nextTimestamp_;
     nextTimestamp_ += static_cast<uint64_t>(frameDuration) * 1000u;
+    sceneTime_s_ += static_cast<double>(frameDuration) * 1e-6;
     ControlList& md = mutableMetadata(r);
     md.set(controls::ExposureTime, static_cast<int32_t>(exposure));
     md.set(controls::ExposureTimeMode, int32_t{controls::ExposureTimeModeManual});
@@ -391,6 +419,9 @@ class SimCamera : public Camera {
   uint64_t nextTimestamp_ = 0;
   // The render, reused by every frame.
   bool rendered_ = false;
+  std::unique_ptr<SequenceRenderer> frames_;  // a sequence: the scene built once, a render per frame
+  double sceneTime_s_ = 0.0;                  // the next frame's simulated exposure start
+  int64_t readout_us_ = kReadoutOverhead_us;  // the frame takes at least exposure + this
   FrameJob job_;
   IrradianceImage img_;
   float lux_ = 0;

@@ -43,13 +43,16 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
   double prevBsdfPdf = 0.0;  // 0 marks "no MIS": the camera ray
   bool emissionOnly = false;
   const auto& lights = scene_.lights();
+  // Flickering lights: their power at the path's time (a factor 1 for steady ones).
+  const double tAbs = scene_.hasFlicker() ? scene_.timeOf(time) : 0.0;
+  auto power = [&](const Light& l) { return l.flickers() ? static_cast<float>(l.powerScale(tAbs)) : 1.0f; };
 
   for (int depth = 0;; ++depth) {
     if (!hit) {
       if (scene_.environment() >= 0) {
         const Light& env = lights[scene_.environment()];
         const double w = prevBsdfPdf > 0.0 ? powerHeuristic(prevBsdfPdf, env.pdf(prevP, d, prevP)) : 1.0;
-        L += beta * env.bandValue() * static_cast<float>(w);
+        L += beta * env.bandValue() * (static_cast<float>(w) * power(env));
       }
       break;
     }
@@ -58,7 +61,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
       // Area-light geometry: emits, reflects nothing.
       const Light& l = lights[hit->light];
       const double w = prevBsdfPdf > 0.0 ? powerHeuristic(prevBsdfPdf, l.pdf(prevP, d, hit->p)) : 1.0;
-      L += beta * l.radiance(d) * static_cast<float>(w);
+      L += beta * l.radiance(d) * (static_cast<float>(w) * power(l));
       break;
     }
     const Material& mat = scene_.materials()[hit->material];
@@ -105,7 +108,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
         if (!scene_.unoccluded(p, toLight / dist, dist - rayOffset(ls.pointErrorScale), time)) continue;
       }
       const double w = (ls.delta || !traceBsdf) ? 1.0 : powerHeuristic(ls.pdf, mat.pdf(kd, woL, wiL));
-      L += beta * f * ls.Li * static_cast<float>(cosS * w / ls.pdf);
+      L += beta * f * ls.Li * (static_cast<float>(cosS * w / ls.pdf) * power(l));
     }
     if (!traceBsdf) break;
 

@@ -25,7 +25,15 @@ glm::dvec3 Affine::normal(const glm::dvec3& n) const {
   return glm::normalize(glm::transpose(glm::inverse(M)) * n);
 }
 
+double Light::powerScale(double t) const {
+  if (!flickers()) return 1.0;
+  return std::max(0.0, 1.0 + flickerDepth_ * std::cos(flickerOmega_ * t + flickerPhase_));
+}
+
 Light::Light(const LightDesc& desc, const WavelengthGrid& grid) : type_(desc.type) {
+  flickerOmega_ = 2.0 * kPi * desc.flickerFrequency_Hz;
+  flickerDepth_ = desc.flickerDepth;
+  flickerPhase_ = desc.flickerPhase_rad;
   value_ = desc.spectrum.bandFractions(grid) * static_cast<float>(radiometricStrength(desc));
   switch (type_) {
     case LightDesc::Type::Point:

@@ -54,6 +54,10 @@ class Light {
   const glm::dvec3& normal() const { return normal_; }
   /// Radiant flux over the grid's range in W: for metadata and checks.
   double power_W() const;
+  /// True when the light's power varies in time (LightDesc's flicker).
+  bool flickers() const { return flickerOmega_ > 0.0 && flickerDepth_ > 0.0; }
+  /// The power's factor at time t (s): 1 + depth·cos(ω·t + φ) ≥ 0.
+  double powerScale(double t_s) const;
 
  private:
   LightDesc::Type type_;
@@ -63,6 +67,7 @@ class Light {
   double radius_ = 0.0;
   glm::dvec3 corner_{0.0}, e0_{0.0}, e1_{0.0}, normal_{0.0};
   double area_m2_ = 0.0;
+  double flickerOmega_ = 0.0, flickerDepth_ = 0.0, flickerPhase_ = 0.0;
 };
 
 /// \brief World-from-object matrix of a transform (scale, then rotations x, y, z, then translate).

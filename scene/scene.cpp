@@ -147,6 +147,7 @@ Scene::Scene(const SceneDesc& desc, const WavelengthGrid& grid)
     lights_.emplace_back(ld, grid_);
     const Light& l = lights_.back();
     if (ld.type == LightDesc::Type::Environment) environment_ = li;
+    if (l.flickers()) hasFlicker_ = true;
     if (l.isArea() || ld.type == LightDesc::Type::Environment) hasSampledEmitters_ = true;
     if (ld.type == LightDesc::Type::SphereArea) {
       Object o;
@@ -229,6 +230,9 @@ Scene::Scene(const SceneDesc& desc, const WavelengthGrid& grid)
 }
 
 void Scene::setShutter(double t0, double t1) {
+  shutterStart_s_ = t0;
+  shutterSpan_s_ = t1 - t0;
+  if (moving_.empty()) return;
   for (auto& m : moving_) {
     // Two steps are exact for one linear (slerp) segment; a keyframe inside the span bends the
     // path, and 33 steps follow it (Embree needs evenly spaced steps).

@@ -80,6 +80,9 @@ struct LightDesc {
   double radius_m = 0.1;                 ///< sphere area light
   glm::dvec2 size_m{0.5, 0.5};           ///< rectangle area light (emits along local +z)
   TransformDesc transform;               ///< rectangle area light placement
+  /// Flicker: the power scaled by 1 + depth·cos(2π·f·t + φ) at time t (s) of a sequence; its
+  /// mean over a period is the power given. frequency 0: steady.
+  double flickerFrequency_Hz = 0.0, flickerDepth = 0.0, flickerPhase_rad = 0.0;
 };
 
 /// The quantity a light of this type carries: intensity, irradiance or radiance.

@@ -147,6 +147,7 @@ void checkSequence(Config& cfg, const ParseState& st, const CNode& seq) {
   if (!d.enabled) {
     if (st.cameraMotionNode) st.cameraMotionNode->fail("motion needs a `sequence:` section (the frames and their times)");
     if (st.objectMotionNode) st.objectMotionNode->fail("motion needs a `sequence:` section (the frames and their times)");
+    if (st.flickerNode) st.flickerNode->fail("flicker needs a `sequence:` section (the frames and their exposure times)");
     return;
   }
   if (!cfg.rig.empty()) seq.fail("a sequence of a rig is not supported yet: render one camera, or remove `rig:`");
@@ -180,7 +181,7 @@ Config parseRoot(const YAML::Node& root, Context& ctx) {
   parseRenderSection(r.child("render"), out["render"], cfg.render, st);
   parseMaterialsSection(r.child("materials"), out["materials"], cfg.scene, st);
   parseObjectsSection(r.child("objects"), out["objects"], cfg.scene, st);
-  parseLightsSection(r.child("lights"), out["lights"], cfg.scene);
+  parseLightsSection(r.child("lights"), out["lights"], cfg.scene, st);
   parseCameraSection(r.child("camera"), out["camera"], cfg.camera, st);
   parseSensorSection(r.child("sensor"), out["sensor"], cfg.pixels, cfg.sensor, cfg.sensorEnabled, st);
   resolveWavelengthGrid(cfg, st);

@@ -179,6 +179,40 @@ sequence: {frames: 1}
   }
 }
 
+TEST(Sequence, AFlickeringLightBandsARollingShutterFrameAsItsMeanOverEachRowsExposure) {
+  // A pinhole seeing only a sky whose power is 1 + 0.5·cos(2π·100 Hz·t): a rolling shutter reads
+  // row y over [y·t_line, y·t_line + T] (t_line = 50 µs, T = 1 ms, 200 rows: one flicker period
+  // down the frame), so the row's irradiance over a steady sky's is the mean of the modulation
+  // over that window, 1 + 0.5·[sin ω(t_y + T) − sin ω t_y]/(ωT) (written here in closed form). The
+  // 64 stratified times per pixel leave ~10⁻⁴ of the integral (measured: 7.3·10⁻⁵ at worst).
+  const fs::path d = test::tempDir("sequence", "flicker");
+  const std::string yaml = R"(
+render: {spp: 64}
+camera: {model: pinhole, position_m: [0, 0, 0], look_at_m: [0, 1, 0], up: [0, 0, 1], focal_length_mm: 50}
+sensor: {enabled: false, resolution_px: [32, 200], pixel_pitch_um: 10, exposure_time_ms: 1,
+         readout: {shutter: rolling, line_time_us: 50}}
+lights: [{type: environment, radiance_W_per_sr_m2: 1, flicker: {frequency_Hz: 100, depth: 0.5, phase_deg: 0}}]
+sequence: {frames: 1}
+)";
+  renderTo(test::configFrom(yaml), d / "flicker");
+  renderTo(test::configFrom(yaml, {{"lights.0.flicker.depth", "0", ""}}), d / "steady");
+  const cv::Mat f = luminance(d / "flicker/frames/000000/irradiance.exr"), s = luminance(d / "steady/frames/000000/irradiance.exr");
+  const double w = 2.0 * kPi * 100.0, T = 1e-3;
+  double worst = 0.0, lo = 10, hi = 0;
+  for (int y = 0; y < f.rows; ++y) {
+    const double ty = y * 50e-6, want = 1.0 + 0.5 * (std::sin(w * (ty + T)) - std::sin(w * ty)) / (w * T);
+    const double got = cv::mean(f.row(y))[0] / cv::mean(s.row(y))[0];
+    worst = std::max(worst, std::abs(got - want));
+    lo = std::min(lo, got), hi = std::max(hi, got);
+  }
+  std::printf("flicker bands: largest departure from the closed form %.2e, rows span %.4f..%.4f\n", worst, lo, hi);
+  EXPECT_LT(worst, 3e-4) << "the largest row's departure from the closed form";
+  EXPECT_GT(hi - lo, 0.9);  // 1 ± 0.492: the bands are there
+  EXPECT_NE(test::configError("lights: [{type: environment, radiance_W_per_sr_m2: 1, flicker: {frequency_Hz: 100}}]")
+                .find("lights.0.flicker: flicker needs a `sequence:` section"),
+            std::string::npos);
+}
+
 TEST(Sequence, AStillSceneWithMotionOnIsBitIdenticalToAStillRender) {
   // The default scene as a one-frame sequence with motion blur on, the camera and a ball given
   // keyframes that do not move: every ray carries a time, and nothing else changes.

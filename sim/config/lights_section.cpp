@@ -7,7 +7,7 @@
 
 namespace camsim::config {
 
-void parseLightsSection(const CNode& n, json& out, SceneDesc& scene) {
+void parseLightsSection(const CNode& n, json& out, SceneDesc& scene, ParseState& st) {
   out = json::array();
   if (!n.present() || n.y.IsNull()) return;
   if (!n.y.IsSequence()) n.fail("expected a list of lights");
@@ -81,6 +81,15 @@ void parseLightsSection(const CNode& n, json& out, SceneDesc& scene) {
       haveEnv = true;
       const Quantity q = exactlyOneOf(r, l, {"radiance_W_per_sr_m2", "luminance_cd_per_m2"});
       d.radiance_W_per_sr_m2 = inWatts(q, q.key == "luminance_cd_per_m2", d.spectrum);
+    }
+    if (const CNode fl = r.child("flicker"); fl.present()) {
+      // Power modulated in time: 1 + depth·cos(2π·f·t + φ), so the light's given power is its mean.
+      MapReader fr(fl, lj["flicker"]);
+      d.flickerFrequency_Hz = fr.number("frequency_Hz", Range{0.0, 1e9, true, false, "up to 1 GHz"});
+      d.flickerDepth = fr.number("depth", 1.0, Range{0.0, 1.0, false, false, "the power stays non-negative"});
+      d.flickerPhase_rad = fr.number("phase_deg", 0.0, Range{-360.0, 360.0}) * units::kPi / 180.0;
+      fr.finish();
+      if (!st.flickerNode) st.flickerNode = fl;
     }
     r.finish();
     scene.lights.push_back(std::move(d));

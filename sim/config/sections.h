@@ -23,14 +23,14 @@ struct ParseState {
   std::optional<CNode> principalPoint, distortion, roi, noiseBudget, resolution, diffraction;
   double workingFNumber = 0.0;
   std::shared_ptr<const Trajectory> cameraMotion;  ///< camera.motion, when it moves
-  std::optional<CNode> cameraMotionNode, objectMotionNode;  ///< the first motion given, for errors
+  std::optional<CNode> cameraMotionNode, objectMotionNode, flickerNode;  ///< the first motion (flicker) given, for errors
   double memoryLimit_MiB = 8192.0;  ///< render.memory_limit_MiB, for image textures  ///< N(1+m), for the diffraction kernel's size
 };
 
 void parseRenderSection(const CNode& n, json& out, RenderDesc& d, ParseState& st);
 void parseMaterialsSection(const CNode& n, json& out, SceneDesc& scene, ParseState& st);
 void parseObjectsSection(const CNode& n, json& out, SceneDesc& scene, ParseState& st);
-void parseLightsSection(const CNode& n, json& out, SceneDesc& scene);
+void parseLightsSection(const CNode& n, json& out, SceneDesc& scene, ParseState& st);
 void parseCameraSection(const CNode& n, json& out, CameraDesc& c, ParseState& st);
 void parseSensorSection(const CNode& n, json& out, PixelArray& pixels, SensorDesc& sd, bool& enabled, ParseState& st);
 void parseOutputSection(const CNode& n, json& out, OutputDesc& o);

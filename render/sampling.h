@@ -23,6 +23,7 @@ struct FrameTiming {
   /// The camera's motion (null: it stands still) and the pose the frame's Camera was built at:
   /// a ray at time t is the Camera's ray moved by pose(t)·reference⁻¹.
   std::shared_ptr<const Trajectory> camera;
+  Pose cameraOffset;  ///< a rig camera's place on the moving rig: its pose is camera(t)·cameraOffset
   Pose cameraReference;
   /// True when the camera moves during this frame's span.
   bool cameraMoves = false;
@@ -34,7 +35,7 @@ struct FrameTiming {
   }
   /// The rigid motion from the reference pose to the camera's pose at ray time τ.
   Pose cameraDelta(float tau) const {
-    const Pose p = camera->at(start_s + static_cast<double>(tau) * span_s);
+    const Pose p = camera->at(start_s + static_cast<double>(tau) * span_s) * cameraOffset;
     Pose d;
     d.q = p.q * cameraReference.q.conj();
     d.t = p.t - d.q.rotate(cameraReference.t);

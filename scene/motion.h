@@ -37,6 +37,8 @@ struct Pose {
     return t == o.t && q.w == o.q.w && q.x == o.q.x && q.y == o.q.y && q.z == o.q.z;
   }
 };
+/// The composition a·b: b's placement, then a's (x ↦ a(b(x))).
+inline Pose operator*(const Pose& a, const Pose& b) { return {a.t + a.q.rotate(b.t), a.q * b.q}; }
 /// Linear in translation, slerp in rotation.
 Pose interpolate(const Pose& a, const Pose& b, double u);
 

@@ -150,7 +150,6 @@ void checkSequence(Config& cfg, const ParseState& st, const CNode& seq) {
     if (st.flickerNode) st.flickerNode->fail("flicker needs a `sequence:` section (the frames and their exposure times)");
     return;
   }
-  if (!cfg.rig.empty()) seq.fail("a sequence of a rig is not supported yet: render one camera, or remove `rig:`");
   const int rows = cfg.pixels.hasRoi() ? cfg.pixels.roiHeight : cfg.pixels.height;
   const double exposure = cfg.sensor.exposureTime_s, readout = rows * cfg.sensor.readout.lineTime_s;
   const double period = d.framePeriod_s();

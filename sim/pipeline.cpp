@@ -254,6 +254,32 @@ RunSummary finishCollection(json& top, const Config& cfg, json& outputs, StageCl
   return s;
 }
 
+// A camera's axes (right, down, forward) and centre in the world.
+struct CameraAxes {
+  std::array<glm::dvec3, 3> axes;
+  glm::dvec3 centre;
+};
+
+// Extrinsics from the rig's first camera to each: X_i = R·X_0 + t (OpenCV's stereoCalibrate R, T).
+json rigExtrinsics(const Config& cfg, const std::vector<CameraAxes>& cams) {
+  json extrinsics = json::array();
+  // With R_i's rows camera i's axes in the world and C_i its centre: R = R_i·R_0ᵀ, t = R_i·(C_0 − C_i).
+  const CameraAxes& c0 = cams[0];
+  for (size_t i = 0; i < cams.size(); ++i) {
+    const CameraAxes& ci = cams[i];
+    std::array<std::array<double, 3>, 3> R{};
+    std::array<double, 3> t{};
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) R[r][c] = glm::dot(ci.axes[r], c0.axes[c]);
+      t[r] = glm::dot(ci.axes[r], c0.centre - ci.centre);
+    }
+    const double angle = std::acos(std::clamp((R[0][0] + R[1][1] + R[2][2] - 1.0) / 2.0, -1.0, 1.0)) * 180.0 / 3.14159265358979323846;
+    extrinsics.push_back({{"from", cfg.rig[0].name}, {"to", cfg.rig[i].name}, {"R", R}, {"t_m", t},
+                          {"baseline_m", glm::length(ci.centre - c0.centre)}, {"rotation_deg", angle}});
+  }
+  return extrinsics;
+}
+
 // A rig: the scene built once, then each camera into its own folder, with the rig's metadata
 // (each camera's pose and the extrinsics between them) beside them.
 RunSummary runRigRender(const Config& cfg, const RunOptions& opts) {
@@ -292,23 +318,9 @@ RunSummary runRigRender(const Config& cfg, const RunOptions& opts) {
     clock.add("camera " + rc.name, std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count());
     if (i == 0) s = summaryOf(job, frame, t0, out);
   }
-  // Extrinsics from the first camera to each: X_i = R·X_0 + t (OpenCV's stereoCalibrate R, T).
-  json extrinsics = json::array();
-  // With R_i's rows camera i's axes in the world and C_i its centre: R = R_i·R_0ᵀ, t = R_i·(C_0 − C_i).
-  const Camera& c0 = *rigCameras[0];
-  for (size_t i = 0; i < rigCameras.size(); ++i) {
-    const Camera& ci = *rigCameras[i];
-    const glm::dvec3 ai[3] = {ci.right(), ci.down(), ci.axis()}, a0[3] = {c0.right(), c0.down(), c0.axis()};
-    std::array<std::array<double, 3>, 3> R{};
-    std::array<double, 3> t{};
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) R[r][c] = glm::dot(ai[r], a0[c]);
-      t[r] = glm::dot(ai[r], c0.position() - ci.position());
-    }
-    const double angle = std::acos(std::clamp((R[0][0] + R[1][1] + R[2][2] - 1.0) / 2.0, -1.0, 1.0)) * 180.0 / 3.14159265358979323846;
-    extrinsics.push_back({{"from", cfg.rig[0].name}, {"to", cfg.rig[i].name}, {"R", R}, {"t_m", t},
-                          {"baseline_m", glm::length(ci.position() - c0.position())}, {"rotation_deg", angle}});
-  }
+  std::vector<CameraAxes> axes;
+  for (const auto& c : rigCameras) axes.push_back({{c->right(), c->down(), c->axis()}, c->position()});
+  const json extrinsics = rigExtrinsics(cfg, axes);
   top["rig"] = {{"cameras", cameras},
                 {"extrinsics", extrinsics},
                 {"convention", "X_to = R * X_from + t, camera frames as OpenCV's (x right, y down, z forward), metres; "
@@ -341,7 +353,8 @@ json frameTimingMetadata(const SequenceRenderer& frames, const SequenceFrame& f,
 // A sequence: the scene (and the BVH of its still parts) built once, then each frame with the
 // moving objects placed over its exposure, the camera at its pose, and its own seeds, into
 // frames/NNNNNN/; trajectory.txt (TUM) holds the camera's ground-truth pose at each frame's
-// mid-exposure, metadata.json the sequence.
+// mid-exposure, metadata.json the sequence. A rig's cameras ride the moving rig frame, each into
+// <name>/frames/NNNNNN/ with its own <name>/trajectory.txt, frame by frame.
 RunSummary runSequenceRender(const Config& cfg, const RunOptions& opts) {
   const auto t0 = std::chrono::steady_clock::now();
   const SequenceDesc& seq = cfg.sequence;
@@ -349,61 +362,86 @@ RunSummary runSequenceRender(const Config& cfg, const RunOptions& opts) {
   json& stages = top["stages"] = json::array();
   StageClock clock(stages);
   clock.add("config", opts.configSeconds);
-  SequenceRenderer frames(cfg, &clock);
+  // One camera, or the rig's: each with its folder and its place on the rig (camera section) frame.
+  struct SeqCamera {
+    std::string prefix;
+    std::unique_ptr<SequenceRenderer> frames;
+    std::string trajectory;
+    json list = json::array();
+  };
+  std::vector<SeqCamera> cams;
+  if (cfg.rig.empty()) {
+    cams.push_back({"", std::make_unique<SequenceRenderer>(cfg, &clock), "", json::array()});
+  } else {
+    const Pose rig = cameraPoseOf(cfg.camera), toRig{-rig.q.unrotate(rig.t), rig.q.conj()};
+    std::shared_ptr<Scene> scene;
+    for (const RigCamera& rc : cfg.rig) {
+      const Config& ci = *rc.config;
+      auto r = scene ? std::make_unique<SequenceRenderer>(ci, scene, toRig * cameraPoseOf(ci.camera))
+                     : std::make_unique<SequenceRenderer>(ci, clock.run("scene_build", [&] { return SequenceRenderer(ci).scene(); }),
+                                                          toRig * cameraPoseOf(ci.camera));
+      scene = r->scene();
+      cams.push_back({rc.name + "/", std::move(r), "", json::array()});
+    }
+  }
   std::unique_ptr<OutputDir> outPtr = openOutputFolder(opts.outDir);
   OutputDir& out = *outPtr;
   const SensorDesc::Readout& ro = cfg.sensor.readout;
-  json outputs = json::array(), list = json::array();
-  std::string trajectory =
-      "# camsim ground truth: the camera's pose at each frame's mid-exposure (the middle of its rows' exposures)\n"
-      "# TUM format: timestamp tx ty tz qx qy qz qw; camera frame x right, y down, z forward (OpenCV), "
-      "camera to world, metres, seconds\n";
+  json outputs = json::array();
   RunSummary s;
   double span = 0.0;
   for (int k = 0; k < seq.frames; ++k) {
     const auto tf = std::chrono::steady_clock::now();
-    json meta;
-    json frameStages = json::array();
-    StageClock frameClock(frameStages);
-    SequenceFrame f = frames.prepare(k, &frameClock);
-    span = f.span_s;
-    meta = metadataHeader(f.config);
-    meta["stages"] = frameStages;
-    StageClock renderClock(meta["stages"]);
-    const std::string folder = fmt::format("frames/{:06d}", k), prefix = folder + "/";
-    json frameOutputs = json::array();
-    const RenderedFrame frame = renderCameraInto(f.config, f.job, f.budgetSensor, out, prefix, opts, meta, renderClock,
-                                                 frameOutputs, fmt::format("frame {}/{}", k + 1, seq.frames));
-    const double duration = sequenceFrameDuration_s(cfg, k);
-    if (seq.flowExr) {
-      // Ground truth motion to the next frame (past the last: one frame duration on).
-      renderClock.run("flow", [&] {
-        const SequenceRenderer::Flow fl = frames.flow(f, f.start_s + duration, opts.threads);
-        writeFloatChannelsExr(out.stage(prefix + "flow.exr"), fl.width, fl.height,
-                              {{"flow.u", &fl.u}, {"flow.v", &fl.v}, {"flow.valid", &fl.valid}, {"sceneflow.Z", &fl.depthNext}},
-                              "flow.u, flow.v: px to the next frame (x right, y down); flow.valid: 1 where the pixel sees a "
-                              "surface in front of the next camera; sceneflow.Z: that point's depth in the next frame, m");
-      });
-      frameOutputs.push_back(prefix + "flow.exr");
+    for (SeqCamera& cam : cams) {
+      SequenceRenderer& frames = *cam.frames;
+      json frameStages = json::array();
+      StageClock frameClock(frameStages);
+      SequenceFrame f = frames.prepare(k, &frameClock);
+      span = f.span_s;
+      json meta = metadataHeader(f.config);
+      meta["stages"] = frameStages;
+      StageClock renderClock(meta["stages"]);
+      const std::string folder = cam.prefix + fmt::format("frames/{:06d}", k), prefix = folder + "/";
+      json frameOutputs = json::array();
+      const RenderedFrame frame = renderCameraInto(f.config, f.job, f.budgetSensor, out, prefix, opts, meta, renderClock, frameOutputs,
+                                                   fmt::format("{}frame {}/{}", cam.prefix, k + 1, seq.frames));
+      const double duration = sequenceFrameDuration_s(frames.config(), k);
+      if (seq.flowExr) {
+        // Ground truth motion to the next frame (past the last: one frame duration on).
+        renderClock.run("flow", [&] {
+          const SequenceRenderer::Flow fl = frames.flow(f, f.start_s + duration, opts.threads);
+          writeFloatChannelsExr(out.stage(prefix + "flow.exr"), fl.width, fl.height,
+                                {{"flow.u", &fl.u}, {"flow.v", &fl.v}, {"flow.valid", &fl.valid}, {"sceneflow.Z", &fl.depthNext}},
+                                "flow.u, flow.v: px to the next frame (x right, y down); flow.valid: 1 where the pixel sees a "
+                                "surface in front of the next camera; sceneflow.Z: that point's depth in the next frame, m");
+        });
+        frameOutputs.push_back(prefix + "flow.exr");
+      }
+      meta["frame"] = frameTimingMetadata(frames, f, duration);
+      frameOutputs.push_back(prefix + "metadata.json");
+      meta["outputs"] = frameOutputs;
+      for (const auto& o : frameOutputs) outputs.push_back(o);
+      writeMetadataFile(meta, out.stage(prefix + "metadata.json"), prefix + "metadata.json");
+      cam.trajectory += tumLine(f.mid_s, f.pose) + "\n";
+      cam.list.push_back({{"index", k}, {"folder", folder}, {"start_s", f.start_s}, {"mid_exposure_s", f.mid_s},
+                          {"frame_duration_s", duration}});
+      if (k == 0 && &cam == &cams.front()) s = summaryOf(f.job, frame, t0, out);
     }
-    meta["frame"] = frameTimingMetadata(frames, f, duration);
-    frameOutputs.push_back(prefix + "metadata.json");
-    meta["outputs"] = frameOutputs;
-    for (const auto& o : frameOutputs) outputs.push_back(o);
-    writeMetadataFile(meta, out.stage(prefix + "metadata.json"), prefix + "metadata.json");
-    trajectory += tumLine(f.mid_s, f.pose) + "\n";
-    list.push_back({{"index", k}, {"folder", folder}, {"start_s", f.start_s}, {"mid_exposure_s", f.mid_s}, {"frame_duration_s", duration}});
     clock.add(fmt::format("frame {}", k), std::chrono::duration<double>(std::chrono::steady_clock::now() - tf).count());
-    if (k == 0) s = summaryOf(f.job, frame, t0, out);
   }
   clock.run("write_trajectory", [&] {
-    std::ofstream f(out.stage("trajectory.txt"));
-    f << trajectory;
-    if (!f) throw OutputWriteError("cannot write trajectory.txt");
+    for (const SeqCamera& cam : cams) {
+      std::ofstream f(out.stage(cam.prefix + "trajectory.txt"));
+      f << "# camsim ground truth: the camera's pose at each frame's mid-exposure (the middle of its rows' exposures)\n"
+           "# TUM format: timestamp tx ty tz qx qy qz qw; camera frame x right, y down, z forward (OpenCV), "
+           "camera to world, metres, seconds\n"
+        << cam.trajectory;
+      if (!f) throw OutputWriteError("cannot write " + cam.prefix + "trajectory.txt");
+      outputs.push_back(cam.prefix + "trajectory.txt");
+    }
   });
-  outputs.push_back("trajectory.txt");
   top["sequence"] = {
-      {"frames", list},
+      {"frames", cams.front().list},
       {"frame_count", seq.frames},
       {"fps", seq.frameTimes_s.empty() ? json(seq.fps) : json("frame_times_s")},
       {"shutter", ro.rolling ? "rolling" : "global"},
@@ -412,16 +450,31 @@ RunSummary runSequenceRender(const Config& cfg, const RunOptions& opts) {
       {"ray_time_span_s", span},
       {"motion_blur", seq.motionBlur},
       {"camera_motion", cfg.cameraMotion != nullptr},
-      {"moving_objects", frames.movingObjects()},
+      {"moving_objects", cams.front().frames->movingObjects()},
       {"still_geometry_built", "once, in stage scene_build; each frame places only the moving objects' instances"},
-      {"trajectory", "trajectory.txt"}};
+      {"trajectory", cams.front().prefix + "trajectory.txt"}};
+  if (!cfg.rig.empty()) {
+    // The cameras ride the rig rigidly: their extrinsics are those of the first frame.
+    json cameras = json::array();
+    std::vector<CameraAxes> axes;
+    for (size_t i = 0; i < cams.size(); ++i) {
+      const Pose p = cameraPoseOf(cfg.rig[i].config->camera);
+      axes.push_back({{p.q.rotate({1, 0, 0}), p.q.rotate({0, 1, 0}), p.q.rotate({0, 0, 1})}, p.t});
+      cameras.push_back({{"name", cfg.rig[i].name}, {"folder", cfg.rig[i].name}, {"frames", cams[i].list},
+                         {"trajectory", cams[i].prefix + "trajectory.txt"}});
+    }
+    top["rig"] = {{"cameras", cameras},
+                  {"extrinsics", rigExtrinsics(cfg, axes)},
+                  {"convention", "X_to = R * X_from + t, camera frames as OpenCV's (x right, y down, z forward), metres; "
+                                 "cv::stereoCalibrate's R and T from the first camera to each; fixed on the moving rig"}};
+  }
   return finishCollection(top, cfg, outputs, clock, out, opts, t0, s);
 }
 
 }  // namespace
 
 RunSummary runRender(const Config& cfg, const RunOptions& opts) {
-  if (cfg.sequence.enabled) return runSequenceRender(cfg, opts);
+  if (cfg.sequence.enabled) return runSequenceRender(cfg, opts);  // one camera or a rig
   if (!cfg.rig.empty()) return runRigRender(cfg, opts);
   const auto t0 = std::chrono::steady_clock::now();
   json meta = metadataHeader(cfg);
@@ -624,6 +677,10 @@ struct SequenceInMemory::Impl {
 
 SequenceInMemory::SequenceInMemory(const Config& cfg, int threads) {
   if (!cfg.sequence.enabled) throw ConfigError(fmt::format("{}: sequence: the config defines no sequence", cfg.source));
+  if (!cfg.rig.empty())
+    throw ConfigError(fmt::format("{}: rig: a rig's sequence is rendered by `camsim render` (one folder per camera), not in "
+                                  "memory yet",
+                                  cfg.source));
   impl_ = std::make_unique<Impl>(cfg, threads);
 }
 SequenceInMemory::~SequenceInMemory() = default;

@@ -1,6 +1,7 @@
 #include "sim/sequence.h"
 
 #include <fmt/format.h>
+#include <glm/geometric.hpp>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -27,6 +28,15 @@ SequenceRenderer::SequenceRenderer(const Config& cfg, StageClock* clock) : cfg_(
     }
   };
   scene_ = clock ? clock->run("scene_build", build) : build();
+}
+
+SequenceRenderer::SequenceRenderer(const Config& cfg, std::shared_ptr<Scene> scene, const Pose& offset)
+    : cfg_(cfg), scene_(std::move(scene)), offset_(offset) {}
+
+Pose cameraPoseOf(const CameraDesc& c) {
+  const glm::dvec3 axis = glm::normalize(c.lookAt_m - c.position_m);
+  const glm::dvec3 right = glm::normalize(glm::cross(axis, c.up));
+  return {c.position_m, Quat::fromColumns(right, glm::cross(axis, right), axis)};
 }
 
 int SequenceRenderer::rows() const { return cfg_.pixels.hasRoi() ? cfg_.pixels.roiHeight : cfg_.pixels.height; }
@@ -56,7 +66,7 @@ SequenceFrame SequenceRenderer::prepare(int index, double start, double exposure
   ck.render.seed = cfg_.render.seed + static_cast<uint64_t>(index);
   ck.sensor.frameSeed = frameSeedOf(cfg_) + static_cast<uint64_t>(index);
   if (cfg_.cameraMotion) {
-    const Pose p = cfg_.cameraMotion->at(f.mid_s);
+    const Pose p = cfg_.cameraMotion->at(f.mid_s) * offset_;
     ck.camera.position_m = p.t;
     ck.camera.lookAt_m = p.t + p.q.rotate({0, 0, 1});
     ck.camera.up = -p.q.rotate({0, 1, 0});
@@ -76,6 +86,7 @@ SequenceFrame SequenceRenderer::prepare(int index, double start, double exposure
   timing->lineTime_s = rowShift_s();
   timing->motionBlur = cfg_.sequence.motionBlur;
   timing->camera = cfg_.cameraMotion;
+  timing->cameraOffset = offset_;
   timing->cameraReference = f.pose = poseOf(*f.job.camera);
   timing->cameraMoves = cfg_.cameraMotion && cfg_.cameraMotion->movesDuring(start, start + f.span_s);
   f.job.sampling.timing = timing;
@@ -120,7 +131,7 @@ SequenceRenderer::Flow SequenceRenderer::flow(const SequenceFrame& f, double nex
       for (int it = 0; it < (shift > 0.0 ? 4 : 1); ++it) {
         const double t = nextStart + yNext * shift + halfExposure;
         const glm::dvec3 p = moving ? cfg_.scene.shapes[hit.object].motion.at(t).point(local) : local;
-        const Pose c = cfg_.cameraMotion ? cfg_.cameraMotion->at(t) : f.pose;
+        const Pose c = cfg_.cameraMotion ? cfg_.cameraMotion->at(t) * offset_ : f.pose;
         const glm::dvec3 pc = c.inversePoint(p);
         if (!(pc.z > 0.0)) {
           ok = false;

@@ -31,6 +31,9 @@ class SequenceRenderer {
  public:
   /// Builds the scene (stage "scene_build" on `clock`); scene errors are ConfigErrors.
   explicit SequenceRenderer(const Config& cfg, StageClock* clock = nullptr);
+  /// A rig camera's frames (`cfg` its config) over another camera's scene: the camera rides the
+  /// rig, its pose the rig frame's (cfg.cameraMotion) times `offset`.
+  SequenceRenderer(const Config& cfg, std::shared_ptr<Scene> scene, const Pose& offset);
 
   /// \brief Frame `index`, exposing for `exposure_s` from `start_s` (the config's: frameStart_s
   /// and the sensor's exposure). Moves the scene's objects to this frame: render it before
@@ -56,11 +59,17 @@ class SequenceRenderer {
   int rows() const;
   int movingObjects() const;
   const Config& config() const { return cfg_; }
+  const std::shared_ptr<Scene>& scene() const { return scene_; }
 
  private:
   const Config& cfg_;
   std::shared_ptr<Scene> scene_;
+  Pose offset_;
 };
+
+/// The camera frame (x right, y down, z forward) a camera description places: its centre and the
+/// rotation whose columns are its axes, computed as the Camera computes them.
+Pose cameraPoseOf(const CameraDesc& c);
 
 /// Frame k's duration: to the next frame's start (the last frame: from the previous one's; one
 /// frame: the period 1/fps, or exposure plus readout).

@@ -290,6 +290,49 @@ sequence: {frames: 3, fps: 10}
   }
 }
 
+TEST(Sequence, ARigRidesTheMovingCameraFrameWithFixedExtrinsics) {
+  // A stereo pair 0.12 m apart (the right camera toed in by 2°) on a rig moving from (0, −1.5,
+  // 0.5) to (0.2, −1.4, 0.5) in 1 s while it turns: at every frame's mid-exposure the cameras'
+  // midpoint is the rig's centre on that straight line, they stay 0.12 m apart along the left
+  // camera's x axis and 2° apart in rotation; the scene is built once for both.
+  const fs::path d = test::tempDir("sequence", "rig");
+  renderTo(test::configFrom(R"(
+render: {spp: 2}
+camera: {position_m: [0, -1.5, 0.5], look_at_m: [0, 0, 0.3], up: [0, 0, 1], focal_length_mm: 4,
+         motion: [{t_s: 0}, {t_s: 1, position_m: [0.2, -1.4, 0.5], look_at_m: [0.3, 0, 0.3]}]}
+sensor: {resolution_px: [64, 48], pixel_pitch_um: 20}
+materials: {m: {type: lambert, albedo: 0.5}}
+objects: [{shape: rectangle, size_m: [3, 3], material: m, transform: {rotate_deg: [90, 0, 0], translate_m: [0, 1, 0]}}]
+lights: [{type: environment, radiance_W_per_sr_m2: 1}]
+rig:
+  - {name: left, offset_m: [-0.06, 0, 0]}
+  - {name: right, offset_m: [0.06, 0, 0], rotate_deg: [0, 2, 0]}
+sequence: {frames: 3, fps: 10}
+)"),
+           d / "out");
+  const Trajectory l = readTumTrajectory((d / "out/left/trajectory.txt").string());
+  const Trajectory r = readTumTrajectory((d / "out/right/trajectory.txt").string());
+  ASSERT_EQ(l.keys().size(), 3u);
+  ASSERT_EQ(r.keys().size(), 3u);
+  for (int k = 0; k < 3; ++k) {
+    SCOPED_TRACE(k);
+    const Pose a = l.keys()[k].pose, b = r.keys()[k].pose;
+    const double t = l.keys()[k].t_s;
+    EXPECT_NEAR(t, k / 10.0 + 0.0015, 1e-9);
+    const glm::dvec3 mid = 0.5 * (a.t + b.t), want = glm::dvec3(0, -1.5, 0.5) + t * glm::dvec3(0.2, 0.1, 0.0);
+    EXPECT_NEAR(glm::length(mid - want), 0.0, 1e-10);
+    EXPECT_NEAR(glm::length(b.t - a.t), 0.12, 1e-10);
+    EXPECT_NEAR(glm::dot(glm::normalize(b.t - a.t), a.q.rotate({1, 0, 0})), 1.0, 1e-10);
+    EXPECT_NEAR(2.0 * std::acos(std::min(1.0, std::abs(a.q.dot(b.q)))) * 180.0 / kPi, 2.0, 1e-6);
+    EXPECT_TRUE(fs::exists(d / fmt::format("out/right/frames/{:06d}/raw.png", k)));
+  }
+  const nlohmann::json top = metadataOf(d / "out/metadata.json");
+  EXPECT_NEAR(top["rig"]["extrinsics"][1]["baseline_m"].get<double>(), 0.12, 1e-12);
+  int builds = 0;
+  for (const auto& st : top["stages"]) builds += st["stage"] == "scene_build";
+  EXPECT_EQ(builds, 1);
+}
+
 TEST(Sequence, TheMotionBetweenTwoFramesIsRecoveredByTheEssentialMatrix) {
   // A floor, a wall and two boxes textured with random blobs, seen by a 640×480 camera that moves
   // 0.3 m sideways and 0.05 m forward and turns 20.5° between two frames. SIFT features (Lowe's

@@ -212,6 +212,10 @@ int CameraManager::start() {
     try {
       Config cfg = s.configPath.empty() ? parseConfig(defaultConfigYaml(), "<built-in default.yaml>", ".", {})
                                         : loadConfigFile(s.configPath, {});
+      if (cfg.sequence.enabled && !cfg.rig.empty())
+        throw ConfigError(fmt::format("{}: sequence: the frame interface streams a sequence of one camera; this config's "
+                                      "is a rig of {}: render it with `camsim render`",
+                                      cfg.source, cfg.rig.size()));
       // A rig's cameras are cameras of their own: "<id>:<name>".
       if (cfg.rig.empty())
         cameras_.push_back(makeSimCamera(s.id, std::move(cfg)));

@@ -80,10 +80,10 @@ void parseRigSection(const CNode& n, json& out, const YAML::Node& root, Config& 
     rc.offset_m = r.vector<3>("offset_m", rc.offset_m, kCoordinate_m);
     rc.rotate_deg = r.vector<3>("rotate_deg", rc.rotate_deg, Range{-360.0, 360.0});
     const CNode cam = r.child("camera"), sen = r.child("sensor");
-    for (const char* k : {"position_m", "look_at_m", "up"})
+    for (const char* k : {"position_m", "look_at_m", "up", "motion"})
       if (const YAML::Node v = find(cam.y, k); v.IsDefined())
         childOf(cam, k, v).fail("a rig camera's pose is its offset_m and rotate_deg in the rig frame (the camera "
-                                       "section's pose)");
+                                       "section's pose, moving with the camera section's motion)");
     r.finish();
 
     // The config of this camera: the root with its sections merged, without the rig, and the

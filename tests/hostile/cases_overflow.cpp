@@ -106,7 +106,7 @@ void overflowCases(std::vector<Case>& v) {
                "characterize scene.yaml --out out --set 'rig=[{name: a}]'", 2, {"rig: `camsim characterize` takes one camera"}});
   // A sequence's frames are not one still frame: the single-frame commands refuse it; a frame
   // whose exposure and readout outlast the frame period, a trajectory that runs back in time, a
-  // rig that would be a sequence, and a sequence of 10⁷ frames are refused when the config is read.
+  // rig camera moving on its own, and a sequence of 10⁷ frames are refused when the config is read.
   v.push_back({"sequence_given_to_sfr", "overflow", {scene}, "sfr scene.yaml --out out --set sequence.frames=3", 2,
                {"scene.yaml: sequence: `camsim sfr` takes one still frame"}});
   v.push_back({"sequence_given_to_converge", "overflow", {scene}, "converge scene.yaml --out out --set sequence.frames=3", 2,
@@ -117,9 +117,9 @@ void overflowCases(std::vector<Case>& v) {
   v.push_back({"sequence_keyframes_back_in_time", "overflow", {scene},
                "render scene.yaml --out out --set sequence.frames=2 --set 'objects.0.motion=[{t_s: 1}, {t_s: 1, translate_m: [1, 0, 0]}]'", 2,
                {"objects.0.motion.1.t_s: 1 s does not follow the previous keyframe's 1 s"}});
-  v.push_back({"sequence_of_a_rig", "overflow", {scene},
-               "render scene.yaml --out out --set sequence.frames=2 --set 'rig=[{name: a}]'", 2,
-               {"sequence: a sequence of a rig is not supported yet"}});
+  v.push_back({"sequence_with_a_rig_camera_of_its_own_motion", "overflow", {scene},
+               "render scene.yaml --out out --set sequence.frames=2 --set 'rig=[{name: a, camera: {motion: [{t_s: 0}]}}]'", 2,
+               {"rig.0.camera.motion: a rig camera's pose is its offset_m and rotate_deg in the rig frame"}});
   v.push_back({"sequence_of_ten_million_frames", "overflow", {scene}, "render scene.yaml --out out --set sequence.frames=10000000", 2,
                {"sequence.frames: out of range: 10000000 is not in [1, 1000000]"}});
 }

@@ -44,7 +44,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
   bool emissionOnly = false;
   const auto& lights = scene_.lights();
   // Flickering lights: their power at the path's time (a factor 1 for steady ones).
-  const double tAbs = scene_.hasFlicker() ? scene_.timeOf(time) : 0.0;
+  const double tAbs = scene_.hasFlicker() || scene_.hasMovingLights() ? scene_.timeOf(time) : 0.0;
   auto power = [&](const Light& l) { return l.flickers() ? static_cast<float>(l.powerScale(tAbs)) : 1.0f; };
 
   for (int depth = 0;; ++depth) {
@@ -91,7 +91,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
       const glm::dvec2 u = sampler.next2D();
       // Geometry (direction, distance, falloff) at the true surface point; only the shadow ray
       // starts from the offset origin, so the offset never biases the inverse-square law.
-      if (!l.sample(hit->p, u, ls)) continue;
+      if (!l.sample(hit->p, u, ls, tAbs)) continue;
       const double cosS = glm::dot(ns, ls.wi);
       if (cosS <= 0.0 || glm::dot(ng, ls.wi) <= 0.0) continue;
       const glm::dvec3 wiL = frame.toLocal(ls.wi);

@@ -34,6 +34,7 @@ Light::Light(const LightDesc& desc, const WavelengthGrid& grid) : type_(desc.typ
   flickerOmega_ = 2.0 * kPi * desc.flickerFrequency_Hz;
   flickerDepth_ = desc.flickerDepth;
   flickerPhase_ = desc.flickerPhase_rad;
+  motion_ = desc.motion;
   value_ = desc.spectrum.bandFractions(grid) * static_cast<float>(radiometricStrength(desc));
   switch (type_) {
     case LightDesc::Type::Point:
@@ -80,26 +81,33 @@ double Light::power_W() const {
   }
 }
 
-bool Light::sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out) const {
+bool Light::sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t_s) const {
   constexpr double kInf = std::numeric_limits<double>::infinity();
+  // A moving delta light where it is at t: its position and its direction turned.
+  glm::dvec3 centre = centre_, direction = direction_;
+  if (!motion_.empty()) {
+    const Pose at = motion_.at(t_s);
+    centre = at.t;
+    direction = at.q.rotate(direction_);
+  }
   switch (type_) {
     case LightDesc::Type::Point:
     case LightDesc::Type::Spot: {
-      const glm::dvec3 d = centre_ - p;
+      const glm::dvec3 d = centre - p;
       const double r2 = glm::dot(d, d);
       if (!(r2 > 0.0)) return false;
       const double r = std::sqrt(r2);
       out.wi = d / r;
       out.distance = r;
-      out.point = centre_;
-      out.pointErrorScale = maxAbsComponent(centre_);
+      out.point = centre;
+      out.pointErrorScale = maxAbsComponent(centre);
       out.delta = true;
       out.pdf = 1.0;
       double falloff = 1.0;
       if (type_ == LightDesc::Type::Spot) {
         // Intensity falls linearly in cosθ from the inner to the outer cone, so that the flux
         // is exactly 2π·I·(1 − (cosθi + cosθo)/2).
-        const double c = glm::dot(-out.wi, direction_);
+        const double c = glm::dot(-out.wi, direction);
         if (c <= cosOuter_) return false;
         if (c < cosInner_) falloff = (c - cosOuter_) / (cosInner_ - cosOuter_);
       }
@@ -107,7 +115,7 @@ bool Light::sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out) const {
       return true;
     }
     case LightDesc::Type::Directional:
-      out.wi = -direction_;
+      out.wi = -direction;
       out.distance = kInf;
       out.delta = true;
       out.pdf = 1.0;

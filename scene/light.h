@@ -34,8 +34,10 @@ class Light {
   bool isArea() const {
     return type_ == LightDesc::Type::SphereArea || type_ == LightDesc::Type::RectArea;
   }
-  /// Samples incident light at p; false when this light cannot reach p.
-  bool sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out) const;
+  /// Samples incident light at p (at time t_s, for a moving light); false when this light cannot reach p.
+  bool sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t_s = 0.0) const;
+  /// True when the light moves (a point, spot or directional light with a motion).
+  bool moves() const { return !motion_.empty(); }
   /// Solid-angle density that sample() gives direction wi from p, reaching the light at q
   /// (area lights; q unused for the environment).
   double pdf(const glm::dvec3& p, const glm::dvec3& wi, const glm::dvec3& q) const;
@@ -68,6 +70,7 @@ class Light {
   glm::dvec3 corner_{0.0}, e0_{0.0}, e1_{0.0}, normal_{0.0};
   double area_m2_ = 0.0;
   double flickerOmega_ = 0.0, flickerDepth_ = 0.0, flickerPhase_ = 0.0;
+  Trajectory motion_;
 };
 
 /// \brief World-from-object matrix of a transform (scale, then rotations x, y, z, then translate).

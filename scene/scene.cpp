@@ -148,6 +148,7 @@ Scene::Scene(const SceneDesc& desc, const WavelengthGrid& grid)
     const Light& l = lights_.back();
     if (ld.type == LightDesc::Type::Environment) environment_ = li;
     if (l.flickers()) hasFlicker_ = true;
+    if (l.moves()) hasMovingLights_ = true;
     if (l.isArea() || ld.type == LightDesc::Type::Environment) hasSampledEmitters_ = true;
     if (ld.type == LightDesc::Type::SphereArea) {
       Object o;

@@ -85,6 +85,8 @@ class Scene {
   void setShutter(double t0_s, double t1_s);
   /// True when some light flickers: its power depends on the ray's time.
   bool hasFlicker() const { return hasFlicker_; }
+  /// True when some light moves: lights are sampled at the path's time.
+  bool hasMovingLights() const { return hasMovingLights_; }
   /// The absolute time (s) of ray time τ in the current frame (setShutter's span).
   double timeOf(float tau) const { return shutterStart_s_ + static_cast<double>(tau) * shutterSpan_s_; }
   /// The world placement of moving object i's frame at ray time `time` (identity for a still one).
@@ -126,7 +128,7 @@ class Scene {
   int environment_ = -1;
   bool hasSampledEmitters_ = false;
   bool hasEmissiveSurfaces_ = false;
-  bool hasFlicker_ = false;
+  bool hasFlicker_ = false, hasMovingLights_ = false;
   double shutterStart_s_ = 0.0, shutterSpan_s_ = 0.0;
   double extent_ = 0.0;
 };

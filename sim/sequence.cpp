@@ -71,7 +71,7 @@ SequenceFrame SequenceRenderer::prepare(int index, double start, double exposure
     ck.camera.lookAt_m = p.t + p.q.rotate({0, 0, 1});
     ck.camera.up = -p.q.rotate({0, 1, 0});
   }
-  if (scene_->hasMovingObjects() || scene_->hasFlicker()) {
+  if (scene_->hasMovingObjects() || scene_->hasFlicker() || scene_->hasMovingLights()) {
     auto place = [&] { scene_->setShutter(start, start + f.span_s); };
     if (clock)
       clock->run("place_moving_objects", place);

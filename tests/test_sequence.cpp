@@ -213,6 +213,46 @@ sequence: {frames: 1}
             std::string::npos);
 }
 
+TEST(Sequence, APointLightMovingDuringTheExposureGivesItsTimeAveragedIrradiance) {
+  // A 1 W/sr point light 0.5 m above a Lambertian plane sweeps x from −0.5 to 0.5 m during a 10 ms
+  // exposure; a camera 2 m up looks straight down (4 mm per px along x). The plane's irradiance
+  // averaged over the sweep, over that of the light standing at x = 0, is in closed form
+  // [F(x + 0.5) − F(x − 0.5)]·(x² + h²)^{3/2}/h with F(u) = u/(h·√(u² + h²)) (the time mean of
+  // I·h/r³): every camera factor cancels in the ratio. Measured: 1.1·10⁻³ at worst (64 stratified
+  // times per pixel over a peaked integrand).
+  const fs::path d = test::tempDir("sequence", "moving_light");
+  const std::string yaml = R"(
+render: {spp: 64}
+camera: {model: pinhole, position_m: [0, 0, 2], look_at_m: [0, 0, 0], up: [0, 1, 0], focal_length_mm: 10}
+sensor: {enabled: false, resolution_px: [200, 20], pixel_pitch_um: 20, exposure_time_ms: 10}
+materials: {m: {type: lambert, albedo: 0.5}}
+objects: [{shape: rectangle, size_m: [4, 4], material: m}]
+lights: [{type: point, position_m: [0, 0, 0.5], intensity_W_per_sr: 1}]
+)";
+  renderTo(test::configFrom(yaml), d / "still");
+  renderTo(test::configFrom(yaml, {{"sequence.frames", "1", ""},
+                                   {"lights.0.motion", "[{t_s: 0, position_m: [-0.5, 0, 0.5]}, {t_s: 0.01, position_m: [0.5, 0, 0.5]}]", ""}}),
+           d / "moving");
+  const cv::Mat a = luminance(d / "moving/frames/000000/irradiance.exr"), b = luminance(d / "still/irradiance.exr");
+  cv::Mat pa, pb;
+  cv::reduce(a, pa, 0, cv::REDUCE_AVG, CV_64F);
+  cv::reduce(b, pb, 0, cv::REDUCE_AVG, CV_64F);
+  const double h = 0.5;
+  auto F = [&](double u) { return u / (h * std::sqrt(u * u + h * h)); };
+  double worst = 0.0;
+  for (int i = 0; i < pa.cols; ++i) {
+    const double x = (i - 99.5) * 0.004;
+    const double want = (F(x + 0.5) - F(x - 0.5)) * std::pow(x * x + h * h, 1.5) / h;
+    worst = std::max(worst, std::abs(pa.at<double>(0, i) / pb.at<double>(0, i) / want - 1.0));
+  }
+  std::printf("moving light: largest relative departure from the time-averaged closed form %.2e\n", worst);
+  EXPECT_LT(worst, 2e-3);
+  EXPECT_NE(test::configError("lights: [{type: sphere, radius_m: 0.1, radiance_W_per_sr_m2: 1, motion: [{t_s: 0}]}]\n"
+                              "sequence: {frames: 1}")
+                .find("lights.0.motion: only point, spot and directional lights move"),
+            std::string::npos);
+}
+
 TEST(Sequence, AStillSceneWithMotionOnIsBitIdenticalToAStillRender) {
   // The default scene as a one-frame sequence with motion blur on, the camera and a ball given
   // keyframes that do not move: every ray carries a time, and nothing else changes.

@@ -82,6 +82,10 @@ void parseLightsSection(const CNode& n, json& out, SceneDesc& scene, ParseState&
       const Quantity q = exactlyOneOf(r, l, {"radiance_W_per_sr_m2", "luminance_cd_per_m2"});
       d.radiance_W_per_sr_m2 = inWatts(q, q.key == "luminance_cd_per_m2", d.spectrum);
     }
+    if (const CNode m = r.child("motion"); m.present()) {
+      parseLightMotion(m, lj["motion"], d);
+      if (!st.objectMotionNode) st.objectMotionNode = m;
+    }
     if (const CNode fl = r.child("flicker"); fl.present()) {
       // Power modulated in time: 1 + depth·cos(2π·f·t + φ), so the light's given power is its mean.
       MapReader fr(fl, lj["flicker"]);

@@ -142,6 +142,43 @@ std::shared_ptr<const Trajectory> parseCameraMotion(const CNode& n, json& out, C
   return std::make_shared<const Trajectory>(std::move(tr));
 }
 
+void parseLightMotion(const CNode& n, json& out, LightDesc& d) {
+  if (d.type != LightDesc::Type::Point && d.type != LightDesc::Type::Spot && d.type != LightDesc::Type::Directional)
+    n.fail("only point, spot and directional lights move (an area light is geometry: use an object with an emissive "
+           "material and a motion)");
+  if (!n.y.IsSequence()) n.fail("expected a list of keyframes {t_s, position_m, direction, hold}");
+  const glm::dvec3 base = glm::normalize(d.direction);
+  std::vector<std::pair<glm::dvec3, glm::dvec3>> given;
+  const Trajectory tr(parseKeyframes(n, out, [&](MapReader& r) {
+    const glm::dvec3 pos = v3(r.vector<3>("position_m", a3(d.position_m), kCoordinate_m));
+    const CNode dn = r.child("direction");
+    const glm::dvec3 dir = v3(r.vector<3>("direction", a3(d.direction), kDirection));
+    if (!(glm::length(dir) > 0.0)) dn.fail("a direction must not be zero");
+    const glm::dvec3 to = glm::normalize(dir);
+    given.emplace_back(pos, to);
+    // The shortest arc from the light's direction to this one (half-way quaternion).
+    const double c = glm::dot(base, to);
+    Quat q;
+    if (c < -1.0 + 1e-12) {
+      const glm::dvec3 axis = glm::normalize(std::abs(base.x) < 0.9 ? glm::cross(base, {1, 0, 0}) : glm::cross(base, {0, 1, 0}));
+      q = {0.0, axis.x, axis.y, axis.z};
+    } else {
+      const glm::dvec3 x = glm::cross(base, to);
+      const double w = 1.0 + c, n2 = std::sqrt(w * w + glm::dot(x, x));
+      q = {w / n2, x.x / n2, x.y / n2, x.z / n2};
+    }
+    return Pose{pos, q};
+  }));
+  bool still = true;
+  for (const auto& g : given) still = still && g == given.front();
+  if (still) {
+    d.position_m = given.front().first;
+    d.direction = given.front().second;
+    return;
+  }
+  d.motion = tr;
+}
+
 void parseObjectMotion(const CNode& n, json& out, ShapeDesc& s) {
   if (!n.present() || n.y.IsNull()) return;
   TransformDesc& xf = s.transform;

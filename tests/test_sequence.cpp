@@ -247,6 +247,11 @@ lights: [{type: point, position_m: [0, 0, 0.5], intensity_W_per_sr: 1}]
   }
   std::printf("moving light: largest relative departure from the time-averaged closed form %.2e\n", worst);
   EXPECT_LT(worst, 2e-3);
+  // The same sweep from a TUM file renders the same bits.
+  std::ofstream(d / "light.txt") << "# t x y z qx qy qz qw\n0 -0.5 0 0.5 0 0 0 1\n0.01 0.5 0 0.5 0 0 0 1\n";
+  renderTo(test::configFrom(yaml, {{"sequence.frames", "1", ""}, {"lights.0.motion", "{tum_file: " + (d / "light.txt").string() + "}", ""}}),
+           d / "tum");
+  EXPECT_TRUE(cv::countNonZero(luminance(d / "tum/frames/000000/irradiance.exr") != a) == 0);
   EXPECT_NE(test::configError("lights: [{type: sphere, radius_m: 0.1, radiance_W_per_sr_m2: 1, motion: [{t_s: 0}]}]\n"
                               "sequence: {frames: 1}")
                 .find("lights.0.motion: only point, spot and directional lights move"),

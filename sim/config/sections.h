@@ -44,7 +44,8 @@ std::shared_ptr<const Trajectory> parseCameraMotion(const CNode& n, json& out, C
 /// objects.N.motion: keyframes {t_s, translate_m, rotate_deg, hold} or {tum_file, time_offset_s}
 /// into s.motion (still keyframes set the transform instead).
 void parseObjectMotion(const CNode& n, json& out, ShapeDesc& s);
-/// lights.N.motion (point, spot, directional): keyframes {t_s, position_m, direction, hold} into
+/// lights.N.motion (point, spot, directional): keyframes {t_s, position_m, direction, hold} or
+/// {tum_file, time_offset_s} into
 /// d.motion (still keyframes set the light's position and direction instead).
 void parseLightMotion(const CNode& n, json& out, LightDesc& d);
 /// The whole config (sim/config.cpp).

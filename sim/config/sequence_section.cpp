@@ -146,7 +146,12 @@ void parseLightMotion(const CNode& n, json& out, LightDesc& d) {
   if (d.type != LightDesc::Type::Point && d.type != LightDesc::Type::Spot && d.type != LightDesc::Type::Directional)
     n.fail("only point, spot and directional lights move (an area light is geometry: use an object with an emissive "
            "material and a motion)");
-  if (!n.y.IsSequence()) n.fail("expected a list of keyframes {t_s, position_m, direction, hold}");
+  if (n.y.IsMap()) {
+    // A TUM trajectory: the light's position, and the rotation that turns its direction.
+    d.motion = parseTumMotion(n, out);
+    return;
+  }
+  if (!n.y.IsSequence()) n.fail("expected a list of keyframes {t_s, position_m, direction, hold} or {tum_file, time_offset_s}");
   const glm::dvec3 base = glm::normalize(d.direction);
   std::vector<std::pair<glm::dvec3, glm::dvec3>> given;
   const Trajectory tr(parseKeyframes(n, out, [&](MapReader& r) {

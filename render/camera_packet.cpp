@@ -78,11 +78,13 @@ void CameraRayGenerator::fill(const Tile& t, int k0, int s, const uint32_t* rota
   // Pixel coordinates of the lanes, stepping along the tile's rows (no divisions per lane).
   // Masked lanes past the tile only feed the RNG counter.
   double x[N], y[N];
+  int row[N];  // the lanes' image rows, before the jitter (a rolling shutter's row times)
   {
     int xi = t.x0 + k0 % tw, yi = t.y0 + k0 / tw;
     for (int i = 0; i < N; ++i) {
       x[i] = xi;
       y[i] = yi;
+      row[i] = yi;
       cp.pixel[i] = camera_.pixels().keyOf(xi, yi);
       if (++xi == t.x1) {
         xi = t.x0;
@@ -137,17 +139,12 @@ void CameraRayGenerator::fill(const Tile& t, int k0, int s, const uint32_t* rota
     }
     philox4x32x10Lanes(tctr, static_cast<uint32_t>(seed_), static_cast<uint32_t>(seed_ >> 32), tout);
     const uint64_t step = static_cast<uint64_t>(s) * timeStride_ % cells;
-    int yi = t.y0 + k0 / tw, xi = t.x0 + k0 % tw;
     for (int i = 0; i < N; ++i) {
       const int k = std::min(k0 + i, npx - 1);
       uint32_t timeCell = static_cast<uint32_t>(step) + rotation[2 * npx + k];
       if (timeCell >= cells) timeCell -= cells;
       const double u = timing_->motionBlur ? (timeCell + tout[0][i] * 0x1p-32) / cells : 0.5;
-      cp.time[i] = timing_->rayTime(yi, u);
-      if (++xi == t.x1) {
-        xi = t.x0;
-        ++yi;
-      }
+      cp.time[i] = timing_->rayTime(row[i], u);
     }
     if (timing_->cameraMoves) {
       for (int i = 0; i < N; ++i) {

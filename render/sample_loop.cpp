@@ -83,7 +83,7 @@ void TileRenderer::aovs(const Tile& t, uint64_t& aovRays) const {
   const FrameTiming* timing = s_.timing.get();
   alignas(32) RTCRayHit8 rh;
   alignas(32) int valid[8];
-  glm::dvec3 dirs[8], origins[8];
+  glm::dvec3 dirs[8], origins[8], axes[8];
   float times[8] = {0, 0, 0, 0, 0, 0, 0, 0};
   for (int k0 = 0; k0 < npx; k0 += 8) {
     initRayPacket(rh);
@@ -95,6 +95,7 @@ void TileRenderer::aovs(const Tile& t, uint64_t& aovRays) const {
       const int y = t.y0 + k / tw;
       dirs[i] = camera_.direction(t.x0 + k % tw, y);
       origins[i] = camera_.position();
+      axes[i] = camera_.axis();
       if (timing) {
         // Ground truth of the row's mid-exposure: the scene and the camera at that instant.
         times[i] = timing->rayTime(y, 0.5);
@@ -102,6 +103,7 @@ void TileRenderer::aovs(const Tile& t, uint64_t& aovRays) const {
           const Pose d = timing->cameraDelta(times[i]);
           origins[i] = d.point(origins[i]);
           dirs[i] = d.q.rotate(dirs[i]);
+          axes[i] = d.q.rotate(axes[i]);
         }
       }
       setLane(rh, i, origins[i], dirs[i]);
@@ -120,9 +122,7 @@ void TileRenderer::aovs(const Tile& t, uint64_t& aovRays) const {
       scene_.resolveHit(origins[i], dirs[i], rh.hit.instID[0][i], rh.hit.geomID[i], rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i],
                         rh.ray.tfar[i], times[i], hit);
       // Depth along the optical axis of the camera as it was when the ray left.
-      glm::dvec3 axis = camera_.axis();
-      if (timing && timing->cameraMoves) axis = timing->cameraDelta(times[i]).q.rotate(axis);
-      img_.depth_m[p] = static_cast<float>(glm::dot(hit.p - origins[i], axis));
+      img_.depth_m[p] = static_cast<float>(glm::dot(hit.p - origins[i], axes[i]));
       for (int c = 0; c < 3; ++c) img_.normal[p * 3 + c] = static_cast<float>(hit.ng[c]);
       img_.objectId[p] = static_cast<uint32_t>(hit.object + 1);
       img_.materialId[p] = hit.material >= 0 ? static_cast<uint32_t>(hit.material + 1) : 0u;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fmt/format.h>
+#include <glm/geometric.hpp>
 #include <sstream>
 #include <stdexcept>
 
@@ -77,13 +78,19 @@ Quat slerp(const Quat& a, const Quat& b0, double u) {
     b = {-b.w, -b.x, -b.y, -b.z};
     c = -c;
   }
-  if (c > 0.9999995) {
-    // Nearly equal: the chord is the arc to double precision.
+  if (c > 1.0 - 1e-12) {
+    // Nearly equal (θ < 1.5·10⁻⁶ rad): the normalised chord is the arc to ~θ³ ≈ 10⁻¹⁸.
     return normalised({a.w + u * (b.w - a.w), a.x + u * (b.x - a.x), a.y + u * (b.y - a.y), a.z + u * (b.z - a.z)});
   }
   const double theta = std::acos(std::min(1.0, c)), s = std::sin(theta);
   const double wa = std::sin((1.0 - u) * theta) / s, wb = std::sin(u * theta) / s;
   return normalised({wa * a.w + wb * b.w, wa * a.x + wb * b.x, wa * a.y + wb * b.y, wa * a.z + wb * b.z});
+}
+
+Pose lookAtPose(const glm::dvec3& position, const glm::dvec3& lookAt, const glm::dvec3& up) {
+  const glm::dvec3 axis = glm::normalize(lookAt - position);
+  const glm::dvec3 right = glm::normalize(glm::cross(axis, up));
+  return {position, Quat::fromColumns(right, glm::cross(axis, right), axis)};
 }
 
 Pose interpolate(const Pose& a, const Pose& b, double u) {

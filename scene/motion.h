@@ -39,6 +39,10 @@ struct Pose {
 };
 /// The composition a·b: b's placement, then a's (x ↦ a(b(x))).
 inline Pose operator*(const Pose& a, const Pose& b) { return {a.t + a.q.rotate(b.t), a.q * b.q}; }
+/// The camera frame (x right, y down, z forward, OpenCV's) of a camera at `position` looking at
+/// `lookAt` with `up` appearing up: its centre and the rotation whose columns are its axes, computed
+/// as the Camera computes them (up must not be parallel to the view).
+Pose lookAtPose(const glm::dvec3& position, const glm::dvec3& lookAt, const glm::dvec3& up);
 /// Linear in translation, slerp in rotation.
 Pose interpolate(const Pose& a, const Pose& b, double u);
 

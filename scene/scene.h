@@ -91,6 +91,9 @@ class Scene {
   double timeOf(float tau) const { return shutterStart_s_ + static_cast<double>(tau) * shutterSpan_s_; }
   /// The world placement of moving object i's frame at ray time `time` (identity for a still one).
   Pose objectPose(int object, float time) const;
+  /// True when object i moves; objectTrajectory gives its placement at any time (its motion).
+  bool objectMoves(int object) const { return objects_[object].moving >= 0; }
+  const Trajectory& objectTrajectory(int object) const { return moving_[objects_[object].moving].motion; }
 
  private:
   struct Object {
@@ -118,7 +121,7 @@ class Scene {
 
   WavelengthGrid grid_;
   std::unique_ptr<EmbreeScene> embree_;
-  std::vector<Object> objects_;  // indexed by Embree geomID (without moving objects)
+  std::vector<Object> objects_;  // shapes then area lights; without moving objects, Embree's geomIDs
   std::vector<Moving> moving_;
   std::unique_ptr<EmbreeScene> staticChild_;  // with moving objects: the still geometry, instanced
   std::vector<int> staticObject_;    // the still child's geomID → object

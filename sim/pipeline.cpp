@@ -374,15 +374,10 @@ RunSummary runSequenceRender(const Config& cfg, const RunOptions& opts) {
     cams.push_back({"", std::make_unique<SequenceRenderer>(cfg, &clock), "", json::array()});
   } else {
     const Pose rig = cameraPoseOf(cfg.camera), toRig{-rig.q.unrotate(rig.t), rig.q.conj()};
-    std::shared_ptr<Scene> scene;
-    for (const RigCamera& rc : cfg.rig) {
-      const Config& ci = *rc.config;
-      auto r = scene ? std::make_unique<SequenceRenderer>(ci, scene, toRig * cameraPoseOf(ci.camera))
-                     : std::make_unique<SequenceRenderer>(ci, clock.run("scene_build", [&] { return SequenceRenderer(ci).scene(); }),
-                                                          toRig * cameraPoseOf(ci.camera));
-      scene = r->scene();
-      cams.push_back({rc.name + "/", std::move(r), "", json::array()});
-    }
+    const std::shared_ptr<Scene> scene = SequenceRenderer::buildScene(*cfg.rig[0].config, &clock);
+    for (const RigCamera& rc : cfg.rig)
+      cams.push_back({rc.name + "/", std::make_unique<SequenceRenderer>(*rc.config, scene, toRig * cameraPoseOf(rc.config->camera)),
+                      "", json::array()});
   }
   std::unique_ptr<OutputDir> outPtr = openOutputFolder(opts.outDir);
   OutputDir& out = *outPtr;

@@ -19,7 +19,7 @@ namespace {
 Pose poseOf(const Camera& c) { return {c.position(), Quat::fromColumns(c.right(), c.down(), c.axis())}; }
 }  // namespace
 
-SequenceRenderer::SequenceRenderer(const Config& cfg, StageClock* clock) : cfg_(cfg) {
+std::shared_ptr<Scene> SequenceRenderer::buildScene(const Config& cfg, StageClock* clock) {
   auto build = [&] {
     try {
       return std::make_shared<Scene>(cfg.scene, wavelengthGridOf(cfg));
@@ -27,17 +27,13 @@ SequenceRenderer::SequenceRenderer(const Config& cfg, StageClock* clock) : cfg_(
       throw ConfigError(fmt::format("{}: {}", cfg.source, e.what()));
     }
   };
-  scene_ = clock ? clock->run("scene_build", build) : build();
+  return clock ? clock->run("scene_build", build) : build();
 }
+
+SequenceRenderer::SequenceRenderer(const Config& cfg, StageClock* clock) : cfg_(cfg), scene_(buildScene(cfg, clock)) {}
 
 SequenceRenderer::SequenceRenderer(const Config& cfg, std::shared_ptr<Scene> scene, const Pose& offset)
     : cfg_(cfg), scene_(std::move(scene)), offset_(offset) {}
-
-Pose cameraPoseOf(const CameraDesc& c) {
-  const glm::dvec3 axis = glm::normalize(c.lookAt_m - c.position_m);
-  const glm::dvec3 right = glm::normalize(glm::cross(axis, c.up));
-  return {c.position_m, Quat::fromColumns(right, glm::cross(axis, right), axis)};
-}
 
 int SequenceRenderer::rows() const { return cfg_.pixels.hasRoi() ? cfg_.pixels.roiHeight : cfg_.pixels.height; }
 
@@ -106,7 +102,6 @@ SequenceRenderer::Flow SequenceRenderer::flow(const SequenceFrame& f, double nex
   out.valid.assign(n, 0.0f);
   out.depthNext.assign(n, 0.0f);
   const double shift = rowShift_s(), halfExposure = 0.5 * f.exposure_s;
-  const size_t shapes = cfg_.scene.shapes.size();
   auto row = [&](int y) {
     for (int x = 0; x < K.width; ++x) {
       // The chief ray of this pixel at its row's mid-exposure, as the AOVs trace it.
@@ -121,7 +116,7 @@ SequenceRenderer::Flow SequenceRenderer::flow(const SequenceFrame& f, double nex
       SurfaceHit hit;
       if (!scene_->intersect(o, d, std::numeric_limits<double>::infinity(), hit, tau)) continue;
       // The point in its object's frame: still objects (and lights) are their own frame.
-      const bool moving = hit.object < static_cast<int>(shapes) && !cfg_.scene.shapes[hit.object].motion.empty();
+      const bool moving = scene_->objectMoves(hit.object);
       const glm::dvec3 local = moving ? scene_->objectPose(hit.object, tau).inversePoint(hit.p) : hit.p;
       // Where the next frame sees it: the row it lands on sets the time (a fixed point in y).
       double yNext = y;
@@ -130,7 +125,7 @@ SequenceRenderer::Flow SequenceRenderer::flow(const SequenceFrame& f, double nex
       bool ok = false;
       for (int it = 0; it < (shift > 0.0 ? 4 : 1); ++it) {
         const double t = nextStart + yNext * shift + halfExposure;
-        const glm::dvec3 p = moving ? cfg_.scene.shapes[hit.object].motion.at(t).point(local) : local;
+        const glm::dvec3 p = moving ? scene_->objectTrajectory(hit.object).at(t).point(local) : local;
         const Pose c = cfg_.cameraMotion ? cfg_.cameraMotion->at(t) * offset_ : f.pose;
         const glm::dvec3 pc = c.inversePoint(p);
         if (!(pc.z > 0.0)) {

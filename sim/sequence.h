@@ -31,6 +31,8 @@ class SequenceRenderer {
  public:
   /// Builds the scene (stage "scene_build" on `clock`); scene errors are ConfigErrors.
   explicit SequenceRenderer(const Config& cfg, StageClock* clock = nullptr);
+  /// The scene of `cfg`, mutable for the frames to place its moving objects (stage "scene_build").
+  static std::shared_ptr<Scene> buildScene(const Config& cfg, StageClock* clock = nullptr);
   /// A rig camera's frames (`cfg` its config) over another camera's scene: the camera rides the
   /// rig, its pose the rig frame's (cfg.cameraMotion) times `offset`.
   SequenceRenderer(const Config& cfg, std::shared_ptr<Scene> scene, const Pose& offset);
@@ -67,9 +69,8 @@ class SequenceRenderer {
   Pose offset_;
 };
 
-/// The camera frame (x right, y down, z forward) a camera description places: its centre and the
-/// rotation whose columns are its axes, computed as the Camera computes them.
-Pose cameraPoseOf(const CameraDesc& c);
+/// The camera frame (x right, y down, z forward) a camera description places (lookAtPose).
+inline Pose cameraPoseOf(const CameraDesc& c) { return lookAtPose(c.position_m, c.lookAt_m, c.up); }
 
 /// Frame k's duration: to the next frame's start (the last frame: from the previous one's; one
 /// frame: the period 1/fps, or exposure plus readout).

@@ -62,13 +62,27 @@ Trajectory parseTumMotion(const CNode& n, json& out) {
 Pose cameraPose(const glm::dvec3& pos, const glm::dvec3& look, const glm::dvec3& up, const CNode& at) {
   const glm::dvec3 d = look - pos;
   if (!(glm::length(d) > 0.0)) at.fail("look_at_m equals position_m");
-  const glm::dvec3 axis = glm::normalize(d);
-  const glm::dvec3 r = glm::cross(axis, up);
-  if (!(glm::length(up) > 0.0) || glm::length(glm::cross(axis, glm::normalize(up))) < 1e-9)
+  if (!(glm::length(up) > 0.0) || glm::length(glm::cross(glm::normalize(d), glm::normalize(up))) < 1e-9)
     at.fail("up must not be zero or parallel to the viewing direction");
-  const glm::dvec3 right = glm::normalize(r);
-  const glm::dvec3 down = glm::cross(axis, right);
-  return {pos, Quat::fromColumns(right, down, axis)};
+  return lookAtPose(pos, look, up);
+}
+
+// Every keyframe of a moving `what` within the coordinates single precision resolves.
+void checkReach(const CNode& n, const Trajectory& tr, const char* what) {
+  for (const Keyframe& k : tr.keys()) {
+    const double reach = std::max({std::abs(k.pose.t.x), std::abs(k.pose.t.y), std::abs(k.pose.t.z)});
+    if (reach > kCoordinate_m.hi)
+      n.fail(fmt::format("the {} reaches {} m from the origin at {} s, beyond the {:g} m single precision resolves", what, reach,
+                         k.t_s, kCoordinate_m.hi));
+  }
+}
+
+// True when every keyframe gave the same values (a still motion).
+template <class T>
+bool allSame(const std::vector<T>& given) {
+  for (const T& g : given)
+    if (!(g == given.front())) return false;
+  return true;
 }
 
 }  // namespace
@@ -111,20 +125,19 @@ std::shared_ptr<const Trajectory> parseCameraMotion(const CNode& n, json& out, C
   if (n.y.IsMap()) {
     tr = parseTumMotion(n, out);
   } else {
+    std::vector<std::array<glm::dvec3, 3>> given;  // position, look-at, up of each keyframe
     tr = Trajectory(parseKeyframes(n, out, [&](MapReader& r) {
       const glm::dvec3 pos = v3(r.vector<3>("position_m", a3(c.position_m), kCoordinate_m));
       const glm::dvec3 look = v3(r.vector<3>("look_at_m", a3(c.lookAt_m), kCoordinate_m));
       const glm::dvec3 up = v3(r.vector<3>("up", a3(c.up), kDirection));
+      given.push_back({pos, look, up});
       return cameraPose(pos, look, up, r.node());
     }));
     if (!tr.moves()) {
       // Still keyframes: the camera stands at the first, given as the camera section gives a pose.
-      const CNode k0 = childOf(n, "0", n.y[0]);
-      json dummy;
-      MapReader r(k0, dummy);
-      c.position_m = v3(r.vector<3>("position_m", a3(c.position_m), kCoordinate_m));
-      c.lookAt_m = v3(r.vector<3>("look_at_m", a3(c.lookAt_m), kCoordinate_m));
-      c.up = v3(r.vector<3>("up", a3(c.up), kDirection));
+      c.position_m = given.front()[0];
+      c.lookAt_m = given.front()[1];
+      c.up = given.front()[2];
       return nullptr;
     }
   }
@@ -135,10 +148,7 @@ std::shared_ptr<const Trajectory> parseCameraMotion(const CNode& n, json& out, C
     c.up = -p.q.rotate({0, 1, 0});
     return nullptr;
   }
-  for (const Keyframe& k : tr.keys())
-    if (std::max({std::abs(k.pose.t.x), std::abs(k.pose.t.y), std::abs(k.pose.t.z)}) > kCoordinate_m.hi)
-      n.fail(fmt::format("the camera reaches {} m from the origin at {} s, beyond the {:g} m single precision resolves",
-                         std::max({std::abs(k.pose.t.x), std::abs(k.pose.t.y), std::abs(k.pose.t.z)}), k.t_s, kCoordinate_m.hi));
+  checkReach(n, tr, "camera");
   return std::make_shared<const Trajectory>(std::move(tr));
 }
 
@@ -149,6 +159,7 @@ void parseLightMotion(const CNode& n, json& out, LightDesc& d) {
   if (n.y.IsMap()) {
     // A TUM trajectory: the light's position, and the rotation that turns its direction.
     d.motion = parseTumMotion(n, out);
+    checkReach(n, d.motion, "light");
     return;
   }
   if (!n.y.IsSequence()) n.fail("expected a list of keyframes {t_s, position_m, direction, hold} or {tum_file, time_offset_s}");
@@ -174,9 +185,7 @@ void parseLightMotion(const CNode& n, json& out, LightDesc& d) {
     }
     return Pose{pos, q};
   }));
-  bool still = true;
-  for (const auto& g : given) still = still && g == given.front();
-  if (still) {
+  if (allSame(given)) {
     d.position_m = given.front().first;
     d.direction = given.front().second;
     return;
@@ -198,19 +207,14 @@ void parseObjectMotion(const CNode& n, json& out, ShapeDesc& s) {
       given.emplace_back(t, rot);
       return Pose{t, Quat::fromEulerXyz_deg(rot)};
     }));
-    bool still = true;
-    for (const auto& g : given) still = still && g == given.front();
-    if (still) {
+    if (allSame(given)) {
       // Still keyframes: the object stands at the first, placed as its transform places it.
       xf.translate_m = given.front().first;
       xf.rotate_deg = given.front().second;
       return;
     }
   }
-  for (const Keyframe& k : tr.keys())
-    if (std::max({std::abs(k.pose.t.x), std::abs(k.pose.t.y), std::abs(k.pose.t.z)}) > kCoordinate_m.hi)
-      n.fail(fmt::format("the object reaches {} m from the origin at {} s, beyond the {:g} m single precision resolves",
-                         std::max({std::abs(k.pose.t.x), std::abs(k.pose.t.y), std::abs(k.pose.t.z)}), k.t_s, kCoordinate_m.hi));
+  checkReach(n, tr, "object");
   s.motion = std::move(tr);
 }
 

@@ -46,6 +46,12 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
   // Flickering lights: their power at the path's time (a factor 1 for steady ones).
   const double tAbs = scene_.hasFlicker() || scene_.hasMovingLights() ? scene_.timeOf(time) : 0.0;
   auto power = [&](const Light& l) { return l.flickers() ? static_cast<float>(l.powerScale(tAbs)) : 1.0f; };
+  // A moving area light where its geometry is at the path's time; nullptr for any other light.
+  auto placement = [&](int li, Pose& store) -> const Pose* {
+    if (!lights[li].isArea() || !lights[li].moves()) return nullptr;
+    store = scene_.lightPose(li, time);
+    return &store;
+  };
 
   for (int depth = 0;; ++depth) {
     if (!hit) {
@@ -60,8 +66,10 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
     if (hit->light >= 0) {
       // Area-light geometry: emits, reflects nothing.
       const Light& l = lights[hit->light];
-      const double w = prevBsdfPdf > 0.0 ? powerHeuristic(prevBsdfPdf, l.pdf(prevP, d, hit->p)) : 1.0;
-      L += beta * l.radiance(d) * (static_cast<float>(w) * power(l));
+      Pose place;
+      const Pose* at = placement(hit->light, place);
+      const double w = prevBsdfPdf > 0.0 ? powerHeuristic(prevBsdfPdf, l.pdf(prevP, d, hit->p, at)) : 1.0;
+      L += beta * l.radiance(d, at) * (static_cast<float>(w) * power(l));
       break;
     }
     const Material& mat = scene_.materials()[hit->material];
@@ -86,12 +94,14 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
     const bool traceBsdf = depth < settings_.maxBounces || needEmissionRays_;
 
     // Direct light: one sample of every light, with a shadow ray.
-    for (const Light& l : lights) {
+    for (size_t li = 0; li < lights.size(); ++li) {
+      const Light& l = lights[li];
       LightSample ls;
       const glm::dvec2 u = sampler.next2D();
+      Pose place;
       // Geometry (direction, distance, falloff) at the true surface point; only the shadow ray
       // starts from the offset origin, so the offset never biases the inverse-square law.
-      if (!l.sample(hit->p, u, ls, tAbs)) continue;
+      if (!l.sample(hit->p, u, ls, tAbs, placement(static_cast<int>(li), place))) continue;
       const double cosS = glm::dot(ns, ls.wi);
       if (cosS <= 0.0 || glm::dot(ng, ls.wi) <= 0.0) continue;
       const glm::dvec3 wiL = frame.toLocal(ls.wi);

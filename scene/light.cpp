@@ -50,11 +50,11 @@ Light::Light(const LightDesc& desc, const WavelengthGrid& grid) : type_(desc.typ
       direction_ = glm::normalize(desc.direction);
       break;
     case LightDesc::Type::SphereArea:
-      centre_ = desc.position_m;
+      centre_ = motion_.empty() ? desc.position_m : glm::dvec3(0.0);  // a moving one: its frame's origin
       radius_ = desc.radius_m;
       break;
     case LightDesc::Type::RectArea: {
-      const Affine m = Affine::from(desc.transform);
+      const Affine m = Affine::from(areaLightFrame(desc));
       const glm::dvec3 a = m.point({-0.5 * desc.size_m.x, -0.5 * desc.size_m.y, 0.0});
       e0_ = m.vector({desc.size_m.x, 0.0, 0.0});
       e1_ = m.vector({0.0, desc.size_m.y, 0.0});
@@ -70,6 +70,33 @@ Light::Light(const LightDesc& desc, const WavelengthGrid& grid) : type_(desc.typ
   }
 }
 
+TransformDesc areaLightFrame(const LightDesc& desc) {
+  if (desc.motion.empty()) return desc.transform;
+  TransformDesc own;
+  own.scale = desc.transform.scale;
+  return own;
+}
+
+namespace {
+// An area light's geometry where `placed` puts its frame (as given for a still light).
+struct Placed {
+  glm::dvec3 centre, corner, e0, e1, normal;
+  double errorScale;  // magnitude scale of the placement, for the shadow ray's end
+  Placed(const glm::dvec3& c, const glm::dvec3& a, const glm::dvec3& u, const glm::dvec3& v, const glm::dvec3& n,
+         const Pose* placed)
+      : centre(c), corner(a), e0(u), e1(v), normal(n), errorScale(0.0) {
+    if (!placed) return;
+    centre = placed->point(c);
+    corner = placed->point(a);
+    e0 = placed->q.rotate(u);
+    e1 = placed->q.rotate(v);
+    normal = placed->q.rotate(n);
+    // As a moving hit's: the frame's magnitudes through a rotation, plus the translation.
+    errorScale = maxAbsComponent(placed->t);
+  }
+};
+}  // namespace
+
 double Light::power_W() const {
   const double total = value_.sum();
   switch (type_) {
@@ -81,11 +108,11 @@ double Light::power_W() const {
   }
 }
 
-bool Light::sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t_s) const {
+bool Light::sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t_s, const Pose* placed) const {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   // A moving delta light where it is at t: its position and its direction turned.
   glm::dvec3 centre = centre_, direction = direction_;
-  if (!motion_.empty()) {
+  if (!motion_.empty() && isDelta()) {
     const Pose at = motion_.at(t_s);
     centre = at.t;
     direction = at.q.rotate(direction_);
@@ -129,7 +156,8 @@ bool Light::sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t
       out.Li = value_;
       return true;
     case LightDesc::Type::SphereArea: {
-      const glm::dvec3 d = centre_ - p;
+      const Placed at(centre_, corner_, e0_, e1_, normal_, placed);
+      const glm::dvec3 d = at.centre - p;
       const double dist2 = glm::dot(d, d);
       const double r2 = radius_ * radius_;
       if (dist2 <= r2) return false;  // inside the emitter: reached by BSDF rays only
@@ -150,24 +178,27 @@ bool Light::sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t
       const double disc = std::max(0.0, r2 - dist2 * sin2T);
       out.distance = dist * cosT - std::sqrt(disc);
       out.point = p + out.wi * out.distance;
-      out.pointErrorScale = maxAbsComponent(centre_) + radius_;
+      out.pointErrorScale = placed ? (maxAbsComponent(centre_) + radius_) * std::sqrt(3.0) + at.errorScale
+                                   : maxAbsComponent(centre_) + radius_;
       out.pdf = 1.0 / (2.0 * kPi * oneMinusCosMax);
       out.delta = false;
       out.Li = value_;
       return true;
     }
     case LightDesc::Type::RectArea: {
-      const glm::dvec3 q = corner_ + e0_ * u.x + e1_ * u.y;
+      const Placed at(centre_, corner_, e0_, e1_, normal_, placed);
+      const glm::dvec3 q = at.corner + at.e0 * u.x + at.e1 * u.y;
       const glm::dvec3 d = q - p;
       const double dist2 = glm::dot(d, d);
       if (!(dist2 > 0.0)) return false;
       const double dist = std::sqrt(dist2);
       out.wi = d / dist;
-      const double cosL = -glm::dot(out.wi, normal_);
+      const double cosL = -glm::dot(out.wi, at.normal);
       if (cosL <= 0.0) return false;  // the back of a one-sided emitter
       out.distance = dist;
       out.point = q;
-      out.pointErrorScale = maxAbsComponent(q) + maxAbsComponent(e0_) + maxAbsComponent(e1_);
+      const double own = maxAbsComponent(placed ? q - placed->t : q) + maxAbsComponent(e0_) + maxAbsComponent(e1_);
+      out.pointErrorScale = placed ? own * std::sqrt(3.0) + at.errorScale : own;
       out.pdf = dist2 / (area_m2_ * cosL);  // area density → solid angle
       out.delta = false;
       out.Li = value_;
@@ -177,12 +208,12 @@ bool Light::sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t
   return false;
 }
 
-double Light::pdf(const glm::dvec3& p, const glm::dvec3& wi, const glm::dvec3& q) const {
+double Light::pdf(const glm::dvec3& p, const glm::dvec3& wi, const glm::dvec3& q, const Pose* placed) const {
   switch (type_) {
     case LightDesc::Type::Environment:
       return 1.0 / (4.0 * kPi);
     case LightDesc::Type::SphereArea: {
-      const glm::dvec3 d = centre_ - p;
+      const glm::dvec3 d = (placed ? placed->point(centre_) : centre_) - p;
       const double dist2 = glm::dot(d, d);
       const double r2 = radius_ * radius_;
       if (dist2 <= r2) return 0.0;
@@ -191,7 +222,7 @@ double Light::pdf(const glm::dvec3& p, const glm::dvec3& wi, const glm::dvec3& q
       return 1.0 / (2.0 * kPi * (sin2Max / (1.0 + cosMax)));
     }
     case LightDesc::Type::RectArea: {
-      const double cosL = -glm::dot(wi, normal_);
+      const double cosL = -glm::dot(wi, placed ? placed->q.rotate(normal_) : normal_);
       if (cosL <= 0.0) return 0.0;
       const glm::dvec3 d = q - p;
       return glm::dot(d, d) / (area_m2_ * cosL);
@@ -201,8 +232,9 @@ double Light::pdf(const glm::dvec3& p, const glm::dvec3& wi, const glm::dvec3& q
   }
 }
 
-BandValues Light::radiance(const glm::dvec3& wi) const {
-  if (type_ == LightDesc::Type::RectArea && glm::dot(wi, normal_) >= 0.0) return BandValues(value_.n);
+BandValues Light::radiance(const glm::dvec3& wi, const Pose* placed) const {
+  if (type_ == LightDesc::Type::RectArea && glm::dot(wi, placed ? placed->q.rotate(normal_) : normal_) >= 0.0)
+    return BandValues(value_.n);
   return value_;
 }
 

@@ -34,20 +34,27 @@ class Light {
   bool isArea() const {
     return type_ == LightDesc::Type::SphereArea || type_ == LightDesc::Type::RectArea;
   }
-  /// Samples incident light at p (at time t_s, for a moving light); false when this light cannot reach p.
-  bool sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t_s = 0.0) const;
-  /// True when the light moves (a point, spot or directional light with a motion).
+  /// Samples incident light at p; false when this light cannot reach p. A moving delta light is
+  /// where its motion puts it at time t_s; a moving area light where `placed` puts its frame
+  /// (Scene::lightPose, which follows the Embree instance the rays see).
+  bool sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t_s = 0.0,
+              const Pose* placed = nullptr) const;
+  /// True when the light moves (a light with a motion).
   bool moves() const { return !motion_.empty(); }
+  /// The light's motion: a delta light's position and turn of its direction, an area light's
+  /// frame (its geometry is then given in that frame).
+  const Trajectory& motion() const { return motion_; }
   /// Solid-angle density that sample() gives direction wi from p, reaching the light at q
-  /// (area lights; q unused for the environment).
-  double pdf(const glm::dvec3& p, const glm::dvec3& wi, const glm::dvec3& q) const;
-  /// Radiance leaving an area light at q along -wi (0 from a rectangle's back).
-  BandValues radiance(const glm::dvec3& wi) const;
+  /// (area lights, placed as in sample(); q unused for the environment).
+  double pdf(const glm::dvec3& p, const glm::dvec3& wi, const glm::dvec3& q, const Pose* placed = nullptr) const;
+  /// Radiance leaving an area light at q along -wi (0 from a rectangle's back), placed as in sample().
+  BandValues radiance(const glm::dvec3& wi, const Pose* placed = nullptr) const;
   /// Band radiance of an area light or environment, intensity of a point or spot light,
   /// irradiance of a directional light.
   const BandValues& bandValue() const { return value_; }
 
-  // Geometry, for building the Embree scene of area lights.
+  // Geometry, for building the Embree scene of area lights: in the world, or in the light's own
+  // frame when it moves (areaLightFrame).
   const glm::dvec3& centre() const { return centre_; }
   double radius() const { return radius_; }
   const glm::dvec3& corner() const { return corner_; }
@@ -72,6 +79,10 @@ class Light {
   double flickerOmega_ = 0.0, flickerDepth_ = 0.0, flickerPhase_ = 0.0;
   Trajectory motion_;
 };
+
+/// The transform that builds an area light's geometry: its own for a still light; for a moving
+/// one its scale only, in the frame its motion places.
+TransformDesc areaLightFrame(const LightDesc& desc);
 
 /// \brief World-from-object matrix of a transform (scale, then rotations x, y, z, then translate).
 struct Affine {

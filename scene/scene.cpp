@@ -150,8 +150,18 @@ Scene::Scene(const SceneDesc& desc, const WavelengthGrid& grid)
     if (l.flickers()) hasFlicker_ = true;
     if (l.moves()) hasMovingLights_ = true;
     if (l.isArea() || ld.type == LightDesc::Type::Environment) hasSampledEmitters_ = true;
+    lightObject_.push_back(l.isArea() ? static_cast<int>(objects.size()) : -1);
+    if (l.isArea() && l.moves()) {
+      // A moving area light: its geometry in its own frame, instanced with motion as an object's.
+      Moving m;
+      m.object = static_cast<int>(objects.size());
+      m.motion = ld.motion;
+      moving.push_back(std::move(m));
+    }
+    const int movingIndex = l.isArea() && l.moves() ? static_cast<int>(moving.size()) - 1 : -1;
     if (ld.type == LightDesc::Type::SphereArea) {
       Object o;
+      o.moving = movingIndex;
       o.name = ld.name;
       o.type = ShapeDesc::Type::Sphere;
       o.light = li;
@@ -168,7 +178,8 @@ Scene::Scene(const SceneDesc& desc, const WavelengthGrid& grid)
       o.name = ld.name;
       o.type = ShapeDesc::Type::Rectangle;
       o.light = li;
-      const Affine xf = Affine::from(ld.transform);
+      o.moving = movingIndex;
+      const Affine xf = Affine::from(areaLightFrame(ld));
       appendRectangle(o.mesh, xf, {0, 0, 0}, {0.5 * ld.size_m.x, 0, 0}, {0, 0.5 * ld.size_m.y, 0});
       objects.push_back(std::move(o));
     }
@@ -261,6 +272,11 @@ Pose Scene::objectPose(int object, float time) const {
   const double f = std::clamp(static_cast<double>(time), 0.0, 1.0) * static_cast<double>(st.size() - 1);
   const size_t k = std::min(static_cast<size_t>(f), st.size() - 2);
   return interpolate(st[k], st[k + 1], f - static_cast<double>(k));
+}
+
+Pose Scene::lightPose(int light, float time) const {
+  const int o = lightObject_[light];
+  return o >= 0 ? objectPose(o, time) : Pose{};
 }
 
 void Scene::resolveHit(const glm::dvec3& o, const glm::dvec3& d, unsigned instId, unsigned geomId, unsigned primId,

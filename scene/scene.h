@@ -85,12 +85,16 @@ class Scene {
   void setShutter(double t0_s, double t1_s);
   /// True when some light flickers: its power depends on the ray's time.
   bool hasFlicker() const { return hasFlicker_; }
-  /// True when some light moves: lights are sampled at the path's time.
+  /// True when some light moves: lights are sampled at the path's time (a moving area light is
+  /// also a moving object).
   bool hasMovingLights() const { return hasMovingLights_; }
   /// The absolute time (s) of ray time τ in the current frame (setShutter's span).
   double timeOf(float tau) const { return shutterStart_s_ + static_cast<double>(tau) * shutterSpan_s_; }
   /// The world placement of moving object i's frame at ray time `time` (identity for a still one).
   Pose objectPose(int object, float time) const;
+  /// Where moving area light `light`'s frame is at ray time `time`: its geometry's instance
+  /// placement, which its light samples follow (identity for a still or delta light).
+  Pose lightPose(int light, float time) const;
   /// True when object i moves; objectTrajectory gives its placement at any time (its motion).
   bool objectMoves(int object) const { return objects_[object].moving >= 0; }
   const Trajectory& objectTrajectory(int object) const { return moving_[objects_[object].moving].motion; }
@@ -125,6 +129,7 @@ class Scene {
   std::vector<Moving> moving_;
   std::unique_ptr<EmbreeScene> staticChild_;  // with moving objects: the still geometry, instanced
   std::vector<int> staticObject_;    // the still child's geomID → object
+  std::vector<int> lightObject_;     // a light's geometry object, or -1 (delta lights, the environment)
   std::vector<int> instanceObject_;  // a top-level instance's geomID → moving object, or -1 (the still child)
   std::vector<Material> materials_;
   std::vector<Light> lights_;

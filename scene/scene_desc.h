@@ -83,8 +83,10 @@ struct LightDesc {
   /// Flicker: the power scaled by 1 + depth·cos(2π·f·t + φ) at time t (s) of a sequence; its
   /// mean over a period is the power given. frequency 0: steady.
   double flickerFrequency_Hz = 0.0, flickerDepth = 0.0, flickerPhase_rad = 0.0;
-  /// A point, spot or directional light's motion over a sequence: at time t its position is the
-  /// pose's translation and its direction the pose's rotation of `direction`. Empty: still.
+  /// The light's motion over a sequence. A point, spot or directional light at time t: its
+  /// position is the pose's translation and its direction the pose's rotation of `direction`. A
+  /// sphere: its centre is the pose's translation. A rectangle: the pose replaces its transform's
+  /// translation and rotation (the scale stays). Empty: still.
   Trajectory motion;
 };
 

@@ -40,8 +40,9 @@ int SequenceRenderer::rows() const { return cfg_.pixels.hasRoi() ? cfg_.pixels.r
 double SequenceRenderer::rowShift_s() const { return cfg_.sensor.readout.rolling ? cfg_.sensor.readout.lineTime_s : 0.0; }
 
 int SequenceRenderer::movingObjects() const {
+  // Shapes and area lights: every object whose geometry is instanced with motion.
   int n = 0;
-  for (const auto& s : cfg_.scene.shapes) n += s.motion.empty() ? 0 : 1;
+  for (size_t i = 0; i < scene_->objectCount(); ++i) n += scene_->objectMoves(static_cast<int>(i)) ? 1 : 0;
   return n;
 }
 

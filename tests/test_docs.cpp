@@ -70,7 +70,9 @@ materials: {m: {type: lambert}}
 objects: [{shape: sphere, radius_m: 0.1, material: m, motion: [{t_s: 0}, {t_s: 1, translate_m: [1, 0, 0], rotate_deg: [0, 0, 90]}]}]
 sensor: {readout: {shutter: rolling, line_time_us: 10}}
 lights: [{type: environment, radiance_W_per_sr_m2: 1, flicker: {frequency_Hz: 100, depth: 0.5, phase_deg: 90}},
-         {type: spot, intensity_W_per_sr: 1, motion: [{t_s: 0}, {t_s: 1, position_m: [1, 0, 1], direction: [0, 1, -1], hold: true}]}]
+         {type: spot, intensity_W_per_sr: 1, motion: [{t_s: 0}, {t_s: 1, position_m: [1, 0, 1], direction: [0, 1, -1], hold: true}]},
+         {type: sphere, radius_m: 0.1, radiance_W_per_sr_m2: 1, motion: [{t_s: 0}, {t_s: 1, position_m: [1, 0, 1]}]},
+         {type: rectangle, radiance_W_per_sr_m2: 1, motion: [{t_s: 0}, {t_s: 1, translate_m: [1, 0, 1], rotate_deg: [0, 10, 0]}]}]
 )";
 
 }  // namespace

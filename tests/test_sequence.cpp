@@ -73,6 +73,18 @@ camera: {model: pinhole, position_m: [0, 0, 0], look_at_m: [0, 1, 0], up: [0, 0,
 materials: {lamp: {type: emissive, radiance_W_per_sr_m2: 1}}
 )";
 
+// A Lambertian plane seen from 2 m straight above (4 mm per px at the plane, 200 × 20 px),
+// exposed for 10 ms: its lights are added after.
+std::string planeUnderLights(int spp) {
+  return fmt::format(R"(
+render: {{spp: {}}}
+camera: {{model: pinhole, position_m: [0, 0, 2], look_at_m: [0, 0, 0], up: [0, 1, 0], focal_length_mm: 10}}
+sensor: {{enabled: false, resolution_px: [200, 20], pixel_pitch_um: 20, exposure_time_ms: 10}}
+materials: {{m: {{type: lambert, albedo: 0.5}}}}
+objects: [{{shape: rectangle, size_m: [4, 4], material: m}}]
+)", spp);
+}
+
 }  // namespace
 
 TEST(Sequence, AMovingEdgeBlursOverVTimesTheExposure) {
@@ -81,23 +93,26 @@ TEST(Sequence, AMovingEdgeBlursOverVTimesTheExposure) {
   // density (a box of L) convolved with the pixel box twice (the pixel's own and the
   // difference), so their variance is (L² + 2)/12 (the sampling of the variance at whole pixels
   // errs by at most 1/4 px², 0.2 % of it). With motion blur off the edge is sharp.
-  // Measured at 64 and 256 spp, seeds 1 and 2: L = 39.994–40.017 px.
+  // Measured at 64 and 256 spp, seeds 1 and 2: L = 39.994–40.017 px. The emitter is an object
+  // with an emissive material, or a rectangle light (geometry that is also sampled as a light).
   const fs::path d = test::tempDir("sequence", "blur");
-  const std::string yaml = std::string(kBench) + R"(
-sensor: {enabled: false, resolution_px: [160, 40], pixel_pitch_um: 10, exposure_time_ms: 10}
-objects:
-  - shape: rectangle
+  const std::string emitter = R"(
     size_m: [0.5, 0.1]
-    material: lamp
     transform: {rotate_deg: [90, 0, 0]}
     motion:
       - {t_s: 0, translate_m: [0.246, 1, 0]}
       - {t_s: 1, translate_m: [1.046, 1, 0]}
+)";
+  const std::string head = std::string(kBench) + R"(
+sensor: {enabled: false, resolution_px: [160, 40], pixel_pitch_um: 10, exposure_time_ms: 10}
 sequence: {frames: 1}
 )";
+  for (const bool light : {false, true})
   for (const bool blur : {true, false}) {
-    SCOPED_TRACE(blur ? "motion blur" : "no motion blur");
-    const fs::path out = d / (blur ? "blur" : "sharp");
+    SCOPED_TRACE(std::string(light ? "rectangle light, " : "emissive object, ") + (blur ? "motion blur" : "no motion blur"));
+    const std::string yaml = head + (light ? "lights:\n  - type: rectangle\n    radiance_W_per_sr_m2: 1"
+                                           : "objects:\n  - shape: rectangle\n    material: lamp") + emitter;
+    const fs::path out = d / ((light ? "light_" : "object_") + std::string(blur ? "blur" : "sharp"));
     renderTo(test::configFrom(yaml, {{"sequence.motion_blur", blur ? "true" : "false", ""}}), out);
     cv::Mat y = luminance(out / "frames/000000/irradiance.exr");
     // The pinhole's cos⁴θ falloff taken out (tan θ = r·pitch/f): over the frame it is 4·10⁻⁴,
@@ -221,14 +236,7 @@ TEST(Sequence, APointLightMovingDuringTheExposureGivesItsTimeAveragedIrradiance)
   // I·h/r³): every camera factor cancels in the ratio. Measured: 1.1·10⁻³ at worst (64 stratified
   // times per pixel over a peaked integrand).
   const fs::path d = test::tempDir("sequence", "moving_light");
-  const std::string yaml = R"(
-render: {spp: 64}
-camera: {model: pinhole, position_m: [0, 0, 2], look_at_m: [0, 0, 0], up: [0, 1, 0], focal_length_mm: 10}
-sensor: {enabled: false, resolution_px: [200, 20], pixel_pitch_um: 20, exposure_time_ms: 10}
-materials: {m: {type: lambert, albedo: 0.5}}
-objects: [{shape: rectangle, size_m: [4, 4], material: m}]
-lights: [{type: point, position_m: [0, 0, 0.5], intensity_W_per_sr: 1}]
-)";
+  const std::string yaml = planeUnderLights(64) + "lights: [{type: point, position_m: [0, 0, 0.5], intensity_W_per_sr: 1}]\n";
   renderTo(test::configFrom(yaml), d / "still");
   renderTo(test::configFrom(yaml, {{"sequence.frames", "1", ""},
                                    {"lights.0.motion", "[{t_s: 0, position_m: [-0.5, 0, 0.5]}, {t_s: 0.01, position_m: [0.5, 0, 0.5]}]", ""}}),
@@ -252,9 +260,118 @@ lights: [{type: point, position_m: [0, 0, 0.5], intensity_W_per_sr: 1}]
   renderTo(test::configFrom(yaml, {{"sequence.frames", "1", ""}, {"lights.0.motion", "{tum_file: " + (d / "light.txt").string() + "}", ""}}),
            d / "tum");
   EXPECT_TRUE(cv::countNonZero(luminance(d / "tum/frames/000000/irradiance.exr") != a) == 0);
-  EXPECT_NE(test::configError("lights: [{type: sphere, radius_m: 0.1, radiance_W_per_sr_m2: 1, motion: [{t_s: 0}]}]\n"
+  EXPECT_NE(test::configError("lights: [{type: environment, radiance_W_per_sr_m2: 1, motion: [{t_s: 0}]}]\n"
                               "sequence: {frames: 1}")
-                .find("lights.0.motion: only point, spot and directional lights move"),
+                .find("lights.0.motion: an environment light surrounds the scene and does not move"),
+            std::string::npos);
+}
+
+TEST(Sequence, MovingAreaLightsGiveTheirTimeAveragedIrradiance) {
+  // Area lights 0.3 m to the side of a camera's view (h = 0.5 m above a Lambertian plane; 4 mm
+  // per px) move during a 10 ms exposure. A still 1 W/sr point light at (0, y₀, h) calibrates
+  // every pixel: its irradiance is I·h/r³. Then the moving lights' irradiance, per pixel, against
+  //  - a sphere (r = 5 cm, radiance L) sweeping x over [−0.5, 0.5] m: a sphere above the horizon
+  //    is exactly a point source of I = π·L·r², so the time mean is π·L·r²·h·[F(x + ½) − F(x − ½)]
+  //    with F(u) = u/(c²·√(u² + c²)), c² = (y − y₀)² + h² (closed form);
+  //  - a 0.2 m square emitting downward, sliding x over [−0.3, 0.3] m while turning 30° about x
+  //    toward the view: L·∫∫ cosθ·cosθ'/d² dA dt, integrated numerically here (midpoints, 16² on the
+  //    square, 100 in time: below 10⁻⁴).
+  // Both are sampled as lights (their shadow rays must reach the moving geometry the rays see)
+  // and found by the plane's BSDF rays (MIS, the light's pdf where it is at the ray's time).
+  const fs::path d = test::tempDir("sequence", "moving_area_lights");
+  const std::string head = planeUnderLights(256);
+  const double h = 0.5, y0 = 0.3, L = 100.0, R = 0.05, side = 0.2;
+  renderTo(test::configFrom(head + "lights: [{type: point, position_m: [0, 0.3, 0.5], intensity_W_per_sr: 1}]"), d / "point");
+  renderTo(test::configFrom(head + R"(
+sequence: {frames: 1}
+lights:
+  - {type: sphere, radius_m: 0.05, radiance_W_per_sr_m2: 100,
+     motion: [{t_s: 0, position_m: [-0.5, 0.3, 0.5]}, {t_s: 0.01, position_m: [0.5, 0.3, 0.5]}]}
+)"), d / "sphere");
+  renderTo(test::configFrom(head + R"(
+sequence: {frames: 1}
+lights:
+  - type: rectangle
+    size_m: [0.2, 0.2]
+    radiance_W_per_sr_m2: 100
+    transform: {translate_m: [0, 0.3, 0.5], rotate_deg: [180, 0, 0]}
+    motion:
+      - {t_s: 0, translate_m: [-0.3, 0.3, 0.5], rotate_deg: [180, 0, 0]}
+      - {t_s: 0.01, translate_m: [0.3, 0.3, 0.5], rotate_deg: [150, 0, 0]}
+)"), d / "rect");
+  const cv::Mat point = luminance(d / "point/irradiance.exr"), sphere = luminance(d / "sphere/frames/000000/irradiance.exr"),
+                rect = luminance(d / "rect/frames/000000/irradiance.exr");
+  // The pixel centres on the plane: x right, y up the image (the camera's up is +y).
+  auto xOf = [](int i) { return (i - 99.5) * 0.004; };
+  auto yOf = [](int j) { return (9.5 - j) * 0.004; };
+  // The rectangle's irradiance at (x, y, 0), integrated over its surface and the exposure.
+  auto rectIrradiance = [&](double x, double y) {
+    constexpr int kT = 100, kA = 16;
+    double sum = 0.0;
+    for (int it = 0; it < kT; ++it) {
+      const double tau = (it + 0.5) / kT, alpha = (180.0 - 30.0 * tau) * kPi / 180.0;
+      const double cx = -0.3 + 0.6 * tau;
+      const double nY = -std::sin(alpha), nZ = std::cos(alpha);  // R_x(α)·(0, 0, 1)
+      for (int a = 0; a < kA; ++a)
+        for (int b = 0; b < kA; ++b) {
+          const double u = ((a + 0.5) / kA - 0.5) * side, v = ((b + 0.5) / kA - 0.5) * side;
+          // R_x(α)·(u, v, 0) + centre
+          const double qx = cx + u, qy = y0 + v * std::cos(alpha), qz = h + v * std::sin(alpha);
+          const double dx = x - qx, dy = y - qy, dz = -qz, d2 = dx * dx + dy * dy + dz * dz, dist = std::sqrt(d2);
+          const double cosLight = (nY * dy + nZ * dz) / dist, cosPlane = qz / dist;
+          if (cosLight > 0.0) sum += cosLight * cosPlane / d2;
+        }
+    }
+    return L * sum * (side * side) / (kA * kA) / kT;
+  };
+  cv::Mat sphereRatio(point.size(), CV_64F), rectRatio(point.size(), CV_64F);
+  for (int j = 0; j < point.rows; ++j)
+    for (int i = 0; i < point.cols; ++i) {
+      const double x = xOf(i), y = yOf(j), c2 = (y - y0) * (y - y0) + h * h;
+      const double ePoint = h / std::pow(x * x + c2, 1.5);
+      const double k = point.at<double>(j, i) / ePoint;  // this pixel's output per W/m² on the plane
+      auto F = [&](double u) { return u / (c2 * std::sqrt(u * u + c2)); };
+      const double eSphere = kPi * L * R * R * h * (F(x + 0.5) - F(x - 0.5));
+      sphereRatio.at<double>(j, i) = sphere.at<double>(j, i) / k / eSphere;
+      rectRatio.at<double>(j, i) = rect.at<double>(j, i) / k / rectIrradiance(x, y);
+    }
+  // Column means (20 pixels, 5120 paths each) and the frame's mean. The bounds are the render
+  // noise: the pixels' spread (σ 0.21 % sphere, 1.1 % square, measured) over √20 is 4.6·10⁻⁴ and
+  // 2.5·10⁻³ per column, whose worst of 200 is ≈ 3σ: bounded at 4·10⁻³ and 1.2·10⁻²; the frame's
+  // mean over 4000 pixels, σ 3.3·10⁻⁵ and 1.7·10⁻⁴: bounded at 3·10⁻⁴ and 8·10⁻⁴. Measured: worst
+  // columns 1.6·10⁻³ and 6.8·10⁻³, frame means 0.99991 and 0.99984. A square that slid without
+  // turning would read 12 % low (its cosine toward the view at mid-exposure, 0.86 against 0.96).
+  struct Bound {
+    const char* name;
+    cv::Mat ratio;
+    double column, frame;
+  };
+  for (const Bound& b : {Bound{"sphere", sphereRatio, 4e-3, 3e-4}, Bound{"square", rectRatio, 1.2e-2, 8e-4}}) {
+    SCOPED_TRACE(b.name);
+    cv::Mat col;
+    cv::reduce(b.ratio, col, 0, cv::REDUCE_AVG, CV_64F);
+    double worst = 0.0;
+    for (int i = 0; i < col.cols; ++i) worst = std::max(worst, std::abs(col.at<double>(0, i) - 1.0));
+    cv::Scalar mean, sd;
+    cv::meanStdDev(b.ratio, mean, sd);
+    std::printf("moving %s light: frame mean %.5f, pixels' sigma %.2e, worst column %.2e\n", b.name, mean[0], sd[0], worst);
+    EXPECT_LT(worst, b.column);
+    EXPECT_NEAR(mean[0], 1.0, b.frame);
+  }
+  // The sphere's sweep from a TUM file (positions; identity rotations) renders the same bits.
+  std::ofstream(d / "sphere.txt") << "0 -0.5 0.3 0.5 0 0 0 1\n0.01 0.5 0.3 0.5 0 0 0 1\n";
+  renderTo(test::configFrom(head + "sequence: {frames: 1}\nlights: [{type: sphere, radius_m: 0.05, radiance_W_per_sr_m2: 100, "
+                                   "motion: {tum_file: " + (d / "sphere.txt").string() + "}}]"),
+           d / "sphere_tum");
+  EXPECT_EQ(cv::countNonZero(luminance(d / "sphere_tum/frames/000000/irradiance.exr") != sphere), 0);
+  // Each kind of light takes its own keys: a sphere has no direction, a rectangle moves by its transform.
+  EXPECT_NE(test::configError("lights: [{type: sphere, radius_m: 0.1, radiance_W_per_sr_m2: 1, motion: [{t_s: 0, direction: [0, 0, 1]}]}]\n"
+                              "sequence: {frames: 1}")
+                .find("lights.0.motion.0.direction: unknown key 'direction' (known here: hold, position_m, t_s)"),
+            std::string::npos);
+  EXPECT_NE(test::configError("lights: [{type: rectangle, radiance_W_per_sr_m2: 1, motion: [{t_s: 0, position_m: [0, 0, 1]}]}]\n"
+                              "sequence: {frames: 1}")
+                .find("lights.0.motion.0.position_m: unknown key 'position_m' (known here: hold, rotate_deg, t_s, translate_m)"),
             std::string::npos);
 }
 

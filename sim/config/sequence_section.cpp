@@ -85,6 +85,32 @@ bool allSame(const std::vector<T>& given) {
   return true;
 }
 
+// A placement's motion (an object's, a rectangle light's): keyframes {t_s, translate_m,
+// rotate_deg, hold} defaulting to the transform's, or a TUM file. Still keyframes place the
+// transform at the first and give no motion; the transform's scale stays either way.
+Trajectory parsePlacementMotion(const CNode& n, json& out, TransformDesc& xf, const char* what) {
+  Trajectory tr;
+  if (n.y.IsMap()) {
+    tr = parseTumMotion(n, out);
+  } else {
+    std::vector<std::pair<glm::dvec3, glm::dvec3>> given;  // translate, rotate of each keyframe
+    tr = Trajectory(parseKeyframes(n, out, [&](MapReader& r) {
+      const glm::dvec3 t = v3(r.vector<3>("translate_m", a3(xf.translate_m), kCoordinate_m));
+      const glm::dvec3 rot = v3(r.vector<3>("rotate_deg", a3(xf.rotate_deg), kRotation_deg));
+      given.emplace_back(t, rot);
+      return Pose{t, Quat::fromEulerXyz_deg(rot)};
+    }));
+    if (allSame(given)) {
+      // Still keyframes: it stands at the first, placed as its transform places it.
+      xf.translate_m = given.front().first;
+      xf.rotate_deg = given.front().second;
+      return {};
+    }
+  }
+  checkReach(n, tr, what);
+  return tr;
+}
+
 }  // namespace
 
 void parseSequenceSection(const CNode& n, json& out, SequenceDesc& d) {
@@ -153,9 +179,31 @@ std::shared_ptr<const Trajectory> parseCameraMotion(const CNode& n, json& out, C
 }
 
 void parseLightMotion(const CNode& n, json& out, LightDesc& d) {
-  if (d.type != LightDesc::Type::Point && d.type != LightDesc::Type::Spot && d.type != LightDesc::Type::Directional)
-    n.fail("only point, spot and directional lights move (an area light is geometry: use an object with an emissive "
-           "material and a motion)");
+  if (d.type == LightDesc::Type::Environment) n.fail("an environment light surrounds the scene and does not move");
+  if (d.type == LightDesc::Type::RectArea) {
+    // A rectangle light is placed as an object is: its transform's translation and rotation move.
+    d.motion = parsePlacementMotion(n, out, d.transform, "light");
+    return;
+  }
+  if (d.type == LightDesc::Type::SphereArea) {
+    // A sphere light's centre moves (a TUM file's rotations turn a uniform sphere into itself).
+    if (n.y.IsMap()) {
+      d.motion = parseTumMotion(n, out);
+    } else {
+      std::vector<glm::dvec3> given;
+      d.motion = Trajectory(parseKeyframes(n, out, [&](MapReader& r) {
+        given.push_back(v3(r.vector<3>("position_m", a3(d.position_m), kCoordinate_m)));
+        return Pose{given.back(), Quat{}};
+      }));
+      if (allSame(given)) {
+        d.position_m = given.front();
+        d.motion = {};
+        return;
+      }
+    }
+    checkReach(n, d.motion, "light");
+    return;
+  }
   if (n.y.IsMap()) {
     // A TUM trajectory: the light's position, and the rotation that turns its direction.
     d.motion = parseTumMotion(n, out);
@@ -195,27 +243,7 @@ void parseLightMotion(const CNode& n, json& out, LightDesc& d) {
 
 void parseObjectMotion(const CNode& n, json& out, ShapeDesc& s) {
   if (!n.present() || n.y.IsNull()) return;
-  TransformDesc& xf = s.transform;
-  Trajectory tr;
-  if (n.y.IsMap()) {
-    tr = parseTumMotion(n, out);
-  } else {
-    std::vector<std::pair<glm::dvec3, glm::dvec3>> given;  // translate, rotate of each keyframe
-    tr = Trajectory(parseKeyframes(n, out, [&](MapReader& r) {
-      const glm::dvec3 t = v3(r.vector<3>("translate_m", a3(xf.translate_m), kCoordinate_m));
-      const glm::dvec3 rot = v3(r.vector<3>("rotate_deg", a3(xf.rotate_deg), kRotation_deg));
-      given.emplace_back(t, rot);
-      return Pose{t, Quat::fromEulerXyz_deg(rot)};
-    }));
-    if (allSame(given)) {
-      // Still keyframes: the object stands at the first, placed as its transform places it.
-      xf.translate_m = given.front().first;
-      xf.rotate_deg = given.front().second;
-      return;
-    }
-  }
-  checkReach(n, tr, "object");
-  s.motion = std::move(tr);
+  s.motion = parsePlacementMotion(n, out, s.transform, "object");
 }
 
 }  // namespace camsim::config

@@ -154,12 +154,21 @@ Sequence makeSequence(const Config& cfg, int threads, std::optional<uint64_t> se
   return Sequence{std::make_shared<SequenceInMemory>(c, n)};
 }
 
-Result nextFrame(Sequence& s) {
+// The next frame: a Result, or for a rig a dict of the cameras' Results (in the config's order).
+py::object nextFrame(Sequence& s) {
   if (s.frames->next() >= s.frames->frames()) throw py::stop_iteration();
-  Result r;
-  r.frame = std::make_shared<InMemoryFrame>(
-      runInterruptibly([&](const std::atomic<bool>* stop) { return s.frames->render(stop); }));
-  return r;
+  std::vector<InMemoryFrame> frames =
+      runInterruptibly([&](const std::atomic<bool>* stop) { return s.frames->renderCameras(stop); });
+  auto result = [](InMemoryFrame& f) {
+    Result r;
+    r.frame = std::make_shared<InMemoryFrame>(std::move(f));
+    return r;
+  };
+  const std::vector<std::string>& names = s.frames->cameras();
+  if (names.empty()) return py::cast(result(frames.front()));
+  py::dict out;
+  for (size_t i = 0; i < names.size(); ++i) out[py::str(names[i])] = result(frames[i]);
+  return out;
 }
 
 // The grid of an irradiance array: its band edges (an even split), or the config's own grid.
@@ -324,10 +333,13 @@ PYBIND11_MODULE(camsim, m) {
 
   py::class_<Sequence>(m, "Sequence",
                        "A config's image sequence, frame by frame: iterate it for a Result per frame (the frames "
-                       "`camsim render` writes to frames/NNNNNN/), metadata['frame'] holding its timing and pose. The "
-                       "scene is built once, when the Sequence is made.")
+                       "`camsim render` writes to frames/NNNNNN/), metadata['frame'] holding its timing and pose; for a "
+                       "rig, a dict {camera name: Result} per frame (DIR/<name>/frames/NNNNNN/). The scene is built "
+                       "once, when the Sequence is made.")
       .def(py::init(&makeSequence), py::arg("config"), py::kw_only(), py::arg("threads") = 0, py::arg("seed") = py::none())
       .def("__len__", [](const Sequence& s) { return s.frames->frames(); })
+      .def_property_readonly("cameras", [](const Sequence& s) { return s.frames->cameras(); },
+                             "A rig's camera names (the keys of each frame's dict); empty for one camera.")
       .def("__iter__", [](Sequence& s) -> Sequence& { return s; }, py::return_value_policy::reference_internal)
       .def("__next__", &nextFrame);
 

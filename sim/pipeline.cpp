@@ -373,11 +373,9 @@ RunSummary runSequenceRender(const Config& cfg, const RunOptions& opts) {
   if (cfg.rig.empty()) {
     cams.push_back({"", std::make_unique<SequenceRenderer>(cfg, &clock), "", json::array()});
   } else {
-    const Pose rig = cameraPoseOf(cfg.camera), toRig{-rig.q.unrotate(rig.t), rig.q.conj()};
     const std::shared_ptr<Scene> scene = SequenceRenderer::buildScene(*cfg.rig[0].config, &clock);
     for (const RigCamera& rc : cfg.rig)
-      cams.push_back({rc.name + "/", std::make_unique<SequenceRenderer>(*rc.config, scene, toRig * cameraPoseOf(rc.config->camera)),
-                      "", json::array()});
+      cams.push_back({rc.name + "/", std::make_unique<SequenceRenderer>(*rc.config, scene, rigOffsetOf(cfg, rc)), "", json::array()});
   }
   std::unique_ptr<OutputDir> outPtr = openOutputFolder(opts.outDir);
   OutputDir& out = *outPtr;
@@ -664,42 +662,62 @@ InMemoryFrame renderInMemory(const Config& cfg, int threads, const std::atomic<b
 
 struct SequenceInMemory::Impl {
   Config cfg;
-  SequenceRenderer frames;
+  std::vector<std::string> names;                       // a rig's cameras; empty for one camera
+  std::vector<std::unique_ptr<SequenceRenderer>> cams;  // one, or the rig's over one scene
   int threads;
   int next = 0;
-  explicit Impl(const Config& c, int t) : cfg(c), frames(cfg), threads(t) {}
+  Impl(const Config& c, int t) : cfg(c), threads(t) {
+    if (cfg.rig.empty()) {
+      cams.push_back(std::make_unique<SequenceRenderer>(cfg));
+      return;
+    }
+    const std::shared_ptr<Scene> scene = SequenceRenderer::buildScene(*cfg.rig[0].config);
+    for (const RigCamera& rc : cfg.rig) {
+      names.push_back(rc.name);
+      cams.push_back(std::make_unique<SequenceRenderer>(*rc.config, scene, rigOffsetOf(cfg, rc)));
+    }
+  }
 };
 
 SequenceInMemory::SequenceInMemory(const Config& cfg, int threads) {
   if (!cfg.sequence.enabled) throw ConfigError(fmt::format("{}: sequence: the config defines no sequence", cfg.source));
-  if (!cfg.rig.empty())
-    throw ConfigError(fmt::format("{}: rig: a rig's sequence is rendered by `camsim render` (one folder per camera), not in "
-                                  "memory yet",
-                                  cfg.source));
   impl_ = std::make_unique<Impl>(cfg, threads);
 }
 SequenceInMemory::~SequenceInMemory() = default;
 int SequenceInMemory::frames() const { return impl_->cfg.sequence.frames; }
 int SequenceInMemory::next() const { return impl_->next; }
+const std::vector<std::string>& SequenceInMemory::cameras() const { return impl_->names; }
 
 InMemoryFrame SequenceInMemory::render(const std::atomic<bool>* interrupt) {
+  if (!impl_->names.empty())
+    throw std::logic_error("a rig's sequence renders every camera's frame at once: renderCameras()");
+  return std::move(renderCameras(interrupt).front());
+}
+
+std::vector<InMemoryFrame> SequenceInMemory::renderCameras(const std::atomic<bool>* interrupt) {
   Impl& m = *impl_;
   if (m.next >= m.cfg.sequence.frames) throw std::out_of_range("the sequence has no more frames");
-  SequenceFrame f = m.frames.prepare(m.next);
-  json meta = metadataHeader(f.config);
-  meta["stages"] = json::array();
-  const double duration = sequenceFrameDuration_s(m.cfg, f.index);
-  InMemoryFrame out = renderJobInMemory(f.config, f.job, f.budgetSensor, std::move(meta), m.threads, interrupt,
-                                        [&](json& md, InMemoryFrame& fr) {
-                                          md["frame"] = frameTimingMetadata(m.frames, f, duration);
-                                          if (m.cfg.sequence.flowExr) {
-                                            SequenceRenderer::Flow fl = m.frames.flow(f, f.start_s + duration, m.threads);
-                                            fr.flowU = std::move(fl.u);
-                                            fr.flowV = std::move(fl.v);
-                                            fr.flowValid = std::move(fl.valid);
-                                            fr.flowDepthNext = std::move(fl.depthNext);
-                                          }
-                                        });
+  std::vector<InMemoryFrame> out;
+  for (size_t c = 0; c < m.cams.size(); ++c) {
+    // Each camera in turn, over the one scene: prepare() places its moving objects for this frame.
+    SequenceRenderer& frames = *m.cams[c];
+    SequenceFrame f = frames.prepare(m.next);
+    json meta = metadataHeader(f.config);
+    meta["stages"] = json::array();
+    if (!m.names.empty()) meta["rig_camera"] = {{"name", m.names[c]}, {"index", c}};
+    const double duration = sequenceFrameDuration_s(frames.config(), f.index);
+    out.push_back(renderJobInMemory(f.config, f.job, f.budgetSensor, std::move(meta), m.threads, interrupt,
+                                    [&](json& md, InMemoryFrame& fr) {
+                                      md["frame"] = frameTimingMetadata(frames, f, duration);
+                                      if (m.cfg.sequence.flowExr) {
+                                        SequenceRenderer::Flow fl = frames.flow(f, f.start_s + duration, m.threads);
+                                        fr.flowU = std::move(fl.u);
+                                        fr.flowV = std::move(fl.v);
+                                        fr.flowValid = std::move(fl.valid);
+                                        fr.flowDepthNext = std::move(fl.depthNext);
+                                      }
+                                    }));
+  }
   ++m.next;
   return out;
 }

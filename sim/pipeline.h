@@ -66,14 +66,20 @@ InMemoryFrame renderInMemory(const Config& cfg, int threads, const std::atomic<b
 /// frames `camsim render` writes to frames/NNNNNN/, with their metadata's `frame` timing.
 class SequenceInMemory {
  public:
-  /// Builds the scene once; a config without a sequence is a ConfigError.
+  /// Builds the scene once (a rig's cameras share it); a config without a sequence is a ConfigError.
   SequenceInMemory(const Config& cfg, int threads);
   ~SequenceInMemory();
   int frames() const;
   /// The index of the frame render() makes next.
   int next() const;
-  /// Renders and exposes the next frame (std::out_of_range past the last); `interrupt` as renderInMemory.
+  /// A rig's camera names, in the config's order; empty for one camera.
+  const std::vector<std::string>& cameras() const;
+  /// Renders and exposes the next frame of one camera (std::out_of_range past the last; a rig
+  /// is a std::logic_error: renderCameras); `interrupt` as renderInMemory.
   InMemoryFrame render(const std::atomic<bool>* interrupt = nullptr);
+  /// The next frame of every camera: the rig's in cameras() order at the same simulated time (the
+  /// rig's motion with each camera's fixed place on it), or the one camera's.
+  std::vector<InMemoryFrame> renderCameras(const std::atomic<bool>* interrupt = nullptr);
 
  private:
   struct Impl;

@@ -72,6 +72,13 @@ class SequenceRenderer {
 /// The camera frame (x right, y down, z forward) a camera description places (lookAtPose).
 inline Pose cameraPoseOf(const CameraDesc& c) { return lookAtPose(c.position_m, c.lookAt_m, c.up); }
 
+/// A rig camera's placement on the rig frame (`rig`'s camera section pose): the offset its
+/// SequenceRenderer composes with the rig's motion.
+inline Pose rigOffsetOf(const Config& rig, const RigCamera& rc) {
+  const Pose frame = cameraPoseOf(rig.camera);
+  return Pose{-frame.q.unrotate(frame.t), frame.q.conj()} * cameraPoseOf(rc.config->camera);
+}
+
 /// Frame k's duration: to the next frame's start (the last frame: from the previous one's; one
 /// frame: the period 1/fps, or exposure plus readout).
 double sequenceFrameDuration_s(const Config& cfg, int k);

@@ -14,10 +14,12 @@
 #include <thread>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <span>
 
 #include <fmt/format.h>
@@ -117,6 +119,45 @@ double meanAboveBlack(const std::vector<uint16_t>& dn, double black) {
   return s / dn.size() - black;
 }
 
+// Streams n raw frames from a started-from-scratch camera (one request per frame, the first
+// with `limits` as its FrameDurationLimits when given): each frame's DN, SensorTimestamp (ns)
+// and FrameDuration (µs).
+struct Streamed {
+  std::vector<uint16_t> dn;
+  int64_t timestamp = 0, duration = 0;
+};
+std::vector<Streamed> streamFrames(const std::shared_ptr<Camera>& cam, int n, std::optional<int64_t> limit_us = {}) {
+  Running r;
+  r.cam = cam;
+  std::vector<Streamed> out;
+  EXPECT_EQ(r.cam->acquire(), 0);
+  r.cfg = r.cam->generateConfiguration({StreamRole::Raw});
+  EXPECT_EQ(r.cam->configure(r.cfg.get()), 0);
+  r.stream = r.cfg->at(0).stream();
+  r.alloc = std::make_unique<FrameBufferAllocator>(r.cam);
+  EXPECT_GE(r.alloc->allocate(r.stream), n);
+  for (int i = 0; i < n; ++i) {
+    r.requests.push_back(r.cam->createRequest(i));
+    EXPECT_EQ(r.requests.back()->addBuffer(r.stream, r.alloc->buffers(r.stream)[i].get()), 0);
+  }
+  if (limit_us) r.requests[0]->controls().set(controls::FrameDurationLimits, std::vector<int64_t>{*limit_us, *limit_us});
+  r.completions.attach(*r.cam);
+  EXPECT_EQ(r.cam->start(), 0);
+  for (auto& q : r.requests) EXPECT_EQ(r.cam->queueRequest(q.get()), 0);
+  for (int k = 0; k < n; ++k) {
+    Request* q = r.completions.next();
+    if (!q) {
+      ADD_FAILURE() << "frame " << k << " did not complete";
+      break;
+    }
+    out.push_back({frameOf(r, q), q->metadata().get(controls::SensorTimestamp).value(),
+                   q->metadata().get(controls::FrameDuration).value()});
+  }
+  EXPECT_EQ(r.cam->stop(), 0);
+  EXPECT_EQ(r.cam->release(), 0);
+  return out;
+}
+
 }  // namespace
 
 TEST(FrameInterface, ASequenceStreamsItsFramesAtTheirSimulatedTimes) {
@@ -140,31 +181,16 @@ sequence: {frames: 3, fps: 20}
   cliFrames(kScene + "\nsequence: {frame_times_s: [0, 0.08, 0.16]}\n", d / "cli80");
   for (const bool slow : {false, true}) {
     SCOPED_TRACE(slow ? "80 ms limits" : "the sequence's rate");
-    Running r;
-    r.cam = makeSimCamera("camsim:seq", test::configFrom(seq, moving), 2);
-    ASSERT_EQ(r.cam->acquire(), 0);
-    r.cfg = r.cam->generateConfiguration({StreamRole::Raw});
-    ASSERT_EQ(r.cam->configure(r.cfg.get()), 0);
-    r.stream = r.cfg->at(0).stream();
-    r.alloc = std::make_unique<FrameBufferAllocator>(r.cam);
-    ASSERT_EQ(r.alloc->allocate(r.stream), 4);
-    for (int i = 0; i < 3; ++i) {
-      r.requests.push_back(r.cam->createRequest(i));
-      ASSERT_EQ(r.requests.back()->addBuffer(r.stream, r.alloc->buffers(r.stream)[i].get()), 0);
-    }
-    if (slow) r.requests[0]->controls().set(controls::FrameDurationLimits, std::vector<int64_t>{80000, 80000});
-    r.completions.attach(*r.cam);
-    ASSERT_EQ(r.cam->start(), 0);
-    for (auto& q : r.requests) ASSERT_EQ(r.cam->queueRequest(q.get()), 0);
+    const std::shared_ptr<Camera> cam = makeSimCamera("camsim:seq", test::configFrom(seq, moving), 2);
     const int64_t period_us = slow ? 80000 : 50000;
+    const std::vector<Streamed> got = streamFrames(cam, 3, slow ? std::optional<int64_t>(80000) : std::nullopt);
+    ASSERT_EQ(got.size(), 3u);
     for (int k = 0; k < 3; ++k) {
-      Request* q = r.completions.next();
-      ASSERT_TRUE(q);
-      EXPECT_EQ(q->metadata().get(controls::SensorTimestamp).value(), k * period_us * 1000);
-      EXPECT_EQ(q->metadata().get(controls::FrameDuration).value(), period_us);
+      EXPECT_EQ(got[k].timestamp, k * period_us * 1000);
+      EXPECT_EQ(got[k].duration, period_us);
       const cv::Mat png = cv::imread((d / (slow ? "cli80" : "cli") / fmt::format("frames/{:06d}/raw.png", k)).string(), cv::IMREAD_UNCHANGED);
       ASSERT_FALSE(png.empty());
-      const std::vector<uint16_t> dn = frameOf(r, q);
+      const std::vector<uint16_t>& dn = got[k].dn;
       ASSERT_EQ(dn.size(), png.total());
       EXPECT_TRUE(std::equal(dn.begin(), dn.end(), png.ptr<uint16_t>())) << "frame " << k;
       if (slow && k > 0) {
@@ -173,9 +199,50 @@ sequence: {frames: 3, fps: 20}
         EXPECT_FALSE(std::equal(dn.begin(), dn.end(), other.ptr<uint16_t>())) << "frame " << k;
       }
     }
-    EXPECT_EQ(simRenderCount(*r.cam), 3) << "a render per frame";
-    EXPECT_EQ(r.cam->stop(), 0);
+    EXPECT_EQ(simRenderCount(*cam), 3) << "a render per frame";
   }
+}
+
+TEST(FrameInterface, ARigSequenceStreamsEachCameraOnTheMovingRig) {
+  // The docs' scene, its wall checkered, as a 2-frame sequence on a moving stereo rig (0.12 m
+  // baseline, the right camera toed in by 2°): the manager lists each rig camera, and each
+  // streams the frames `camsim render` writes to DIR/<name>/frames/NNNNNN/ (the same DN), at the
+  // same simulated times.
+  const fs::path d = test::tempDir("frame_interface", "rig_sequence");
+  std::string scene = kScene;
+  scene.replace(scene.find("camera: {"), 9, "camera: {motion: [{t_s: 0}, {t_s: 1, position_m: [0.3, -1.5, 0.5]}], ");
+  scene.replace(scene.find("albedo: 0.5"), 11, "albedo: {checker: {a: 0.9, b: 0.1, square_size_m: 0.1}}");
+  std::ofstream(d / "rig.yaml") << scene << R"(
+sequence: {frames: 2, fps: 20}
+rig:
+  - {name: left, offset_m: [-0.06, 0, 0]}
+  - {name: right, offset_m: [0.06, 0, 0], rotate_deg: [0, 2, 0]}
+)";
+  RunOptions o;
+  o.outDir = (d / "cli").string();
+  o.threads = 2;
+  runRender(loadConfigFile((d / "rig.yaml").string(), {}), o);
+  CameraManager cm({{"camsim:rig", (d / "rig.yaml").string()}});
+  ASSERT_EQ(cm.start(), 0) << cm.lastError();
+  ASSERT_EQ(cm.cameras().size(), 2u);
+  std::vector<std::vector<uint16_t>> firstFrames;
+  for (const char* name : {"left", "right"}) {
+    SCOPED_TRACE(name);
+    const std::shared_ptr<Camera> cam = cm.get(std::string("camsim:rig:") + name);
+    ASSERT_TRUE(cam);
+    const std::vector<Streamed> got = streamFrames(cam, 2);
+    ASSERT_EQ(got.size(), 2u);
+    for (int k = 0; k < 2; ++k) {
+      EXPECT_EQ(got[k].timestamp, k * 50000000);
+      const cv::Mat png = cv::imread((d / "cli" / name / fmt::format("frames/{:06d}/raw.png", k)).string(), cv::IMREAD_UNCHANGED);
+      ASSERT_FALSE(png.empty());
+      ASSERT_EQ(got[k].dn.size(), png.total());
+      EXPECT_TRUE(std::equal(got[k].dn.begin(), got[k].dn.end(), png.ptr<uint16_t>())) << "frame " << k;
+    }
+    firstFrames.push_back(got[0].dn);
+  }
+  EXPECT_NE(firstFrames[0], firstFrames[1]) << "the two cameras see the scene from their own places";
+  cm.stop();
 }
 
 TEST(FrameInterface, ConfigurationValidatesAndSaysWhatItAdjusted) {

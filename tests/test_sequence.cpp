@@ -458,7 +458,7 @@ TEST(Sequence, ARigRidesTheMovingCameraFrameWithFixedExtrinsics) {
   // midpoint is the rig's centre on that straight line, they stay 0.12 m apart along the left
   // camera's x axis and 2° apart in rotation; the scene is built once for both.
   const fs::path d = test::tempDir("sequence", "rig");
-  renderTo(test::configFrom(R"(
+  const Config cfg = test::configFrom(R"(
 render: {spp: 2}
 camera: {position_m: [0, -1.5, 0.5], look_at_m: [0, 0, 0.3], up: [0, 0, 1], focal_length_mm: 4,
          motion: [{t_s: 0}, {t_s: 1, position_m: [0.2, -1.4, 0.5], look_at_m: [0.3, 0, 0.3]}]}
@@ -470,8 +470,8 @@ rig:
   - {name: left, offset_m: [-0.06, 0, 0]}
   - {name: right, offset_m: [0.06, 0, 0], rotate_deg: [0, 2, 0]}
 sequence: {frames: 3, fps: 10}
-)"),
-           d / "out");
+)");
+  renderTo(cfg, d / "out");
   const Trajectory l = readTumTrajectory((d / "out/left/trajectory.txt").string());
   const Trajectory r = readTumTrajectory((d / "out/right/trajectory.txt").string());
   ASSERT_EQ(l.keys().size(), 3u);
@@ -493,6 +493,26 @@ sequence: {frames: 3, fps: 10}
   int builds = 0;
   for (const auto& st : top["stages"]) builds += st["stage"] == "scene_build";
   EXPECT_EQ(builds, 1);
+  // In memory, frame by frame: every camera's frame k at once, the CLI's raw DN and timing.
+  SequenceInMemory mem(cfg, 2);
+  ASSERT_EQ(mem.cameras(), (std::vector<std::string>{"left", "right"}));
+  EXPECT_THROW(mem.render(), std::logic_error);
+  for (int k = 0; k < 3; ++k) {
+    const std::vector<InMemoryFrame> frames = mem.renderCameras();
+    ASSERT_EQ(frames.size(), 2u);
+    for (int c = 0; c < 2; ++c) {
+      const std::string name = mem.cameras()[c];
+      SCOPED_TRACE(name + " frame " + std::to_string(k));
+      const fs::path folder = d / "out" / name / fmt::format("frames/{:06d}", k);
+      const cv::Mat png = cv::imread((folder / "raw.png").string(), cv::IMREAD_UNCHANGED);
+      ASSERT_EQ(frames[c].raw.dn.size(), png.total());
+      EXPECT_TRUE(std::equal(frames[c].raw.dn.begin(), frames[c].raw.dn.end(), png.ptr<uint16_t>()));
+      const nlohmann::json meta = nlohmann::json::parse(frames[c].metadataJson);
+      EXPECT_EQ(meta["frame"], metadataOf(folder / "metadata.json")["frame"]);
+      EXPECT_EQ(meta["rig_camera"]["name"], name);
+    }
+  }
+  EXPECT_THROW(mem.renderCameras(), std::out_of_range);
 }
 
 TEST(Sequence, TheMotionBetweenTwoFramesIsRecoveredByTheEssentialMatrix) {

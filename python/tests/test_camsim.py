@@ -144,6 +144,30 @@ def test_a_sequence_iterates_the_frames_the_command_line_writes(tmp_path):
     assert np.abs(frames[0].flow[..., 0]).mean() > 0.1
 
 
+def test_a_rig_sequence_iterates_a_dict_of_the_cameras_frames(tmp_path):
+    # The example sequence on a stereo rig, 2 frames: each step is {name: Result}, each Result the
+    # raw DN and timing the CLI writes to <name>/frames/NNNNNN/.
+    cfg_path = os.path.join(SRC, "configs", "examples", "sequence.yaml")
+    sets = SMALL + ["sequence.frames=2",
+                    "rig=[{name: left, offset_m: [-0.06, 0, 0]}, {name: right, offset_m: [0.06, 0, 0], rotate_deg: [0, 2, 0]}]"]
+    cfg = camsim.Config.from_file(cfg_path, set=sets)
+    out = tmp_path / "cli"
+    subprocess.run([EXE, "render", cfg_path, "--out", str(out)] + sum((["--set", s] for s in sets), []), check=True,
+                   capture_output=True)
+    seq = camsim.Sequence(cfg, threads=2)
+    assert seq.cameras == ["left", "right"]
+    frames = list(seq)
+    assert len(frames) == 2
+    for k, step in enumerate(frames):
+        assert list(step) == ["left", "right"]
+        for name, f in step.items():
+            folder = out / name / "frames" / f"{k:06d}"
+            np.testing.assert_array_equal(cv2.imread(str(folder / "raw.png"), cv2.IMREAD_UNCHANGED), f.raw)
+            assert f.metadata["frame"] == json.load(open(folder / "metadata.json"))["frame"]
+            assert f.metadata["rig_camera"]["name"] == name
+        assert not np.array_equal(step["left"].raw, step["right"].raw)
+
+
 def test_expose_reexposes_an_irradiance_array():
     cfg = camsim.Config.default(set=SMALL)
     r = camsim.render(cfg, threads=2)

@@ -13,6 +13,7 @@
 #include "sim/cam/sim_camera.h"
 #include "sim/config.h"
 #include "sim/default_config.h"
+#include "sim/sequence.h"
 
 namespace camsim::cam {
 
@@ -212,15 +213,14 @@ int CameraManager::start() {
     try {
       Config cfg = s.configPath.empty() ? parseConfig(defaultConfigYaml(), "<built-in default.yaml>", ".", {})
                                         : loadConfigFile(s.configPath, {});
-      if (cfg.sequence.enabled && !cfg.rig.empty())
-        throw ConfigError(fmt::format("{}: sequence: the frame interface streams a sequence of one camera; this config's "
-                                      "is a rig of {}: render it with `camsim render`",
-                                      cfg.source, cfg.rig.size()));
-      // A rig's cameras are cameras of their own: "<id>:<name>".
+      // A rig's cameras are cameras of their own: "<id>:<name>"; in a sequence each rides the
+      // rig's motion at its place on the rig.
       if (cfg.rig.empty())
         cameras_.push_back(makeSimCamera(s.id, std::move(cfg)));
       else
-        for (const RigCamera& rc : cfg.rig) cameras_.push_back(makeSimCamera(s.id + ":" + rc.name, *rc.config));
+        for (const RigCamera& rc : cfg.rig)
+          cameras_.push_back(cfg.sequence.enabled ? makeSimRigCamera(s.id + ":" + rc.name, *rc.config, rigOffsetOf(cfg, rc))
+                                                  : makeSimCamera(s.id + ":" + rc.name, *rc.config));
     } catch (const ConfigError& e) {
       lastError_ = fmt::format("camera {}: {}", s.id, e.what());
       cameras_.clear();

@@ -237,7 +237,9 @@ class SimCamera : public Camera {
 
   // A sequence's next frame: the scene at this frame's simulated time, this exposure.
   void renderSequenceFrame(uint32_t index, double exposure_s) {
-    if (!frames_) frames_ = std::make_unique<SequenceRenderer>(cfg_);
+    if (!frames_)
+      frames_ = onRig_ ? std::make_unique<SequenceRenderer>(cfg_, SequenceRenderer::buildScene(cfg_), *onRig_)
+                       : std::make_unique<SequenceRenderer>(cfg_);
     SequenceFrame f = frames_->prepare(static_cast<int>(index), sceneTime_s_, exposure_s);
     job_ = f.job;
     img_ = renderFrame(job_, threads_).image;
@@ -429,6 +431,7 @@ class SimCamera : public Camera {
 
  public:
   int renders_ = 0;
+  std::optional<Pose> onRig_;  // a rig camera of a sequence: its place on the moving rig (set once, when made)
 };
 
 CameraConfiguration::Status SimConfiguration::validate() {
@@ -501,6 +504,12 @@ CameraConfiguration::Status SimConfiguration::validate() {
 
 std::shared_ptr<Camera> makeSimCamera(const std::string& id, Config cfg, int threads) {
   return std::make_shared<SimCamera>(id, std::move(cfg), threads);
+}
+
+std::shared_ptr<Camera> makeSimRigCamera(const std::string& id, Config cfg, const Pose& onRig, int threads) {
+  auto c = std::make_shared<SimCamera>(id, std::move(cfg), threads);
+  c->onRig_ = onRig;
+  return c;
 }
 
 int simRenderCount(const Camera& c) {

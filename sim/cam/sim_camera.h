@@ -14,6 +14,10 @@ namespace camsim::cam {
 /// AnalogueGain, DigitalGain, FrameDurationLimits); frames complete in order on a producer
 /// thread; the scene is rendered once and reused while scene and optics are unchanged.
 std::shared_ptr<Camera> makeSimCamera(const std::string& id, Config cfg, int threads = 0);
+/// A rig camera of a sequence: `cfg` its config (a rig camera's), `onRig` its fixed place on the
+/// rig frame (rigOffsetOf), which the config's camera motion moves. It has a scene of its own, so
+/// that it streams at its own times.
+std::shared_ptr<Camera> makeSimRigCamera(const std::string& id, Config cfg, const Pose& onRig, int threads = 0);
 
 /// How many times a sim camera has rendered its scene (-1 if `c` is not a sim camera).
 int simRenderCount(const Camera& c);

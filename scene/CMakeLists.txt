@@ -4,6 +4,8 @@ add_library(camsim_scene STATIC
   light.cpp
   light_units.cpp
   material.cpp
+  metals.cpp
+  microfacet.cpp
   mesh_obj.cpp
   motion.cpp
   scene.cpp

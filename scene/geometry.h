@@ -23,6 +23,16 @@ struct Frame {
     s = {1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x};
     t = {b, sign + n.y * n.y * a, -n.y};
   }
+  /// The frame whose x axis is `tangent` projected onto the plane of `normal` (a surface's u
+  /// direction, for anisotropic roughness); the normal-only frame when the tangent is (nearly)
+  /// parallel to the normal or zero.
+  Frame(const glm::dvec3& normal, const glm::dvec3& tangent) : Frame(normal) {
+    const glm::dvec3 p = tangent - normal * glm::dot(normal, tangent);
+    const double len = glm::length(p);
+    if (!(len > 1e-9 * glm::length(tangent))) return;
+    s = p / len;
+    t = glm::cross(n, s);
+  }
   glm::dvec3 toWorld(const glm::dvec3& v) const { return s * v.x + t * v.y + n * v.z; }
   glm::dvec3 toLocal(const glm::dvec3& v) const {
     return {glm::dot(v, s), glm::dot(v, t), glm::dot(v, n)};

@@ -42,6 +42,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
   glm::dvec3 d = dir, prevP = origin;
   double prevBsdfPdf = 0.0;  // 0 marks "no MIS": the camera ray
   bool emissionOnly = false;
+  int heroBand = -1;  // the one band a dispersive refraction left the path carrying, or −1
   const auto& lights = scene_.lights();
   // Flickering lights: their power at the path's time (a factor 1 for steady ones).
   const double tAbs = scene_.hasFlicker() || scene_.hasMovingLights() ? scene_.timeOf(time) : 0.0;
@@ -80,21 +81,28 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
     }
     if (emissionOnly) break;
 
-    // Two-sided reflection: put the normals on the side the light arrives from.
+    // Put the normals on the side the light arrives from: opaque surfaces reflect on both sides,
+    // and a dielectric knows from this which side of its interface the path is on.
     glm::dvec3 ng = hit->ng, ns = hit->ns;
-    if (glm::dot(ng, wo) < 0.0) {
+    const ShadingSide side{glm::dot(ng, wo) >= 0.0, heroBand};
+    if (!side.front) {
       ng = -ng;
       ns = -ns;
     }
     if (glm::dot(ns, wo) <= 0.0) ns = ng;  // interpolated normal facing away: use the true one
-    const Frame frame(ns);
+    // Anisotropic roughness runs along the surface's u direction.
+    const Frame frame = mat.anisotropic() ? Frame(ns, hit->dpdu) : Frame(ns);
     const glm::dvec3 woL = frame.toLocal(wo);
     const BandValues kd = mat.albedo(hit->tc);
-    const glm::dvec3 p = hit->p + ng * rayOffset(hit->errorScale);
+    const bool transmits = mat.transmits();
+    // Ray origins leave the surface on the side their direction goes.
+    const double offset = rayOffset(hit->errorScale);
+    auto leave = [&](double cosG) { return hit->p + ng * (cosG > 0.0 ? offset : -offset); };
     const bool traceBsdf = depth < settings_.maxBounces || needEmissionRays_;
 
-    // Direct light: one sample of every light, with a shadow ray.
-    for (size_t li = 0; li < lights.size(); ++li) {
+    // Direct light: one sample of every light, with a shadow ray (none for a mirror or a clear
+    // interface, which scatter into delta directions only).
+    for (size_t li = 0; li < lights.size() && !mat.deltaOnly(); ++li) {
       const Light& l = lights[li];
       LightSample ls;
       const glm::dvec2 u = sampler.next2D();
@@ -102,14 +110,16 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
       // Geometry (direction, distance, falloff) at the true surface point; only the shadow ray
       // starts from the offset origin, so the offset never biases the inverse-square law.
       if (!l.sample(hit->p, u, ls, tAbs, placement(static_cast<int>(li), place))) continue;
-      const double cosS = glm::dot(ns, ls.wi);
-      if (cosS <= 0.0 || glm::dot(ng, ls.wi) <= 0.0) continue;
+      const double cosS = glm::dot(ns, ls.wi), cosG = glm::dot(ng, ls.wi);
+      // Above the surface; below it too for a dielectric (on the same side of both normals).
+      if (transmits ? !(cosS * cosG > 0.0) : (cosS <= 0.0 || cosG <= 0.0)) continue;
       const glm::dvec3 wiL = frame.toLocal(ls.wi);
-      const BandValues f = mat.eval(kd, woL, wiL);
+      const BandValues f = mat.eval(kd, woL, wiL, side);
       if (f.isZero() || ls.Li.isZero()) continue;
       // The shadow ray runs from the offset origin to the sampled point, stopping short of the
       // light's own surface by that surface's offset.
       ++counts.shadow;
+      const glm::dvec3 p = leave(cosG);
       if (std::isinf(ls.distance)) {
         if (!scene_.unoccluded(p, ls.wi, kInf, time)) continue;
       } else {
@@ -117,18 +127,22 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
         const double dist = glm::length(toLight);
         if (!scene_.unoccluded(p, toLight / dist, dist - rayOffset(ls.pointErrorScale), time)) continue;
       }
-      const double w = (ls.delta || !traceBsdf) ? 1.0 : powerHeuristic(ls.pdf, mat.pdf(kd, woL, wiL));
-      L += beta * f * ls.Li * (static_cast<float>(cosS * w / ls.pdf) * power(l));
+      const double w = (ls.delta || !traceBsdf) ? 1.0 : powerHeuristic(ls.pdf, mat.pdf(kd, woL, wiL, side));
+      L += beta * f * ls.Li * (static_cast<float>(std::abs(cosS) * w / ls.pdf) * power(l));
     }
     if (!traceBsdf) break;
 
     BsdfSample bs;
     const glm::dvec2 u = sampler.next2D();
     const double uLobe = sampler.next1D();
-    if (!mat.sample(kd, woL, u, uLobe, bs)) break;
+    if (!mat.sample(kd, woL, u, uLobe, bs, side)) break;
     const glm::dvec3 wi = frame.toWorld(bs.wi);
-    if (glm::dot(ng, wi) <= 0.0) break;
+    const double cosG = glm::dot(ng, wi);
+    // A reflection stays above the surface, a refraction goes below (the shading normal's side
+    // must agree with the true one's).
+    if (transmits ? !(cosG * bs.wi.z > 0.0) : cosG <= 0.0) break;
     beta *= bs.weight;
+    heroBand = bs.band;
     emissionOnly = depth >= settings_.maxBounces;
     if (!emissionOnly && depth + 1 >= settings_.rouletteDepth) {
       // Russian roulette: survive with probability max(β), re-weighted, so the estimate stays
@@ -137,7 +151,9 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
       if (sampler.next1D() >= q) break;
       beta *= static_cast<float>(1.0 / q);
     }
-    prevBsdfPdf = bs.pdf;
+    // A delta direction is found by the BSDF only: the emitter it reaches takes full weight.
+    prevBsdfPdf = bs.delta ? 0.0 : bs.pdf;
+    const glm::dvec3 p = leave(cosG);
     prevP = p;
     d = wi;
     ++counts.bounce;

@@ -2,10 +2,20 @@
 
 #include <algorithm>
 #include <cmath>
+#include <glm/geometric.hpp>
+#include <vector>
 
 #include "scene/geometry.h"
 
 namespace camsim {
+
+double IorDesc::at(double nm) const {
+  if (!sellmeier) return constant;
+  const double l2 = (nm * 1e-3) * (nm * 1e-3);
+  double n2 = 1.0;
+  for (int i = 0; i < 3; ++i) n2 += B[i] * l2 / (l2 - C_um2[i]);
+  return std::sqrt(n2);
+}
 
 Material::Material(const MaterialDesc& desc, const WavelengthGrid& grid)
     : name_(desc.name), type_(desc.type), albedo_(desc.albedo, grid) {
@@ -18,10 +28,48 @@ Material::Material(const MaterialDesc& desc, const WavelengthGrid& grid)
     emission_ = BandValues(grid.bands());
   }
   if (type_ != MaterialDesc::Type::Phong) ks_ = BandValues(grid.bands());
+  // α = roughness²; below Ggx::kSmoothAlpha on both axes the surface is smooth (a delta lobe),
+  // and an axis below it on a rough surface is held at it.
+  const double ax = desc.roughness.x * desc.roughness.x, ay = desc.roughness.y * desc.roughness.y;
+  ggx_ = {std::max(ax, Ggx::kSmoothAlpha), std::max(ay, Ggx::kSmoothAlpha)};
+  const bool smooth = ax < Ggx::kSmoothAlpha && ay < Ggx::kSmoothAlpha;
+  if (smooth) ggx_ = {0.0, 0.0};
+  switch (type_) {
+    case MaterialDesc::Type::Conductor:
+      n_ = desc.n.bandAverages(grid);
+      k_ = desc.k.bandAverages(grid);
+      deltaOnly_ = smooth;
+      break;
+    case MaterialDesc::Type::Dielectric:
+      for (int b = 0; b < grid.bands(); ++b) eta_.push_back(desc.ior.at(grid.centre_nm(b)));
+      for (double e : eta_) dispersive_ = dispersive_ || e != eta_.front();
+      deltaOnly_ = smooth;
+      break;
+    case MaterialDesc::Type::Plastic:
+      eta_ = {desc.ior.at(grid.centre_nm(0))};
+      // Lambertian light inside the coating that the interface sends back down (from the η side).
+      coatingFdr_ = fresnelDiffuseReflectance(1.0 / eta_[0]);
+      break;
+    default:
+      break;
+  }
 }
 
 namespace {
 inline glm::dvec3 reflectLocal(const glm::dvec3& wo) { return {-wo.x, -wo.y, wo.z}; }
+// The bands a query computes: all, or the path's one.
+inline int firstBand(ShadingSide s) { return s.band >= 0 ? s.band : 0; }
+inline int endBand(ShadingSide s, int n) { return s.band >= 0 ? s.band + 1 : n; }
+// The half vector of a refraction from wo (relative index 1) into wi (relative index eta):
+// −(wo + η·wi), on the +z side; false when wo and wi do not straddle it as a refraction must.
+inline bool refractionHalf(const glm::dvec3& wo, const glm::dvec3& wi, double eta, glm::dvec3& h) {
+  h = -(wo + eta * wi);
+  const double len = glm::length(h);
+  if (!(len > 0.0)) return false;
+  h /= len;
+  if (h.z < 0.0) h = -h;
+  return glm::dot(wo, h) > 0.0 && glm::dot(wi, h) < 0.0;
+}
 }  // namespace
 
 double Material::specularProbability(const BandValues& kd) const {
@@ -30,9 +78,154 @@ double Material::specularProbability(const BandValues& kd) const {
   return ksMean_ / (kdMean + ksMean_);
 }
 
-BandValues Material::eval(const BandValues& kd, const glm::dvec3& wo, const glm::dvec3& wi) const {
+double Material::plasticSpecularProbability(const BandValues& kd, double cosO) const {
+  const double fo = fresnelDielectric(cosO, eta_[0]);
+  const double kdMean = kd.sum() / kd.n;
+  return std::clamp(fo / (fo + (1.0 - fo) * kdMean), 0.05, 0.95);
+}
+
+BandValues Material::evalDielectric(const glm::dvec3& wo, const glm::dvec3& wi, ShadingSide side) const {
+  const int nb = static_cast<int>(eta_.size());
+  BandValues f(nb);
+  if (deltaOnly_ || wo.z <= 0.0 || wi.z == 0.0) return f;
+  auto one = [&](double eta) {
+    if (wi.z > 0.0) {
+      const glm::dvec3 h = glm::normalize(wo + wi);
+      return fresnelDielectric(glm::dot(wo, h), eta) * ggx_.D(h) * ggx_.G2(wo, wi) / (4.0 * wo.z * wi.z);
+    }
+    // Walter et al. 2007, eq. 21, with the wo side's index 1 and wi's η (the radiance arriving
+    // on wo's side is scaled by 1/η² by the denominator's η²·(wi·h)² at normal incidence).
+    glm::dvec3 h;
+    if (!refractionHalf(wo, wi, eta, h)) return 0.0;
+    const double ci = glm::dot(wi, h), co = glm::dot(wo, h), denom = eta * ci + co;
+    return std::abs(ci) * co / (std::abs(wi.z) * wo.z) * (1.0 - fresnelDielectric(co, eta)) * ggx_.D(h) *
+           ggx_.G2(wo, wi) / (denom * denom);
+  };
+  if (!dispersive_ && side.band < 0) {
+    const float v = static_cast<float>(one(etaOf(0, side.front)));
+    for (int b = 0; b < nb; ++b) f[b] = v;
+    return f;
+  }
+  for (int b = firstBand(side); b < endBand(side, nb); ++b) f[b] = static_cast<float>(one(etaOf(b, side.front)));
+  return f;
+}
+
+double Material::pdfDielectricBand(const glm::dvec3& wo, const glm::dvec3& wi, double eta) const {
+  if (wi.z > 0.0) {
+    const glm::dvec3 h = glm::normalize(wo + wi);
+    const double co = glm::dot(wo, h);
+    return fresnelDielectric(co, eta) * ggx_.visiblePdf(wo, h) / (4.0 * co);
+  }
+  glm::dvec3 h;
+  if (wi.z == 0.0 || !refractionHalf(wo, wi, eta, h)) return 0.0;
+  const double ci = glm::dot(wi, h), co = glm::dot(wo, h), denom = eta * ci + co;
+  return (1.0 - fresnelDielectric(co, eta)) * ggx_.visiblePdf(wo, h) * eta * eta * std::abs(ci) / (denom * denom);
+}
+
+double Material::pdfDielectric(const glm::dvec3& wo, const glm::dvec3& wi, ShadingSide side) const {
+  if (deltaOnly_ || wo.z <= 0.0) return 0.0;
+  if (side.band >= 0) return pdfDielectricBand(wo, wi, etaOf(side.band, side.front));
+  if (!dispersive_) return pdfDielectricBand(wo, wi, etaOf(0, side.front));
+  // sample() draws the band uniformly first: its density is the bands' mean.
+  double p = 0.0;
+  for (size_t b = 0; b < eta_.size(); ++b) p += pdfDielectricBand(wo, wi, etaOf(static_cast<int>(b), side.front));
+  return p / static_cast<double>(eta_.size());
+}
+
+bool Material::sampleDielectric(const glm::dvec3& wo, glm::dvec2 u, double uLobe, BsdfSample& out, ShadingSide side) const {
+  const int nb = static_cast<int>(eta_.size());
+  out.band = side.band;
+  if (deltaOnly_) {
+    out.delta = true;
+    out.pdf = 1.0;
+    out.weight = BandValues(nb);
+    const glm::dvec3 up(0.0, 0.0, 1.0);
+    if (!dispersive_ || side.band >= 0) {
+      const double eta = etaOf(firstBand(side), side.front), F = fresnelDielectric(wo.z, eta);
+      if (uLobe < F) {
+        out.wi = reflectLocal(wo);
+        for (int b = 0; b < nb; ++b) out.weight[b] = 1.0f;
+      } else {
+        if (!refract(wo, up, eta, out.wi)) return false;
+        for (int b = 0; b < nb; ++b) out.weight[b] = static_cast<float>(1.0 / (eta * eta));  // radiance ∝ η²
+      }
+      return true;
+    }
+    // Dispersion: reflect with the bands' mean F (each band weighted by its own F), or refract
+    // one band, chosen in proportion to its 1 − F: its weight is then nb/η², the others' 0.
+    std::vector<double> F(nb);
+    double mean = 0.0;
+    for (int b = 0; b < nb; ++b) mean += F[b] = fresnelDielectric(wo.z, etaOf(b, side.front));
+    mean /= nb;
+    if (uLobe < mean) {
+      out.wi = reflectLocal(wo);
+      for (int b = 0; b < nb; ++b) out.weight[b] = static_cast<float>(F[b] / mean);
+      return true;
+    }
+    double pick = (uLobe - mean) / (1.0 - mean) * nb * (1.0 - mean);
+    int b = 0;
+    for (; b + 1 < nb; ++b) {
+      pick -= 1.0 - F[b];
+      if (pick < 0.0) break;
+    }
+    const double eta = etaOf(b, side.front);
+    if (!refract(wo, up, eta, out.wi)) return false;
+    out.weight[b] = static_cast<float>(nb / (eta * eta));
+    out.band = b;
+    return true;
+  }
+  // Rough: a band for the geometry (drawn uniformly when dispersive), a visible normal, then
+  // reflection with probability F or refraction; weighted by the mixture's density.
+  int b = 0;
+  double uL = uLobe;
+  if (side.band >= 0) {
+    b = side.band;
+  } else if (dispersive_) {
+    b = std::min(nb - 1, static_cast<int>(uLobe * nb));
+    uL = uLobe * nb - b;
+  }
+  const double eta = etaOf(b, side.front);
+  const glm::dvec3 m = ggx_.sampleVisible(wo, u);
+  const double co = glm::dot(wo, m);
+  if (co <= 0.0) return false;
+  if (uL < fresnelDielectric(co, eta)) {
+    out.wi = reflect(wo, m);
+    if (out.wi.z <= 0.0) return false;
+  } else {
+    if (!refract(wo, m, eta, out.wi) || out.wi.z >= 0.0) return false;
+  }
+  out.pdf = pdfDielectric(wo, out.wi, side);
+  if (!(out.pdf > 0.0)) return false;
+  out.weight = evalDielectric(wo, out.wi, side) * static_cast<float>(std::abs(out.wi.z) / out.pdf);
+  return true;
+}
+
+BandValues Material::eval(const BandValues& kd, const glm::dvec3& wo, const glm::dvec3& wi, ShadingSide side) const {
   BandValues f(kd.n);
+  if (type_ == MaterialDesc::Type::Dielectric) return evalDielectric(wo, wi, side);
   if (!reflects() || wi.z <= 0.0 || wo.z <= 0.0) return f;
+  if (type_ == MaterialDesc::Type::Conductor) {
+    if (deltaOnly_) return f;
+    const glm::dvec3 h = glm::normalize(wo + wi);
+    const double c = glm::dot(wo, h), base = ggx_.D(h) * ggx_.G2(wo, wi) / (4.0 * wo.z * wi.z);
+    for (int b = firstBand(side); b < endBand(side, f.n); ++b)
+      f[b] = static_cast<float>(fresnelConductor(c, n_[b], k_[b]) * base);
+    return f;
+  }
+  if (type_ == MaterialDesc::Type::Plastic) {
+    // Light crosses the coating twice (1 − F each way), its radiance inside scaled by 1/η², and
+    // bounces between the base and the coating's underside: ρ/(1 − ρ·Fdr) (Fdr from inside).
+    const double eta = eta_[0];
+    const double t = (1.0 - fresnelDielectric(wi.z, eta)) * (1.0 - fresnelDielectric(wo.z, eta)) / (kPi * eta * eta);
+    for (int b = 0; b < f.n; ++b) f[b] = static_cast<float>(t * kd[b] / (1.0 - kd[b] * coatingFdr_));
+    if (!ggx_.smooth()) {
+      const glm::dvec3 h = glm::normalize(wo + wi);
+      const float spec = static_cast<float>(fresnelDielectric(glm::dot(wo, h), eta) * ggx_.D(h) * ggx_.G2(wo, wi) /
+                                            (4.0 * wo.z * wi.z));
+      for (int b = 0; b < f.n; ++b) f[b] += spec;
+    }
+    return f;
+  }
   const float diffuse = static_cast<float>(kInvPi);
   for (int i = 0; i < f.n; ++i) f[i] = kd[i] * diffuse;
   if (type_ == MaterialDesc::Type::Phong) {
@@ -47,8 +240,23 @@ BandValues Material::eval(const BandValues& kd, const glm::dvec3& wo, const glm:
   return f;
 }
 
-double Material::pdf(const BandValues& kd, const glm::dvec3& wo, const glm::dvec3& wi) const {
+double Material::pdf(const BandValues& kd, const glm::dvec3& wo, const glm::dvec3& wi, ShadingSide side) const {
+  if (type_ == MaterialDesc::Type::Dielectric) return pdfDielectric(wo, wi, side);
   if (!reflects() || wi.z <= 0.0 || wo.z <= 0.0) return 0.0;
+  if (type_ == MaterialDesc::Type::Conductor) {
+    if (deltaOnly_) return 0.0;
+    const glm::dvec3 h = glm::normalize(wo + wi);
+    return ggx_.visiblePdf(wo, h) / (4.0 * glm::dot(wo, h));
+  }
+  if (type_ == MaterialDesc::Type::Plastic) {
+    const double ps = plasticSpecularProbability(kd, wo.z);
+    double p = (1.0 - ps) * wi.z * kInvPi;
+    if (!ggx_.smooth()) {
+      const glm::dvec3 h = glm::normalize(wo + wi);
+      p += ps * ggx_.visiblePdf(wo, h) / (4.0 * glm::dot(wo, h));
+    }
+    return p;
+  }
   const double ps = specularProbability(kd);
   double p = (1.0 - ps) * wi.z * kInvPi;
   if (ps > 0.0) {
@@ -58,9 +266,60 @@ double Material::pdf(const BandValues& kd, const glm::dvec3& wo, const glm::dvec
   return p;
 }
 
-bool Material::sample(const BandValues& kd, const glm::dvec3& wo, glm::dvec2 u, double uLobe,
-                      BsdfSample& out) const {
+bool Material::sample(const BandValues& kd, const glm::dvec3& wo, glm::dvec2 u, double uLobe, BsdfSample& out,
+                      ShadingSide side) const {
   if (!reflects() || wo.z <= 0.0) return false;
+  out.delta = false;
+  out.band = side.band;
+  switch (type_) {
+    case MaterialDesc::Type::Dielectric:
+      return sampleDielectric(wo, u, uLobe, out, side);
+    case MaterialDesc::Type::Conductor: {
+      BandValues F(kd.n);
+      double cosH;
+      if (deltaOnly_) {
+        out.wi = reflectLocal(wo);
+        out.delta = true;
+        out.pdf = 1.0;
+        cosH = wo.z;
+      } else {
+        const glm::dvec3 m = ggx_.sampleVisible(wo, u);
+        cosH = glm::dot(wo, m);
+        out.wi = reflect(wo, m);
+        if (out.wi.z <= 0.0 || cosH <= 0.0) return false;
+        out.pdf = ggx_.visiblePdf(wo, m) / (4.0 * cosH);
+        if (!(out.pdf > 0.0)) return false;
+      }
+      // f·cosθᵢ/pdf = F·G2/G1(wo) for visible-normal sampling; F for a mirror.
+      const double g = deltaOnly_ ? 1.0 : ggx_.G2(wo, out.wi) / ggx_.G1(wo);
+      for (int b = firstBand(side); b < endBand(side, kd.n); ++b)
+        F[b] = static_cast<float>(fresnelConductor(cosH, n_[b], k_[b]) * g);
+      out.weight = F;
+      return true;
+    }
+    case MaterialDesc::Type::Plastic: {
+      const double ps = plasticSpecularProbability(kd, wo.z);
+      if (uLobe < ps) {
+        if (ggx_.smooth()) {
+          out.wi = reflectLocal(wo);
+          out.delta = true;
+          out.pdf = ps;
+          out.weight = BandValues(kd.n, static_cast<float>(fresnelDielectric(wo.z, eta_[0]) / ps));
+          return true;
+        }
+        out.wi = reflect(wo, ggx_.sampleVisible(wo, u));
+      } else {
+        out.wi = sampleCosineHemisphere(u);
+      }
+      if (out.wi.z <= 0.0) return false;
+      out.pdf = pdf(kd, wo, out.wi, side);
+      if (!(out.pdf > 0.0)) return false;
+      out.weight = eval(kd, wo, out.wi, side) * static_cast<float>(out.wi.z / out.pdf);
+      return true;
+    }
+    default:
+      break;
+  }
   const double ps = specularProbability(kd);
   if (uLobe < ps) {
     // cosⁿ lobe about the mirror direction: cosα = u^(1/(n+1)).

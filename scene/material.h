@@ -1,23 +1,36 @@
-// Surface reflection models: Lambert (ρ/π), energy-normalised Phong, and emitters.
+// Surface scattering models: Lambert (ρ/π), energy-normalised Phong, emitters, and the
+// physically based ones: GGX conductors with a spectral complex index, smooth and rough
+// dielectrics (reflection and refraction, dispersion by Sellmeier's formula), and a dielectric
+// coating over Lambert ("plastic").
 #pragma once
 
 #include <glm/vec3.hpp>
 
-#include "scene/scene_desc.h"
 #include "core/spectrum.h"
+#include "scene/microfacet.h"
+#include "scene/scene_desc.h"
 #include "scene/texture.h"
 
 namespace camsim {
 
-/// \brief A direction drawn from a BRDF, with weight f·cosθᵢ/pdf.
+/// \brief A direction drawn from a BSDF, with weight f·|cosθᵢ|/pdf per band.
 struct BsdfSample {
   glm::dvec3 wi{0.0};
   BandValues weight;
   double pdf = 0.0;
+  bool delta = false;  ///< a mirror or clear-interface direction: light sampling cannot make it (no MIS)
+  int band = -1;       ///< the band a dispersive refraction chose: the path carries only that band on
+};
+
+/// \brief Which side of a surface a query is on, and the path's band.
+struct ShadingSide {
+  bool front = true;  ///< wo is on the shape's outside (a dielectric's η is then ηinside/ηoutside)
+  int band = -1;      ///< the band a dispersive refraction chose earlier, or −1 for all
 };
 
 /// \brief A material, chosen once at scene build. All directions are in the local shading frame
-/// (normal = +z) with wo on the +z side; reflection is one-sided per call, two-sided per surface.
+/// (normal = +z, on wo's side: wo.z > 0). Opaque materials reflect into wi.z > 0 (two-sided per
+/// surface); a dielectric also transmits into wi.z < 0.
 class Material {
  public:
   Material(const MaterialDesc& desc, const WavelengthGrid& grid);
@@ -25,23 +38,37 @@ class Material {
   MaterialDesc::Type type() const { return type_; }
   bool reflects() const { return type_ != MaterialDesc::Type::Emissive; }
   bool emits() const { return type_ == MaterialDesc::Type::Emissive; }
+  /// Light passes through to the other side (a dielectric).
+  bool transmits() const { return type_ == MaterialDesc::Type::Dielectric; }
+  /// Every direction it scatters into is a delta (a smooth mirror or a clear interface): light
+  /// sampling finds nothing to evaluate.
+  bool deltaOnly() const { return deltaOnly_; }
+  /// The anisotropic roughness needs the surface's u direction for its frame.
+  bool anisotropic() const { return ggx_.ax != ggx_.ay; }
   /// Emitted radiance per band (emissive only), from the front face.
   const BandValues& emission() const { return emission_; }
-  /// Diffuse reflectance at a surface point (ρ for Lambert, kd for Phong).
+  /// Diffuse reflectance at a surface point (ρ for Lambert, kd for Phong, the base of plastic).
   BandValues albedo(const TexCoord& tc) const { return albedo_.eval(tc); }
 
-  /// BRDF value f(wo, wi) in sr⁻¹ for diffuse reflectance kd.
-  BandValues eval(const BandValues& kd, const glm::dvec3& wo, const glm::dvec3& wi) const;
-  /// Solid-angle density of sample() producing wi.
-  double pdf(const BandValues& kd, const glm::dvec3& wo, const glm::dvec3& wi) const;
+  /// BSDF value f(wo, wi) in sr⁻¹ for diffuse reflectance kd (0 for delta lobes).
+  BandValues eval(const BandValues& kd, const glm::dvec3& wo, const glm::dvec3& wi, ShadingSide side = {}) const;
+  /// Solid-angle density of sample() producing wi (its non-delta part).
+  double pdf(const BandValues& kd, const glm::dvec3& wo, const glm::dvec3& wi, ShadingSide side = {}) const;
   /// Draws wi; false when the draw fell below the surface (a valid zero-contribution sample).
-  bool sample(const BandValues& kd, const glm::dvec3& wo, glm::dvec2 u, double uLobe,
-              BsdfSample& out) const;
+  bool sample(const BandValues& kd, const glm::dvec3& wo, glm::dvec2 u, double uLobe, BsdfSample& out,
+              ShadingSide side = {}) const;
 
   const std::string& name() const { return name_; }
 
  private:
   double specularProbability(const BandValues& kd) const;
+  double plasticSpecularProbability(const BandValues& kd, double cosO) const;
+  /// The relative index ηother/ηwo-side of band b.
+  double etaOf(int b, bool front) const { return front ? eta_[b] : 1.0 / eta_[b]; }
+  BandValues evalDielectric(const glm::dvec3& wo, const glm::dvec3& wi, ShadingSide side) const;
+  double pdfDielectricBand(const glm::dvec3& wo, const glm::dvec3& wi, double eta) const;
+  double pdfDielectric(const glm::dvec3& wo, const glm::dvec3& wi, ShadingSide side) const;
+  bool sampleDielectric(const glm::dvec3& wo, glm::dvec2 u, double uLobe, BsdfSample& out, ShadingSide side) const;
 
   std::string name_;
   MaterialDesc::Type type_;
@@ -50,6 +77,12 @@ class Material {
   double exponent_ = 0.0;
   BandValues emission_;
   float ksMean_ = 0.0f;
+  Ggx ggx_;
+  bool deltaOnly_ = false;
+  BandValues n_, k_;          // conductor
+  std::vector<double> eta_;   // dielectric per band; plastic's coating in eta_[0]
+  bool dispersive_ = false;   // the dielectric's η differs between bands
+  double coatingFdr_ = 0.0;   // plastic: the coating's diffuse reflectance from inside
 };
 
 /// \brief Energy conservation of normalised Phong: kd + ks, each at its own worst wavelength

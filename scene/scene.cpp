@@ -58,6 +58,8 @@ bool sceneIsGrey(const SceneDesc& desc, double min_nm, double max_nm) {
   for (const auto& m : desc.materials) {
     if (!textureIsFlat(m.albedo, spectrumIsFlat) || !spectrumIsFlat(m.specular)) return false;
     if (m.type == MaterialDesc::Type::Emissive && !spectrumIsFlat(m.emission)) return false;
+    if (m.type == MaterialDesc::Type::Conductor && !(spectrumIsFlat(m.n) && spectrumIsFlat(m.k))) return false;
+    if ((m.type == MaterialDesc::Type::Dielectric || m.type == MaterialDesc::Type::Plastic) && m.ior.sellmeier) return false;
   }
   for (const auto& l : desc.lights)
     if (!spectrumIsFlat(l.spectrum)) return false;
@@ -301,6 +303,7 @@ void Scene::resolveHit(const glm::dvec3& o, const glm::dvec3& d, unsigned instId
   hit.p = pose.point(hit.p);
   hit.ng = pose.q.rotate(hit.ng);
   hit.ns = pose.q.rotate(hit.ns);
+  hit.dpdu = pose.q.rotate(hit.dpdu);
   hit.errorScale = hit.errorScale * std::sqrt(3.0) + maxAbsComponent(pose.t);
 }
 
@@ -314,6 +317,12 @@ void Scene::resolveLocal(const Object& obj, const glm::dvec3& o, const glm::dvec
     hit.ng = hit.ns = n;
     hit.errorScale = std::max(maxAbsComponent(hit.p), maxAbsComponent(obj.centre) + obj.radius);
     const glm::dvec3 l = obj.objectFromWorldRotation.vector(n);
+    // u runs with φ about the sphere's local z: (−y, x, 0) locally, back to the world by the
+    // transpose of the (orthonormal) rotation.
+    const Affine& r = obj.objectFromWorldRotation;
+    const glm::dvec3 tl(-l.y, l.x, 0.0);
+    hit.dpdu = {r.col0.x * tl.x + r.col0.y * tl.y + r.col0.z * tl.z, r.col1.x * tl.x + r.col1.y * tl.y + r.col1.z * tl.z,
+                r.col2.x * tl.x + r.col2.y * tl.y + r.col2.z * tl.z};
     const double phi = std::atan2(l.y, l.x) + (l.y < 0 ? 2.0 * kPi : 0.0);
     const double theta = std::acos(std::clamp(l.z, -1.0, 1.0));
     hit.tc.uv01 = {phi / (2.0 * kPi), theta / kPi};
@@ -346,6 +355,10 @@ void Scene::resolveLocal(const Object& obj, const glm::dvec3& o, const glm::dvec
     hit.ns = hit.ng;
   }
   hit.errorScale = std::max({maxAbsComponent(p0), maxAbsComponent(p1), maxAbsComponent(p2)});
+  // ∂p/∂u from the triangle's texture coordinates (zero when they are degenerate).
+  const glm::dvec2 d1 = glm::dvec2(m.uv01[i1]) - glm::dvec2(m.uv01[i0]), d2 = glm::dvec2(m.uv01[i2]) - glm::dvec2(m.uv01[i0]);
+  const double det = d1.x * d2.y - d1.y * d2.x;
+  hit.dpdu = std::abs(det) > 1e-12 ? ((p1 - p0) * d2.y - (p2 - p0) * d1.y) / det : glm::dvec3(0.0);
   hit.tc.uv01 = glm::dvec2(m.uv01[i0]) * b0 + glm::dvec2(m.uv01[i1]) * b1 + glm::dvec2(m.uv01[i2]) * b2;
   hit.tc.uv_m = glm::dvec2(m.uv_m[i0]) * b0 + glm::dvec2(m.uv_m[i1]) * b1 + glm::dvec2(m.uv_m[i2]) * b2;
 }

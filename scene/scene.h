@@ -21,6 +21,7 @@ struct SurfaceHit {
   glm::dvec3 p{0.0};        ///< world position (m)
   glm::dvec3 ng{0.0};       ///< unit geometric normal, as the shape defines its outside
   glm::dvec3 ns{0.0};       ///< unit shading normal, on the same side as ng
+  glm::dvec3 dpdu{0.0};     ///< the surface's u direction (texture coordinates), zero where undefined
   TexCoord tc;
   double t = 0.0;           ///< ray distance (m)
   double errorScale = 0.0;  ///< magnitude scale of the computation, for offsets (m)

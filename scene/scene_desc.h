@@ -37,15 +37,30 @@ struct TextureDesc {
   int spokes = 36;                           ///< SiemensStar: dark/light sector pairs
 };
 
+/// \brief A dielectric's index of refraction: constant, or Sellmeier's formula
+/// n²(λ) = 1 + Σ Bᵢλ²/(λ² − Cᵢ) with λ in µm (a glass maker's catalogue coefficients).
+struct IorDesc {
+  double constant = 1.5;
+  bool sellmeier = false;
+  double B[3] = {0, 0, 0}, C_um2[3] = {0, 0, 0};
+  double at(double nm) const;
+};
+
 struct MaterialDesc {
-  enum class Type { Lambert, Phong, Emissive };
+  enum class Type { Lambert, Phong, Emissive, Conductor, Dielectric, Plastic };
   std::string name;
   Type type = Type::Lambert;
-  TextureDesc albedo;                          ///< Lambert ρ, Phong diffuse kd
+  TextureDesc albedo;                          ///< Lambert ρ, Phong diffuse kd, Plastic's base
   Spectrum specular = Spectrum::constant(0.04); ///< Phong ks (a dielectric's few per cent)
   double exponent = 20.0;                      ///< Phong exponent n
   Spectrum emission = Spectrum::constant(1.0); ///< Emissive: relative spectral shape
   double radiance_W_per_sr_m2 = 1.0;           ///< Emissive: radiance over the grid range
+  /// Conductor, Dielectric, Plastic: GGX roughness along the surface's u and v directions
+  /// (α = roughness²); 0 is a mirror or a clear interface.
+  glm::dvec2 roughness{0.3, 0.3};
+  Spectrum n = Spectrum::constant(1.0), k = Spectrum::constant(0.0);  ///< Conductor: n + ik
+  std::string metal;                          ///< Conductor: the tabulated metal, or "" for given n, k
+  IorDesc ior;                                ///< Dielectric, Plastic (the coating): relative to the outside
 };
 
 struct ShapeDesc {

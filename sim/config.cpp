@@ -237,11 +237,14 @@ Config loadConfigFile(const std::string& path, const std::vector<Override>& over
 int resolveMaxBounces(const Config& cfg) {
   if (cfg.render.maxBounces >= 0) return cfg.render.maxBounces;
   // Indirect light matters when a reflecting surface can see another one (or itself). A single
-  // convex shape cannot; anything more gets 3 bounces, after which Russian roulette decides.
+  // convex shape cannot; anything more gets 3 bounces, after which Russian roulette decides. A
+  // dielectric needs two bounces to be seen through and more for its inner reflections: 8.
   int reflecting = 0;
   bool concave = false;
   for (const auto& s : cfg.scene.shapes) {
-    if (cfg.scene.materials[s.material].type == MaterialDesc::Type::Emissive) continue;
+    const MaterialDesc::Type t = cfg.scene.materials[s.material].type;
+    if (t == MaterialDesc::Type::Dielectric) return 8;
+    if (t == MaterialDesc::Type::Emissive) continue;
     ++reflecting;
     if (s.type == ShapeDesc::Type::Mesh) concave = true;
   }

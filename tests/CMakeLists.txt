@@ -16,9 +16,11 @@ add_executable(camsim_tests
   test_frame_interface.cpp
   test_layers.cpp
   test_light_units.cpp
+  test_microfacet.cpp
   test_docs.cpp
   test_furnace.cpp
   test_outputs.cpp
+  test_pbr_render.cpp
   test_poisson.cpp
   test_radiometry.cpp
   test_raw_files.cpp

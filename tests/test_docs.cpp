@@ -75,6 +75,15 @@ lights: [{type: environment, radiance_W_per_sr_m2: 1, flicker: {frequency_Hz: 10
          {type: rectangle, radiance_W_per_sr_m2: 1, motion: [{t_s: 0}, {t_s: 1, translate_m: [1, 0, 1], rotate_deg: [0, 10, 0]}]}]
 )";
 
+// The physically based materials, each key given.
+constexpr const char* kMaterials = R"(
+materials:
+  gold: {type: conductor, metal: Au, roughness: [0.2, 0.4]}
+  custom: {type: conductor, n: {tabulated: [[300, 1.2], [2500, 1.5]]}, k: 4, roughness: 0.3}
+  glass: {type: dielectric, ior: {sellmeier: {B: [1.04, 0.23, 1.01], C_um2: [0.006, 0.02, 103.6]}}, roughness: 0}
+  plastic: {type: plastic, albedo: 0.6, ior: 1.5, roughness: 0.1}
+)";
+
 }  // namespace
 
 TEST(Docs, ConfigReferenceNamesEveryKey) {
@@ -94,6 +103,7 @@ camera: {model: thin_lens, focal_length_mm: 25, aperture_diameter_mm: 10, focus_
   collectKeys(*test::configFrom("sensor: {roi_px: [10, 20, 100, 50]}\ncamera: {diffraction: true}").resolved, keys);
   collectKeys(*test::configFrom(kSequence).resolved, keys);
   collectKeys(*test::configFrom("sequence: {frame_times_s: [0, 0.1]}\nsensor: {readout: {total_time_ms: 5}}").resolved, keys);
+  collectKeys(*test::configFrom(kMaterials).resolved, keys);
   EXPECT_GT(keys.size(), 60u);
   for (const auto& k : keys) {
     const bool listed = doc.find("`" + k + "`") != std::string::npos || doc.find("." + k + "`") != std::string::npos ||
@@ -122,7 +132,7 @@ TEST(Docs, ConfigReferenceListsTheBoundOfEveryNumericKey) {
         "camera: {distortion: {model: kannala_brandt, k1: 0.01}}",
         "render: {target_relative_error: 0.1, max_spp: 64, max_seconds: 10}\nsensor: {roi_px: [10, 20, 100, 50], read_noise_shape: tukey_lambda}",
         "render: {noise_budget: 0.1}\nsensor: {sensor_size_mm: [2, 1.5]}", kSequence,
-        "sequence: {frame_times_s: [0, 0.1]}\nsensor: {readout: {total_time_ms: 5}}"}) {
+        "sequence: {frame_times_s: [0, 0.1]}\nsensor: {readout: {total_time_ms: 5}}", kMaterials}) {
     const Config c = test::configFrom(yaml);
     for (const auto& [k, v] : *c.bounds) bounds[k] = v;
   }

@@ -1,10 +1,13 @@
-// The config's materials: Lambert, normalised Phong and emissive, with their textures.
+// The config's materials: Lambert, normalised Phong, emissive, and the physically based conductor,
+// dielectric and plastic, with their textures.
 #include "sim/config/sections.h"
 
 #include "core/image_header.h"
 #include "core/input_file.h"
 #include "core/units.h"
 #include "scene/material.h"
+#include "scene/metals.h"
+#include "sim/spectral_reach.h"
 #include "scene/texture.h"
 #include "sim/config/values.h"
 
@@ -83,6 +86,80 @@ TextureDesc parseTexture(const CNode& n, json& out, double memoryLimit_MiB) {
   return t;
 }
 
+// GGX roughness: one number, or [along u, along v] (anisotropic), each in [0, 1].
+glm::dvec2 parseRoughness(MapReader& r, double def) {
+  const CNode c = r.child("roughness");
+  constexpr Range kRough{0.0, 1.0, false, false, "α = roughness²: 0 smooth, 1 very rough"};
+  if (c.present() && c.y.IsSequence()) {
+    const auto v = r.vector<2>("roughness", {def, def}, kRough);
+    return {v[0], v[1]};
+  }
+  const double v = r.number("roughness", def, kRough);
+  return {v, v};
+}
+
+// Published Sellmeier coefficients (λ in µm): SCHOTT's N-BK7 datasheet, and fused silica from
+// I. H. Malitson, "Interspecimen comparison of the refractive index of fused silica", J. Opt.
+// Soc. Am. 55, 1205–1209 (1965).
+struct GlassPreset {
+  const char* name;
+  double B[3], C_um2[3];
+};
+constexpr GlassPreset kGlasses[] = {
+    {"N-BK7", {1.03961212, 0.231792344, 1.01046945}, {0.00600069867, 0.0200179144, 103.560653}},
+    {"fused_silica", {0.6961663, 0.4079426, 0.8974794}, {0.0684043 * 0.0684043, 0.1162414 * 0.1162414, 9.896161 * 9.896161}},
+};
+
+// An index of refraction: a number, a glass's name, or {sellmeier: {B: [3], C_um2: [3]}}.
+IorDesc parseIor(const CNode& n, json& out, double def) {
+  IorDesc d;
+  d.constant = def;
+  constexpr Range kEta{0.2, 5.0, false, false, "relative to the outside medium: air bubbles in water to germanium"};
+  if (!n.present()) {
+    out = def;
+    return d;
+  }
+  if (n.y.IsScalar() && !n.y.Scalar().empty() && (std::isalpha(static_cast<unsigned char>(n.y.Scalar()[0])))) {
+    for (const GlassPreset& g : kGlasses)
+      if (n.y.Scalar() == g.name) {
+        d.sellmeier = true;
+        std::copy(g.B, g.B + 3, d.B);
+        std::copy(g.C_um2, g.C_um2 + 3, d.C_um2);
+        out = g.name;
+        return d;
+      }
+    n.fail(fmt::format("'{}' is not a known glass (N-BK7, fused_silica): give a number or {{sellmeier: {{B, C_um2}}}}", n.y.Scalar()));
+  }
+  if (n.y.IsScalar()) {
+    d.constant = checkedNumber(n, kEta);
+    out = d.constant;
+    return d;
+  }
+  MapReader r(n, out);
+  MapReader s(r.child("sellmeier"), out["sellmeier"]);
+  if (!r.child("sellmeier").present()) n.fail("expected a number, a glass name or {sellmeier: {B: [B1, B2, B3], C_um2: [C1, C2, C3]}}");
+  const auto B = s.vector<3>("B", {0, 0, 0}, Range{-100.0, 100.0});
+  const auto C = s.vector<3>("C_um2", {0, 0, 0}, Range{-1e6, 1e6});
+  s.finish();
+  r.finish();
+  d.sellmeier = true;
+  std::copy(B.begin(), B.end(), d.B);
+  std::copy(C.begin(), C.end(), d.C_um2);
+  // The formula must give a real index within the bound everywhere a grid can reach (its poles
+  // λ² = C outside 200–2500 nm).
+  for (int i = 0; i < 3; ++i) {
+    const double pole_nm = d.C_um2[i] > 0.0 ? std::sqrt(d.C_um2[i]) * 1e3 : 0.0;
+    if (d.B[i] != 0.0 && pole_nm >= kReachMin_nm && pole_nm <= kReachMax_nm)
+      n.fail(fmt::format("the formula has a pole at {:g} nm (λ² = C{}), inside the 200–2500 nm a grid may reach", pole_nm, i + 1));
+  }
+  for (double nm = kReachMin_nm; nm <= kReachMax_nm; nm += 1.0) {
+    const double v = d.at(nm);
+    if (!(v >= kEta.lo && v <= kEta.hi))
+      n.fail(fmt::format("the formula gives n = {} at {} nm, outside {}", v, nm, kEta.text()));
+  }
+  return d;
+}
+
 }  // namespace
 
 void parseMaterialsSection(const CNode& n, json& out, SceneDesc& scene, ParseState& st) {
@@ -97,8 +174,40 @@ void parseMaterialsSection(const CNode& n, json& out, SceneDesc& scene, ParseSta
     MapReader r(m, out[name]);
     MaterialDesc md;
     md.name = name;
-    const std::string type = r.choice("type", "lambert", {"lambert", "phong", "emissive"});
-    if (type == "lambert" || type == "phong") {
+    const std::string type =
+        r.choice("type", "lambert", {"lambert", "phong", "emissive", "conductor", "dielectric", "plastic"});
+    if (type == "conductor") {
+      md.type = MaterialDesc::Type::Conductor;
+      const CNode metal = r.child("metal");
+      if (metal.present() == (r.has("n") || r.has("k")))
+        m.fail(fmt::format("a conductor takes metal ({}) or its n and k spectra", tabulatedMetalNames()));
+      if (metal.present()) {
+        md.metal = r.choice("metal", "", {"Ag", "Al", "Au", "Cu"});
+        const MetalIndex mi = *tabulatedMetal(md.metal);
+        md.n = mi.n;
+        md.k = mi.k;
+        const auto [lo, hi] = mi.n.support();
+        n.ctx->reflectanceTables.push_back({metal.where(), metal.path + fmt::format(" ({}, {})", md.metal, mi.source), lo, hi});
+      } else {
+        spectrumKey(r.child("n"), out[name]["n"], SpectrumUse::Index, md.n);
+        spectrumKey(r.child("k"), out[name]["k"], SpectrumUse::Index, md.k);
+      }
+      md.roughness = parseRoughness(r, 0.2);
+    } else if (type == "dielectric") {
+      md.type = MaterialDesc::Type::Dielectric;
+      md.ior = parseIor(r.child("ior"), out[name]["ior"], 1.5);
+      md.roughness = parseRoughness(r, 0.0);
+    } else if (type == "plastic") {
+      md.type = MaterialDesc::Type::Plastic;
+      const CNode a = r.child("albedo");
+      if (a.present()) md.albedo = parseTexture(a, out[name]["albedo"], st.memoryLimit_MiB);
+      else out[name]["albedo"] = spectrumJson(md.albedo.value);
+      const CNode in = r.child("ior");
+      if (in.present() && !in.y.IsScalar()) in.fail("a plastic's coating takes a constant index (a number)");
+      md.ior = parseIor(in, out[name]["ior"], 1.5);
+      if (md.ior.sellmeier) in.fail("a plastic's coating takes a constant index (a number)");
+      md.roughness = parseRoughness(r, 0.0);
+    } else if (type == "lambert" || type == "phong") {
       md.type = type == "lambert" ? MaterialDesc::Type::Lambert : MaterialDesc::Type::Phong;
       const CNode a = r.child("albedo");
       if (a.present()) md.albedo = parseTexture(a, out[name]["albedo"], st.memoryLimit_MiB);

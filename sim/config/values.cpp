@@ -28,7 +28,8 @@ json spectrumJson(const Spectrum& s) {
 
 Spectrum parseSpectrum(const CNode& n, json& out, SpectrumUse use) {
   const Context& ctx = *n.ctx;
-  const Range valueRange = use == SpectrumUse::Emission ? kEmissionValue : kUnit;
+  constexpr Range kIndex{0.0, 100.0, false, false, "an optical constant; metals' n and k stay below 100 in 0.2–2.5 µm"};
+  const Range valueRange = use == SpectrumUse::Emission ? kEmissionValue : use == SpectrumUse::Index ? kIndex : kUnit;
   // An emitter's constant spectrum is equal energy over the reference range, zero outside it,
   // so that an automatic grid reaching into the near infrared adds no power it was not given.
   const auto constant = [&](double v) {
@@ -90,7 +91,8 @@ Spectrum parseSpectrum(const CNode& n, json& out, SpectrumUse use) {
       arr.push_back(pair);
     }
     out["tabulated"] = arr;
-    if (use == SpectrumUse::Reflectance) ctx.reflectanceTables.push_back({t.where(), t.path, tab.nm.front(), tab.nm.back()});
+    if (use == SpectrumUse::Reflectance || use == SpectrumUse::Index)
+      ctx.reflectanceTables.push_back({t.where(), t.path, tab.nm.front(), tab.nm.back()});
     s = Spectrum(tab);
   }
   if (use == SpectrumUse::Emission && !s.isMonochromatic() && !(s.integral(ctx.minNm, ctx.maxNm) > 0.0))

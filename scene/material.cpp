@@ -45,6 +45,31 @@ Material::Material(const MaterialDesc& desc, const WavelengthGrid& grid)
       for (double e : eta_) dispersive_ = dispersive_ || e != eta_.front();
       deltaOnly_ = smooth;
       break;
+    case MaterialDesc::Type::MetallicRoughness: {
+      metallic_ = desc.metallic;
+      if (smooth) ggx_ = {Ggx::kSmoothAlpha, Ggx::kSmoothAlpha};  // glTF has no delta lobe: the sharpest GGX
+      // The specular layer's directional albedo E(μ) = ∫F·spec·cosθi dωi, by its own visible-normal
+      // sampler on a 32 × 32 stratified grid (exact for any roughness, a delta-like one included).
+      constexpr int kMu = 32, kGrid = 32;
+      specAlbedo_.assign(kMu + 1, 0.0);
+      for (int j = 0; j <= kMu; ++j) {
+        const double mu = std::max(static_cast<double>(j) / kMu, 1e-3);
+        const glm::dvec3 wo(std::sqrt(1.0 - mu * mu), 0.0, mu);
+        double sum = 0.0;
+        for (int a = 0; a < kGrid; ++a)
+          for (int b = 0; b < kGrid; ++b) {
+            const glm::dvec3 m = ggx_.sampleVisible(wo, {(a + 0.5) / kGrid, (b + 0.5) / kGrid});
+            const glm::dvec3 wi = reflect(wo, m);
+            if (wi.z <= 0.0) continue;
+            const double F = 0.04 + 0.96 * std::pow(1.0 - std::max(0.0, glm::dot(wo, m)), 5.0);
+            sum += F * ggx_.G2(wo, wi) / ggx_.G1(wo);
+          }
+        specAlbedo_[j] = sum / (kGrid * kGrid);
+      }
+      for (int j = 0; j < kMu; ++j)  // 2∫E(μ)μ dμ, trapezoid
+        specAlbedoMean_ += (specAlbedo_[j] * j + specAlbedo_[j + 1] * (j + 1)) / (kMu * kMu);
+      break;
+    }
     case MaterialDesc::Type::Plastic:
       eta_ = {desc.ior.at(grid.centre_nm(0))};
       // Lambertian light inside the coating that the interface sends back down (from the η side).
@@ -82,6 +107,21 @@ double Material::plasticSpecularProbability(const BandValues& kd, double cosO) c
   const double fo = fresnelDielectric(cosO, eta_[0]);
   const double kdMean = kd.sum() / kd.n;
   return std::clamp(fo / (fo + (1.0 - fo) * kdMean), 0.05, 0.95);
+}
+
+double Material::specAlbedo(double mu) const {
+  const double x = std::clamp(mu, 0.0, 1.0) * (static_cast<double>(specAlbedo_.size()) - 1.0);
+  const size_t i = std::min(static_cast<size_t>(x), specAlbedo_.size() - 2);
+  return specAlbedo_[i] + (specAlbedo_[i + 1] - specAlbedo_[i]) * (x - static_cast<double>(i));
+}
+
+double Material::gltfSpecularProbability(const BandValues& c) const {
+  // The specular lobe's share of the reflection at normal incidence: the metal's base colour, the
+  // dielectric's 4 %, against the diffuse (1 − F)·colour.
+  const double mean = c.sum() / c.n;
+  const double spec = metallic_ * mean + (1.0 - metallic_) * 0.04;
+  const double diffuse = (1.0 - metallic_) * 0.96 * mean;
+  return std::clamp(spec / (spec + diffuse + 1e-12), 0.1, 1.0);
 }
 
 BandValues Material::evalDielectric(const glm::dvec3& wo, const glm::dvec3& wi, ShadingSide side) const {
@@ -212,6 +252,24 @@ BandValues Material::eval(const BandValues& kd, const glm::dvec3& wo, const glm:
       f[b] = static_cast<float>(fresnelConductor(c, n_[b], k_[b]) * base);
     return f;
   }
+  if (type_ == MaterialDesc::Type::MetallicRoughness) {
+    // glTF 2.0, Appendix B: mix(fresnel_mix(1.5, diffuse(c), specular), conductor_fresnel(c,
+    // specular), metallic), Schlick's Fresnel of the half vector, specular = D·G2/(4·cosθo·cosθi).
+    // Its fresnel_mix weights the diffuse by 1 − F(half vector), which returns up to 11 % more
+    // than a white base receives at grazing angles; here the diffuse is albedo-scaled instead,
+    // (1 − E(μo))(1 − E(μi))/(1 − Ē) with E the specular layer's directional albedo, so that
+    // exitance never exceeds irradiance (and a white base returns exactly all it receives).
+    const glm::dvec3 h = glm::normalize(wo + wi);
+    const double x = std::pow(1.0 - std::abs(glm::dot(wo, h)), 5.0);
+    const double spec = ggx_.D(h) * ggx_.G2(wo, wi) / (4.0 * wo.z * wi.z);
+    const double fd = 0.04 + 0.96 * x;
+    const double diffuse = (1.0 - specAlbedo(wo.z)) * (1.0 - specAlbedo(wi.z)) / (1.0 - specAlbedoMean_) * kInvPi;
+    for (int b = 0; b < f.n; ++b) {
+      const double fm = kd[b] + (1.0 - kd[b]) * x;
+      f[b] = static_cast<float>((1.0 - metallic_) * (diffuse * kd[b] + fd * spec) + metallic_ * fm * spec);
+    }
+    return f;
+  }
   if (type_ == MaterialDesc::Type::Plastic) {
     // Light crosses the coating twice (1 − F each way), its radiance inside scaled by 1/η², and
     // bounces between the base and the coating's underside: ρ/(1 − ρ·Fdr) (Fdr from inside).
@@ -248,8 +306,8 @@ double Material::pdf(const BandValues& kd, const glm::dvec3& wo, const glm::dvec
     const glm::dvec3 h = glm::normalize(wo + wi);
     return ggx_.visiblePdf(wo, h) / (4.0 * glm::dot(wo, h));
   }
-  if (type_ == MaterialDesc::Type::Plastic) {
-    const double ps = plasticSpecularProbability(kd, wo.z);
+  if (type_ == MaterialDesc::Type::Plastic || type_ == MaterialDesc::Type::MetallicRoughness) {
+    const double ps = type_ == MaterialDesc::Type::Plastic ? plasticSpecularProbability(kd, wo.z) : gltfSpecularProbability(kd);
     double p = (1.0 - ps) * wi.z * kInvPi;
     if (!ggx_.smooth()) {
       const glm::dvec3 h = glm::normalize(wo + wi);
@@ -297,8 +355,9 @@ bool Material::sample(const BandValues& kd, const glm::dvec3& wo, glm::dvec2 u, 
       out.weight = F;
       return true;
     }
-    case MaterialDesc::Type::Plastic: {
-      const double ps = plasticSpecularProbability(kd, wo.z);
+    case MaterialDesc::Type::Plastic:
+    case MaterialDesc::Type::MetallicRoughness: {
+      const double ps = type_ == MaterialDesc::Type::Plastic ? plasticSpecularProbability(kd, wo.z) : gltfSpecularProbability(kd);
       if (uLobe < ps) {
         if (ggx_.smooth()) {
           out.wi = reflectLocal(wo);

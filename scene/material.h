@@ -1,7 +1,7 @@
 // Surface scattering models: Lambert (ρ/π), energy-normalised Phong, emitters, and the
 // physically based ones: GGX conductors with a spectral complex index, smooth and rough
 // dielectrics (reflection and refraction, dispersion by Sellmeier's formula), and a dielectric
-// coating over Lambert ("plastic").
+// coating over Lambert ("plastic"), and glTF 2.0's metallic-roughness model.
 #pragma once
 
 #include <glm/vec3.hpp>
@@ -63,6 +63,7 @@ class Material {
  private:
   double specularProbability(const BandValues& kd) const;
   double plasticSpecularProbability(const BandValues& kd, double cosO) const;
+  double gltfSpecularProbability(const BandValues& baseColour) const;
   /// The relative index ηother/ηwo-side of band b.
   double etaOf(int b, bool front) const { return front ? eta_[b] : 1.0 / eta_[b]; }
   BandValues evalDielectric(const glm::dvec3& wo, const glm::dvec3& wi, ShadingSide side) const;
@@ -83,6 +84,10 @@ class Material {
   std::vector<double> eta_;   // dielectric per band; plastic's coating in eta_[0]
   bool dispersive_ = false;   // the dielectric's η differs between bands
   double coatingFdr_ = 0.0;   // plastic: the coating's diffuse reflectance from inside
+  double metallic_ = 0.0;     // glTF's metallic-roughness
+  std::vector<double> specAlbedo_;  // glTF: its 4 % specular layer's directional albedo at cosθ = i/32
+  double specAlbedoMean_ = 0.0;     // and its cosine-weighted hemispherical mean
+  double specAlbedo(double cosTheta) const;
 };
 
 /// \brief Energy conservation of normalised Phong: kd + ks, each at its own worst wavelength

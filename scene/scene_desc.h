@@ -47,7 +47,7 @@ struct IorDesc {
 };
 
 struct MaterialDesc {
-  enum class Type { Lambert, Phong, Emissive, Conductor, Dielectric, Plastic };
+  enum class Type { Lambert, Phong, Emissive, Conductor, Dielectric, Plastic, MetallicRoughness };
   std::string name;
   Type type = Type::Lambert;
   TextureDesc albedo;                          ///< Lambert ρ, Phong diffuse kd, Plastic's base
@@ -61,6 +61,7 @@ struct MaterialDesc {
   Spectrum n = Spectrum::constant(1.0), k = Spectrum::constant(0.0);  ///< Conductor: n + ik
   std::string metal;                          ///< Conductor: the tabulated metal, or "" for given n, k
   IorDesc ior;                                ///< Dielectric, Plastic (the coating): relative to the outside
+  double metallic = 1.0;                      ///< MetallicRoughness (glTF 2.0's): 0 dielectric, 1 metal
 };
 
 struct ShapeDesc {

@@ -82,6 +82,7 @@ materials:
   custom: {type: conductor, n: {tabulated: [[300, 1.2], [2500, 1.5]]}, k: 4, roughness: 0.3}
   glass: {type: dielectric, ior: {sellmeier: {B: [1.04, 0.23, 1.01], C_um2: [0.006, 0.02, 103.6]}}, roughness: 0}
   plastic: {type: plastic, albedo: 0.6, ior: 1.5, roughness: 0.1}
+  painted: {type: metallic_roughness, base_color: 0.3, metallic: 0.2, roughness: 0.5}
 )";
 
 }  // namespace

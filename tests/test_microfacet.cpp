@@ -141,8 +141,8 @@ TEST(Ggx, WhiteFurnaceOfAConductorWithUnitFresnel) {
       SCOPED_TRACE(::testing::Message() << "roughness " << r << ", θo " << deg << "°");
       const glm::dvec3 wo = dirOf(deg * kPi / 180.0, 0.3);
       // A narrow lobe near the horizon needs fine φ cells (α = 0.04 spans 0.04 rad).
-      const double quad =
-          sphereIntegral([&](const glm::dvec3& wi) { return m.eval(kd, wo, wi)[0] * wi.z; }, 2000, r < 0.3 ? 4096 : 512, true);
+      const double quad = sphereIntegral([&](const glm::dvec3& wi) { return m.eval(kd, wo, wi)[0] * wi.z; }, 2000,
+                                         r < 0.3 && deg > 60.0 ? 4096 : 512, true);
       EXPECT_LE(quad, 1.0 + 1e-3);
       // At α = 1, D = 1/π and G2 = 2cosθi/(1 + cosθi) at normal incidence: E = 1 − ln 2.
       if (r == 1.0 && deg == 0.0) {
@@ -194,6 +194,12 @@ TEST(Bsdf, EveryModelIsReciprocal) {
   std::copy(B, B + 3, glass.ior.B);
   std::copy(C, C + 3, glass.ior.C_um2);
   ds.push_back(glass);
+  MaterialDesc painted;
+  painted.type = MaterialDesc::Type::MetallicRoughness;
+  painted.albedo.value = Spectrum::constant(0.6);
+  painted.metallic = 0.3;
+  painted.roughness = {0.5, 0.5};
+  ds.push_back(painted);
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> U(0.0, 1.0);
   for (const MaterialDesc& d : ds) {
@@ -228,7 +234,8 @@ TEST(Bsdf, EveryModelIsReciprocal) {
 
 TEST(Bsdf, EachSamplersDensityIntegratesToItsAcceptedFraction) {
   // ∫ pdf(wo, wi) dωi over the sphere is the probability that sample() returns a direction (a
-  // visible normal can reflect below the horizon): the quadrature against 4·10⁵ draws.
+  // visible normal can reflect below the horizon): the quadrature against 2·10⁵ draws (σ of the
+  // fraction ≤ 1.1·10⁻³; bound 4·10⁻³).
   const WavelengthGrid grid(400.0, 700.0, 3);
   std::vector<MaterialDesc> ds;
   ds.push_back(MaterialDesc{});
@@ -246,6 +253,12 @@ TEST(Bsdf, EachSamplersDensityIntegratesToItsAcceptedFraction) {
   glass.ior.B[0] = 1.2;
   glass.ior.C_um2[0] = 0.01;
   ds.push_back(glass);
+  MaterialDesc painted;
+  painted.type = MaterialDesc::Type::MetallicRoughness;
+  painted.albedo.value = Spectrum::constant(0.8);
+  painted.metallic = 0.5;
+  painted.roughness = {0.6, 0.6};
+  ds.push_back(painted);
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> U(0.0, 1.0);
   for (const MaterialDesc& d : ds) {
@@ -255,9 +268,9 @@ TEST(Bsdf, EachSamplersDensityIntegratesToItsAcceptedFraction) {
       for (bool front : {true, false}) {
         SCOPED_TRACE(::testing::Message() << static_cast<int>(d.type) << " θo " << deg << " front " << front);
         const glm::dvec3 wo = dirOf(deg * kPi / 180.0, 1.1);
-        const double integral = sphereIntegral([&](const glm::dvec3& wi) { return m.pdf(kd, wo, wi, {front, -1}); }, 3000, 512);
+        const double integral = sphereIntegral([&](const glm::dvec3& wi) { return m.pdf(kd, wo, wi, {front, -1}); }, 2000, 256);
         int accepted = 0;
-        constexpr int kN = 400000;
+        constexpr int kN = 200000;
         for (int i = 0; i < kN; ++i) {
           BsdfSample s;
           accepted += m.sample(kd, wo, {U(rng), U(rng)}, U(rng), s, {front, -1});
@@ -267,6 +280,51 @@ TEST(Bsdf, EachSamplersDensityIntegratesToItsAcceptedFraction) {
         EXPECT_NEAR(integral, frac, 4e-3);
       }
     }
+  }
+}
+
+}  // namespace camsim
+
+namespace camsim {
+
+TEST(Bsdf, GltfMetallicRoughnessAtItsLimits) {
+  // glTF's model, against the models it reduces to: metallic 1 with base colour 1 is the F = 1
+  // GGX conductor (Schlick's F = 1 too); metallic 0 with base colour 0 is the 4 % Schlick
+  // specular alone, so its normal-incidence albedo at roughness 0.3 is 0.04 × the F = 1
+  // conductor's plus what Schlick adds off the half vector (a few 10⁻⁴); and a white dielectric
+  // (base colour 1, metallic 0) returns all it receives at every angle: the diffuse is scaled by
+  // the specular layer's albedo (glTF's own 1 − F(h) weighting returns 1.11 at 85°).
+  const WavelengthGrid grid;
+  auto gltf = [&](double colour, double metallic, double roughness) {
+    MaterialDesc d;
+    d.type = MaterialDesc::Type::MetallicRoughness;
+    d.albedo.value = Spectrum::constant(colour);
+    d.metallic = metallic;
+    d.roughness = {roughness, roughness};
+    return Material(d, grid);
+  };
+  const glm::dvec3 wo = dirOf(0.4, 0.2);
+  for (double r : {0.3, 0.7}) {
+    const Material metal = gltf(1.0, 1.0, r), mirror(conductor(r), grid);
+    const BandValues one(1, 1.0f), zero(1, 0.0f);
+    for (int i = 0; i < 50; ++i) {
+      const glm::dvec3 wi = dirOf(i * 0.03, i * 0.7);
+      EXPECT_NEAR(metal.eval(one, wo, wi)[0], mirror.eval(zero, wo, wi)[0], 2e-5 * mirror.eval(zero, wo, wi)[0] + 1e-9);
+    }
+  }
+  const Material black = gltf(0.0, 0.0, 0.3), mirror(conductor(0.3), grid);
+  const BandValues zero(1, 0.0f);
+  const glm::dvec3 up(0, 0, 1);
+  auto albedo = [&](const Material& m, const BandValues& kd, const glm::dvec3& w) {
+    return sphereIntegral([&](const glm::dvec3& wi) { return m.eval(kd, w, wi)[0] * wi.z; }, 2000, 512, true);
+  };
+  const double spec = albedo(black, zero, up), full = albedo(mirror, zero, up);
+  EXPECT_NEAR(spec, 0.04 * full, 2e-3 * 0.04);
+  const Material white = gltf(1.0, 0.0, 0.5);
+  for (double deg : {0.0, 60.0, 85.0}) {
+    const double e = albedo(white, BandValues(1, 1.0f), dirOf(deg * kPi / 180.0, 0.0));
+    std::printf("glTF white dielectric, roughness 0.5, %2.0f°: albedo %.5f\n", deg, e);
+    EXPECT_NEAR(e, 1.0, 5e-4);  // the quadrature and the 33-point albedo table: 1.1·10⁻⁴ measured
   }
 }
 

@@ -175,8 +175,17 @@ void parseMaterialsSection(const CNode& n, json& out, SceneDesc& scene, ParseSta
     MaterialDesc md;
     md.name = name;
     const std::string type =
-        r.choice("type", "lambert", {"lambert", "phong", "emissive", "conductor", "dielectric", "plastic"});
-    if (type == "conductor") {
+        r.choice("type", "lambert", {"lambert", "phong", "emissive", "conductor", "dielectric", "plastic", "metallic_roughness"});
+    if (type == "metallic_roughness") {
+      // glTF 2.0's model, with its defaults (metallic 1, roughness 1, base colour 1).
+      md.type = MaterialDesc::Type::MetallicRoughness;
+      md.albedo.value = Spectrum::constant(1.0);
+      const CNode a = r.child("base_color");
+      if (a.present()) md.albedo = parseTexture(a, out[name]["base_color"], st.memoryLimit_MiB);
+      else out[name]["base_color"] = spectrumJson(md.albedo.value);
+      md.metallic = r.number("metallic", 1.0, Range{0.0, 1.0, false, false, "0 dielectric, 1 metal"});
+      md.roughness = parseRoughness(r, 1.0);
+    } else if (type == "conductor") {
       md.type = MaterialDesc::Type::Conductor;
       const CNode metal = r.child("metal");
       if (metal.present() == (r.has("n") || r.has("k")))

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <complex>
 #include <glm/geometric.hpp>
 #include <limits>
 
@@ -61,13 +60,20 @@ double fresnelDielectric(double cosI, double eta) {
 }
 
 double fresnelConductor(double cosI, double n, double k) {
+  // Born & Wolf §13.2 in real arithmetic: with a² + b² = √((n² − k² − sin²θ)² + 4n²k²) and
+  // a² = (a² + b² + n² − k² − sin²θ)/2,
+  //   Rs = (a² + b² − 2a·cosθ + cos²θ)/(a² + b² + 2a·cosθ + cos²θ),
+  //   Rp = Rs·(a² + b²)cos²θ − 2a·cosθ·sin²θ + sin⁴θ)/((a² + b²)cos²θ + 2a·cosθ·sin²θ + sin⁴θ).
   cosI = std::clamp(cosI, 0.0, 1.0);
-  using C = std::complex<double>;
-  const C eta(n, k);
-  const C cosT = std::sqrt(C(1.0) - C(1.0 - cosI * cosI) / (eta * eta));
-  const C rs = (cosI - eta * cosT) / (cosI + eta * cosT);
-  const C rp = (eta * cosI - cosT) / (eta * cosI + cosT);
-  return 0.5 * (std::norm(rs) + std::norm(rp));
+  const double c2 = cosI * cosI, s2 = 1.0 - c2;
+  const double t0 = n * n - k * k - s2;
+  const double ab2 = std::sqrt(t0 * t0 + 4.0 * n * n * k * k);
+  const double a = std::sqrt(std::max(0.0, 0.5 * (ab2 + t0)));
+  const double t1 = ab2 + c2, t2 = 2.0 * a * cosI;
+  const double rs = (t1 - t2) / (t1 + t2);
+  const double t3 = c2 * ab2 + s2 * s2, t4 = t2 * s2;
+  const double rp = rs * (t3 - t4) / (t3 + t4);
+  return 0.5 * (rs + rp);
 }
 
 double fresnelDiffuseReflectance(double eta) {

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
 #include <glm/geometric.hpp>
 #include <random>
 
@@ -81,6 +82,16 @@ TEST(Fresnel, ConductorAtNormalIncidenceAndItsDielectricLimit) {
     EXPECT_NEAR(fresnelConductor(1.0, n, k), ((n - 1) * (n - 1) + k * k) / ((n + 1) * (n + 1) + k * k), 1e-14);
   }
   for (double c : {1.0, 0.7, 0.3, 0.05}) EXPECT_NEAR(fresnelConductor(c, 1.5, 0.0), fresnelDielectric(c, 1.5), 1e-14);
+  // At any angle: Fresnel's amplitudes with the complex index η = n + ik, cosθt = √(1 − sin²θ/η²),
+  // rs = (cosθ − η·cosθt)/(cosθ + η·cosθt), rp = (η·cosθ − cosθt)/(η·cosθ + cosθt).
+  for (auto [n, k] : {std::pair{0.2, 3.0}, {1.5, 7.0}, {2.5, 0.3}}) {
+    for (double deg = 0.0; deg < 90.0; deg += 5.0) {
+      const double c = std::cos(deg * kPi / 180.0);
+      const std::complex<double> eta(n, k), ct = std::sqrt(1.0 - (1.0 - c * c) / (eta * eta));
+      const double want = 0.5 * (std::norm((c - eta * ct) / (c + eta * ct)) + std::norm((eta * c - ct) / (eta * c + ct)));
+      EXPECT_NEAR(fresnelConductor(c, n, k), want, 1e-13) << n << " + " << k << "i at " << deg << "°";
+    }
+  }
   const MetalIndex au = *tabulatedMetal("Au");
   const double blue = fresnelConductor(1.0, au.n.eval(450), au.k.eval(450)), red = fresnelConductor(1.0, au.n.eval(650), au.k.eval(650));
   EXPECT_GT(red, 0.9);
@@ -129,7 +140,7 @@ TEST(Ggx, WhiteFurnaceOfAConductorWithUnitFresnel) {
   // A conductor with n = 1, k = 1000 reflects F ≥ 1 − 4·10⁻⁶ at every angle. Its directional
   // albedo E(θo) = ∫ f·cosθi dωi, by quadrature of the BRDF, is ≤ 1 at every roughness (single
   // scattering loses what the masking hides) and is what the visible-normal sampler's mean
-  // weight estimates: 10⁵ draws, σ about 10⁻³; within 1 % at three roughnesses (measured: 0.2 %
+  // weight estimates: 10⁵ draws, σ 0.1–0.3 %; within 1 % at three roughnesses (measured: 0.6 %
   // at worst, over roughness 0.2–1 and θo 0–80°). At α = 1 and normal incidence E = 1 − ln 2.
   const WavelengthGrid grid;
   const BandValues kd(1, 0.0f);

@@ -59,7 +59,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
       if (scene_.environment() >= 0) {
         const Light& env = lights[scene_.environment()];
         const double w = prevBsdfPdf > 0.0 ? powerHeuristic(prevBsdfPdf, env.pdf(prevP, d, prevP)) : 1.0;
-        L += beta * env.bandValue() * (static_cast<float>(w) * power(env));
+        L += beta * env.environmentRadiance(d) * (static_cast<float>(w) * power(env));
       }
       break;
     }

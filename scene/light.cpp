@@ -5,6 +5,10 @@
 #include <glm/mat3x3.hpp>
 
 #include "scene/geometry.h"
+#include "scene/texture.h"
+
+#include <algorithm>
+#include <stdexcept>
 
 namespace camsim {
 
@@ -24,6 +28,55 @@ glm::dvec3 Affine::normal(const glm::dvec3& n) const {
   const glm::dmat3 M(col0, col1, col2);
   return glm::normalize(glm::transpose(glm::inverse(M)) * n);
 }
+
+/// \brief An environment map as the light samples it: each texel's band radiance from its RGB
+/// (camsim's partition-of-unity RGB basis times an equal-energy spectrum over the reference
+/// range, scaled to the configured mean), and the 2D distribution of radiance × sinθ over
+/// texels (a marginal over rows, a conditional over each row's columns).
+struct Light::EnvMap {
+  int w = 0, h = 0;
+  std::vector<float> rgb;
+  BandValues basisR, basisG, basisB;  // band radiance per unit of each channel
+  std::vector<double> rowCdf;         // h + 1
+  std::vector<double> colCdf;         // h rows of w + 1
+  double rotate = 0.0;
+
+  BandValues texel(int x, int y) const {
+    const float* c = &rgb[(static_cast<size_t>(y) * w + x) * 3];
+    BandValues out(basisR.n);
+    for (int k = 0; k < out.n; ++k) out[k] = c[0] * basisR[k] + c[1] * basisG[k] + c[2] * basisB[k];
+    return out;
+  }
+  // The texel a direction falls in.
+  void texelOf(const glm::dvec3& d, int& x, int& y) const {
+    const double theta = std::acos(std::clamp(d.z, -1.0, 1.0));
+    double phi = std::atan2(d.y, d.x) - rotate;
+    phi -= 2.0 * kPi * std::floor(phi / (2.0 * kPi));
+    x = std::min(w - 1, static_cast<int>(phi / (2.0 * kPi) * w));
+    y = std::min(h - 1, static_cast<int>(theta / kPi * h));
+  }
+  double pdf(const glm::dvec3& d) const {
+    int x, y;
+    texelOf(d, x, y);
+    const double sinT = std::sqrt(std::max(0.0, 1.0 - d.z * d.z));
+    if (!(sinT > 0.0)) return 0.0;
+    const double p = (rowCdf[y + 1] - rowCdf[y]) * (colCdf[y * (w + 1) + x + 1] - colCdf[y * (w + 1) + x]);
+    // (u, v) ∈ [0, 1)² maps to the sphere with |∂ω/∂(u, v)| = 2π²·sinθ.
+    return p * w * h / (2.0 * kPi * kPi * sinT);
+  }
+};
+
+namespace {
+// The index i with cdf[i] ≤ u < cdf[i + 1] among n cells, and u's place in it.
+int sampleCdf(const double* cdf, int n, double u, double& within) {
+  const double* it = std::upper_bound(cdf, cdf + n + 1, u);
+  int i = std::clamp(static_cast<int>(it - cdf) - 1, 0, n - 1);
+  while (i > 0 && cdf[i + 1] - cdf[i] <= 0.0 && u <= cdf[i]) --i;  // a zero-width cell is never chosen
+  const double width = cdf[i + 1] - cdf[i];
+  within = width > 0.0 ? std::clamp((u - cdf[i]) / width, 0.0, 1.0 - 1e-12) : 0.5;
+  return i;
+}
+}  // namespace
 
 double Light::powerScale(double t) const {
   if (!flickers()) return 1.0;
@@ -66,6 +119,48 @@ Light::Light(const LightDesc& desc, const WavelengthGrid& grid) : type_(desc.typ
       break;
     }
     case LightDesc::Type::Environment:
+      if (desc.map) {
+        auto m = std::make_shared<EnvMap>();
+        const EnvironmentMapDesc& md = *desc.map;
+        m->w = md.width;
+        m->h = md.height;
+        m->rgb = md.rgb;
+        m->rotate = md.rotate_rad;
+        BandValues r, g, b;
+        rgbBasis(grid, r, g, b);
+        const BandValues E = Spectrum(Spectrum::Constant{1.0, grid.referenceMin_nm(), grid.referenceMax_nm()}).bandFractions(grid);
+        m->basisR = r * E;
+        m->basisG = g * E;
+        m->basisB = b * E;
+        // Importance: each texel's total radiance (its RGB's band sum) × sinθ at its centre.
+        const double wr = m->basisR.sum(), wg = m->basisG.sum(), wb = m->basisB.sum();
+        m->rowCdf.assign(m->h + 1, 0.0);
+        m->colCdf.assign(static_cast<size_t>(m->h) * (m->w + 1), 0.0);
+        double mean = 0.0;  // the unscaled map's mean total radiance over the sphere
+        for (int y = 0; y < m->h; ++y) {
+          const double sinT = std::sin((y + 0.5) / m->h * kPi);
+          const double solid = 2.0 * kPi / m->w * (std::cos(y * kPi / m->h) - std::cos((y + 1) * kPi / m->h));
+          double* row = &m->colCdf[static_cast<size_t>(y) * (m->w + 1)];
+          for (int x = 0; x < m->w; ++x) {
+            const float* c = &m->rgb[(static_cast<size_t>(y) * m->w + x) * 3];
+            const double total = c[0] * wr + c[1] * wg + c[2] * wb;
+            row[x + 1] = row[x] + total * sinT;
+            mean += total * solid;
+          }
+          m->rowCdf[y + 1] = m->rowCdf[y] + row[m->w];
+          if (row[m->w] > 0.0)
+            for (int x = 1; x <= m->w; ++x) row[x] /= row[m->w];
+        }
+        mean /= 4.0 * kPi;
+        if (!(m->rowCdf[m->h] > 0.0) || !(mean > 0.0)) throw std::runtime_error("the environment map is black");
+        for (double& c : m->rowCdf) c /= m->rowCdf[m->h];
+        // Scaled so that the mean radiance over the sphere is the configured one.
+        const float scale = static_cast<float>(desc.radiance_W_per_sr_m2 / mean);
+        m->basisR *= scale;
+        m->basisG *= scale;
+        m->basisB *= scale;
+        env_ = std::move(m);
+      }
       break;
   }
 }
@@ -149,9 +244,22 @@ bool Light::sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t
       out.Li = value_;
       return true;
     case LightDesc::Type::Environment:
-      out.wi = sampleUniformSphere(u);
       out.distance = kInf;
       out.delta = false;
+      if (env_) {
+        const EnvMap& m = *env_;
+        double fy, fx;
+        const int y = sampleCdf(m.rowCdf.data(), m.h, u.y, fy);
+        const int x = sampleCdf(&m.colCdf[static_cast<size_t>(y) * (m.w + 1)], m.w, u.x, fx);
+        const double theta = (y + fy) / m.h * kPi, phi = (x + fx) / m.w * 2.0 * kPi + m.rotate;
+        const double sinT = std::sin(theta);
+        out.wi = {sinT * std::cos(phi), sinT * std::sin(phi), std::cos(theta)};
+        out.pdf = m.pdf(out.wi);
+        if (!(out.pdf > 0.0)) return false;
+        out.Li = m.texel(x, y);
+        return true;
+      }
+      out.wi = sampleUniformSphere(u);
       out.pdf = 1.0 / (4.0 * kPi);
       out.Li = value_;
       return true;
@@ -211,7 +319,7 @@ bool Light::sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t
 double Light::pdf(const glm::dvec3& p, const glm::dvec3& wi, const glm::dvec3& q, const Pose* placed) const {
   switch (type_) {
     case LightDesc::Type::Environment:
-      return 1.0 / (4.0 * kPi);
+      return env_ ? env_->pdf(wi) : 1.0 / (4.0 * kPi);
     case LightDesc::Type::SphereArea: {
       const glm::dvec3 d = (placed ? placed->point(centre_) : centre_) - p;
       const double dist2 = glm::dot(d, d);
@@ -230,6 +338,13 @@ double Light::pdf(const glm::dvec3& p, const glm::dvec3& wi, const glm::dvec3& q
     default:
       return 0.0;
   }
+}
+
+BandValues Light::environmentRadiance(const glm::dvec3& d) const {
+  if (!env_) return value_;
+  int x, y;
+  env_->texelOf(d, x, y);
+  return env_->texel(x, y);
 }
 
 BandValues Light::radiance(const glm::dvec3& wi, const Pose* placed) const {

@@ -4,6 +4,7 @@
 
 #include <glm/vec3.hpp>
 #include <limits>
+#include <memory>
 
 #include "scene/scene_desc.h"
 #include "core/spectrum.h"
@@ -49,6 +50,10 @@ class Light {
   double pdf(const glm::dvec3& p, const glm::dvec3& wi, const glm::dvec3& q, const Pose* placed = nullptr) const;
   /// Radiance leaving an area light at q along -wi (0 from a rectangle's back), placed as in sample().
   BandValues radiance(const glm::dvec3& wi, const Pose* placed = nullptr) const;
+  /// The environment's radiance arriving from direction `toward` (a ray escaping along it).
+  BandValues environmentRadiance(const glm::dvec3& toward) const;
+  /// True for an environment with a map (importance sampled by its radiance).
+  bool hasMap() const { return env_ != nullptr; }
   /// Band radiance of an area light or environment, intensity of a point or spot light,
   /// irradiance of a directional light.
   const BandValues& bandValue() const { return value_; }
@@ -78,6 +83,8 @@ class Light {
   double area_m2_ = 0.0;
   double flickerOmega_ = 0.0, flickerDepth_ = 0.0, flickerPhase_ = 0.0;
   Trajectory motion_;
+  struct EnvMap;
+  std::shared_ptr<const EnvMap> env_;
 };
 
 /// The transform that builds an area light's geometry: its own for a still light; for a moving

@@ -62,7 +62,7 @@ bool sceneIsGrey(const SceneDesc& desc, double min_nm, double max_nm) {
     if ((m.type == MaterialDesc::Type::Dielectric || m.type == MaterialDesc::Type::Plastic) && m.ior.sellmeier) return false;
   }
   for (const auto& l : desc.lights)
-    if (!spectrumIsFlat(l.spectrum)) return false;
+    if (!spectrumIsFlat(l.spectrum) || l.map) return false;
   return true;
 }
 

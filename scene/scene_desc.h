@@ -4,6 +4,7 @@
 
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -79,6 +80,14 @@ struct ShapeDesc {
   Trajectory motion;
 };
 
+/// \brief An equirectangular environment map: linear RGB per texel, rows from the zenith (+z,
+/// θ = 0) down to the nadir, columns by azimuth φ = 2π·(x + ½)/width + rotation from +x toward +y.
+struct EnvironmentMapDesc {
+  int width = 0, height = 0;
+  std::vector<float> rgb;  ///< 3 per texel, row-major, ≥ 0
+  double rotate_rad = 0.0;
+};
+
 /// \brief A light. Its strength is the radiometric quantity of its type over the grid's
 /// wavelength range, after any unit or photometric conversion (scene/light_units.h).
 struct LightDesc {
@@ -96,6 +105,9 @@ struct LightDesc {
   double radius_m = 0.1;                 ///< sphere area light
   glm::dvec2 size_m{0.5, 0.5};           ///< rectangle area light (emits along local +z)
   TransformDesc transform;               ///< rectangle area light placement
+  /// Environment: a map whose mean radiance over the sphere is radiance_W_per_sr_m2, or null
+  /// for a uniform sky.
+  std::shared_ptr<const EnvironmentMapDesc> map;
   /// Flicker: the power scaled by 1 + depth·cos(2π·f·t + φ) at time t (s) of a sequence; its
   /// mean over a period is the power given. frequency 0: steady.
   double flickerFrequency_Hz = 0.0, flickerDepth = 0.0, flickerPhase_rad = 0.0;

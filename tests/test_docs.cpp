@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -10,6 +11,7 @@
 #include <sstream>
 
 #include "sim/default_config.h"
+#include "sim/exr_io.h"
 #include "test_util.h"
 
 namespace camsim {
@@ -85,6 +87,18 @@ materials:
   painted: {type: metallic_roughness, base_color: 0.3, metallic: 0.2, roughness: 0.5}
 )";
 
+// An environment map, written to a temporary folder.
+const std::string& environmentMapYaml() {
+  static const std::string yaml = [] {
+    const auto d = test::tempDir("docs", "envmap");
+    std::vector<float> y(8 * 4, 1.0f);
+    writeFloatChannelsExr((d / "sky.exr").string(), 8, 4, {{"Y", &y}}, "");
+    return "lights: [{type: environment, radiance_W_per_sr_m2: 1, map: {file: " + (d / "sky.exr").string() +
+           ", rotate_deg: 10}}]";
+  }();
+  return yaml;
+}
+
 }  // namespace
 
 TEST(Docs, ConfigReferenceNamesEveryKey) {
@@ -105,6 +119,7 @@ camera: {model: thin_lens, focal_length_mm: 25, aperture_diameter_mm: 10, focus_
   collectKeys(*test::configFrom(kSequence).resolved, keys);
   collectKeys(*test::configFrom("sequence: {frame_times_s: [0, 0.1]}\nsensor: {readout: {total_time_ms: 5}}").resolved, keys);
   collectKeys(*test::configFrom(kMaterials).resolved, keys);
+  collectKeys(*test::configFrom(environmentMapYaml()).resolved, keys);
   EXPECT_GT(keys.size(), 60u);
   for (const auto& k : keys) {
     const bool listed = doc.find("`" + k + "`") != std::string::npos || doc.find("." + k + "`") != std::string::npos ||
@@ -133,7 +148,8 @@ TEST(Docs, ConfigReferenceListsTheBoundOfEveryNumericKey) {
         "camera: {distortion: {model: kannala_brandt, k1: 0.01}}",
         "render: {target_relative_error: 0.1, max_spp: 64, max_seconds: 10}\nsensor: {roi_px: [10, 20, 100, 50], read_noise_shape: tukey_lambda}",
         "render: {noise_budget: 0.1}\nsensor: {sensor_size_mm: [2, 1.5]}", kSequence,
-        "sequence: {frame_times_s: [0, 0.1]}\nsensor: {readout: {total_time_ms: 5}}", kMaterials}) {
+        "sequence: {frame_times_s: [0, 0.1]}\nsensor: {readout: {total_time_ms: 5}}", kMaterials,
+        environmentMapYaml().c_str()}) {
     const Config c = test::configFrom(yaml);
     for (const auto& [k, v] : *c.bounds) bounds[k] = v;
   }
@@ -151,6 +167,22 @@ TEST(Docs, ConfigReferenceListsTheBoundOfEveryNumericKey) {
     return;
   }
   EXPECT_EQ(have, table) << "docs/config.md's bounds table is stale; run with CAMSIM_UPDATE_DOCS=1";
+}
+
+}  // namespace camsim
+
+namespace camsim {
+
+// Every example config parses (and so does what README shows of them).
+TEST(Docs, EveryExampleConfigIsValid) {
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(CAMSIM_SOURCE_DIR) + "/configs/examples")) {
+    if (e.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(e.path().string());
+    EXPECT_NO_THROW(loadConfigFile(e.path().string(), {}));
+    ++n;
+  }
+  EXPECT_GE(n, 3);
 }
 
 }  // namespace camsim

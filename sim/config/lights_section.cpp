@@ -4,8 +4,55 @@
 #include "core/units.h"
 #include "scene/light_units.h"
 #include "sim/config/values.h"
+#include "sim/exr_io.h"
+
+#include <cmath>
 
 namespace camsim::config {
+
+namespace {
+
+constexpr Range kRadiance{0.0, 1e12, false, false, "float accumulation; beyond any real source"};
+
+// {file, rotate_deg}: an EXR of R, G, B (or Y) channels, linear, ≥ 0 and finite.
+std::shared_ptr<const EnvironmentMapDesc> parseEnvironmentMap(const CNode& n, json& out, double memoryLimit_MiB) {
+  MapReader r(n, out);
+  const CNode f = r.child("file");
+  if (!f.present()) f.fail("required key is missing: an equirectangular OpenEXR file (R, G, B or Y)");
+  const std::string path = resolvePath(f, r.string("file", ""));
+  auto m = std::make_shared<EnvironmentMapDesc>();
+  m->rotate_rad = units::degToRad(r.number("rotate_deg", 0.0, Range{-360.0, 360.0}));
+  r.finish();
+  ExrChannels c;
+  try {
+    c = readExr(path, memoryLimit_MiB);
+  } catch (const std::exception& e) {
+    f.fail(e.what());
+  }
+  const bool rgb = c.channels.count("R") && c.channels.count("G") && c.channels.count("B");
+  if (!rgb && !c.channels.count("Y")) f.fail(fmt::format("{} has no R, G, B or Y channels", path));
+  if (c.width < 2 || c.height < 1) f.fail(fmt::format("{} is {}×{} px: a map is at least 2×1", path, c.width, c.height));
+  m->width = c.width;
+  m->height = c.height;
+  const size_t texels = static_cast<size_t>(c.width) * c.height;
+  m->rgb.resize(texels * 3);
+  const char* names[3] = {"R", "G", "B"};
+  for (int ch = 0; ch < 3; ++ch) {
+    const std::vector<float>& v = c.channels.at(rgb ? names[ch] : "Y");
+    for (size_t i = 0; i < texels; ++i) {
+      if (!(v[i] >= 0.0f) || !std::isfinite(v[i]))
+        f.fail(fmt::format("{}: pixel ({}, {}) of channel {} is {}: a radiance map holds finite values ≥ 0", path,
+                           i % c.width, i / c.width, rgb ? names[ch] : "Y", v[i]));
+      m->rgb[i * 3 + ch] = v[i];
+    }
+  }
+  double total = 0.0;
+  for (float v : m->rgb) total += v;
+  if (!(total > 0.0)) f.fail(fmt::format("{} is black: an environment map needs some radiance", path));
+  return m;
+}
+
+}  // namespace
 
 void parseLightsSection(const CNode& n, json& out, SceneDesc& scene, ParseState& st) {
   out = json::array();
@@ -79,8 +126,15 @@ void parseLightsSection(const CNode& n, json& out, SceneDesc& scene, ParseState&
       d.type = LightDesc::Type::Environment;
       if (haveEnv) typeNode.fail("only one environment light is allowed");
       haveEnv = true;
-      const Quantity q = exactlyOneOf(r, l, {"radiance_W_per_sr_m2", "luminance_cd_per_m2"});
-      d.radiance_W_per_sr_m2 = inWatts(q, q.key == "luminance_cd_per_m2", d.spectrum);
+      if (const CNode mapNode = r.child("map"); mapNode.present()) {
+        // An equirectangular map: its RGB gives the shape, radiance_W_per_sr_m2 its mean.
+        d.map = parseEnvironmentMap(mapNode, lj["map"], st.memoryLimit_MiB);
+        if (r.has("spectrum")) r.child("spectrum").fail("a map's texels give its spectrum: spectrum does not apply");
+        d.radiance_W_per_sr_m2 = r.number("radiance_W_per_sr_m2", kRadiance);
+      } else {
+        const Quantity q = exactlyOneOf(r, l, {"radiance_W_per_sr_m2", "luminance_cd_per_m2"});
+        d.radiance_W_per_sr_m2 = inWatts(q, q.key == "luminance_cd_per_m2", d.spectrum);
+      }
     }
     if (const CNode m = r.child("motion"); m.present()) {
       parseLightMotion(m, lj["motion"], d);

@@ -1,0 +1,163 @@
+// Equirectangular environment maps, against closed forms and quadratures written here: the
+// radiance seen along a texel's direction is the configured mean scaled by the texel over the
+// map's solid-angle-weighted mean; the importance sampler's density integrates to 1 and is the
+// density its draws report; radiance over density estimates 4π × the mean almost without
+// variance; and a white furnace: a Lambertian sphere of albedo 1 in a strongly non-uniform map,
+// averaged over its whole surface, returns the map's mean radiance (the mean over normals of the
+// irradiance E(n)/π is ∫L·⟨max(0, n·ω)⟩_n dω/π = ∫L dω/(4π)).
+#include <gtest/gtest.h>
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include "scene/geometry.h"
+#include "scene/integrator.h"
+#include "sim/exr_io.h"
+#include "test_util.h"
+
+namespace camsim {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kW = 64, kH = 32;
+
+// A grey map: a dim gradient from zenith to nadir, and a patch 400× brighter (a low sun).
+float mapValue(int x, int y) {
+  const bool sun = x >= 40 && x < 43 && y >= 9 && y < 11;
+  return sun ? 200.0f : 0.1f + 0.4f * static_cast<float>(kH - y) / kH;
+}
+
+fs::path writeMap(const fs::path& dir) {
+  std::vector<float> y(static_cast<size_t>(kW) * kH);
+  for (int j = 0; j < kH; ++j)
+    for (int i = 0; i < kW; ++i) y[static_cast<size_t>(j) * kW + i] = mapValue(i, j);
+  const fs::path p = dir / "sky.exr";
+  writeFloatChannelsExr(p.string(), kW, kH, {{"Y", &y}}, "relative radiance");
+  return p;
+}
+
+// The map's mean over the sphere, each texel weighted by its solid angle.
+double mapMean() {
+  double s = 0.0;
+  for (int j = 0; j < kH; ++j) {
+    const double omega = 2.0 * kPi / kW * (std::cos(j * kPi / kH) - std::cos((j + 1) * kPi / kH));
+    for (int i = 0; i < kW; ++i) s += mapValue(i, j) * omega;
+  }
+  return s / (4.0 * kPi);
+}
+
+glm::dvec3 texelCentre(int x, int y, double rotate = 0.0) {
+  const double th = (y + 0.5) / kH * kPi, ph = (x + 0.5) / kW * 2.0 * kPi + rotate;
+  return {std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)};
+}
+
+std::string envYaml(const fs::path& map, double rotate_deg = 0.0) {
+  return fmt::format("lights: [{{type: environment, radiance_W_per_sr_m2: 2.0, map: {{file: {}, rotate_deg: {}}}}}]\n",
+                     map.string(), rotate_deg);
+}
+
+}  // namespace
+
+TEST(EnvironmentMap, TexelsCarryTheConfiguredMeanTimesTheirShareAndTheSamplerIsConsistent) {
+  const fs::path d = test::tempDir("envmap", "texels");
+  const fs::path map = writeMap(d);
+  const test::Built b = test::build(envYaml(map, 30.0));
+  const Light& env = b.scene->lights()[b.scene->environment()];
+  ASSERT_TRUE(env.hasMap());
+  const double mean = mapMean(), rot = 30.0 * kPi / 180.0;
+  // Along each texel's centre: 2 W·sr⁻¹·m⁻² × value/mean, summed over the bands.
+  for (auto [x, y] : {std::pair{0, 0}, {41, 10}, {10, 20}, {63, 31}})
+    EXPECT_NEAR(env.environmentRadiance(texelCentre(x, y, rot)).sum(), 2.0 * mapValue(x, y) / mean,
+                2e-6 * 2.0 * mapValue(x, y) / mean)
+        << x << ", " << y;
+  // ∫ pdf dω = 1 (midpoint quadrature fine enough to resolve the 3 × 2 texel sun).
+  double integral = 0.0;
+  const int nz = 2048, nphi = 2048;
+  for (int i = 0; i < nz; ++i) {
+    const double z = -1.0 + (i + 0.5) * 2.0 / nz, r = std::sqrt(1.0 - z * z);
+    for (int j = 0; j < nphi; ++j) {
+      const double phi = (j + 0.5) * 2.0 * kPi / nphi;
+      integral += env.pdf({}, {r * std::cos(phi), r * std::sin(phi), z}, {});
+    }
+  }
+  integral *= (2.0 / nz) * (2.0 * kPi / nphi);
+  EXPECT_NEAR(integral, 1.0, 2e-3);
+  // Each draw's density is pdf() of its direction; radiance/density estimates 4π·2 W·sr⁻¹·m⁻²
+  // with the variance of sinθ within a texel only (10⁴ draws: 10⁻³), and the sun, 2.9 % of
+  // the map's power in 6 of its 2048 texels, draws its share.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  double sum = 0.0, sunDraws = 0.0;
+  constexpr int kN = 10000;
+  for (int i = 0; i < kN; ++i) {
+    LightSample ls;
+    ASSERT_TRUE(env.sample({0, 0, 0}, {U(rng), U(rng)}, ls));
+    EXPECT_NEAR(ls.pdf, env.pdf({}, ls.wi, {}), 1e-9 * ls.pdf);
+    sum += ls.Li.sum() / ls.pdf;
+    const double th = std::acos(ls.wi.z) / kPi * kH;
+    double ph = std::atan2(ls.wi.y, ls.wi.x) - rot;
+    ph = (ph - 2.0 * kPi * std::floor(ph / (2.0 * kPi))) / (2.0 * kPi) * kW;
+    sunDraws += (ph >= 40 && ph < 43 && th >= 9 && th < 11);
+  }
+  EXPECT_NEAR(sum / kN, 4.0 * kPi * 2.0, 1e-3 * 4.0 * kPi * 2.0);
+  double sunShare = 0.0;
+  for (int j = 9; j < 11; ++j)
+    sunShare += 3 * 200.0 * 2.0 * kPi / kW * (std::cos(j * kPi / kH) - std::cos((j + 1) * kPi / kH)) / (4.0 * kPi * mean);
+  EXPECT_NEAR(sunDraws / kN, sunShare, 4.0 * std::sqrt(sunShare * (1 - sunShare) / kN));
+}
+
+TEST(EnvironmentMap, AWhiteSphereAveragedOverItsSurfaceReturnsTheMapsMeanRadiance) {
+  // Each sample: a normal n uniform on the sphere, the camera ray straight at that point. The
+  // spread is mostly the sphere's own (its sunlit side is bright): σ of the mean over 1.6·10⁵
+  // points 0.3 %; bound 1.5 % (5σ).
+  const fs::path d = test::tempDir("envmap", "furnace");
+  const test::Built b = test::build(envYaml(writeMap(d)) + R"(
+materials: {white: {type: lambert, albedo: 1.0}}
+objects: [{shape: sphere, radius_m: 0.5, material: white}]
+)");
+  const PathIntegrator integ(*b.scene, {0, 3});
+  double sum = 0.0, sum2 = 0.0;
+  constexpr int kN = 160000;
+  RayCounts c;
+  for (int i = 0; i < kN; ++i) {
+    Sampler s(3, static_cast<uint64_t>(i), 0);
+    const glm::dvec3 n = sampleUniformSphere(s.next2D());
+    const glm::dvec3 eye = 2.0 * n;
+    SurfaceHit hit;
+    ASSERT_TRUE(b.scene->intersect(eye, -n, 1e9, hit));
+    const double L = integ.radiance(eye, -n, &hit, s, c).sum();
+    sum += L;
+    sum2 += L * L;
+  }
+  const double mean = sum / kN, se = std::sqrt((sum2 / kN - mean * mean) / kN);
+  std::printf("white sphere in a sky map: mean radiance %.4f ± %.4f (the map's mean 2)\n", mean, se);
+  EXPECT_NEAR(mean, 2.0, 0.015 * 2.0);
+  EXPECT_LT(se, 0.004 * 2.0);
+}
+
+TEST(EnvironmentMap, BadMapsAreFileLineErrorsNamingTheKeyAndThePixel) {
+  const fs::path d = test::tempDir("envmap", "bad");
+  std::vector<float> y(8 * 4, 1.0f);
+  y[5] = -1.0f;
+  writeFloatChannelsExr((d / "negative.exr").string(), 8, 4, {{"Y", &y}}, "");
+  std::vector<float> zero(8 * 4, 0.0f);
+  writeFloatChannelsExr((d / "black.exr").string(), 8, 4, {{"Y", &zero}}, "");
+  writeFloatChannelsExr((d / "other.exr").string(), 8, 4, {{"Z", &zero}}, "");
+  const auto err = [&](const std::string& file) {
+    return test::configError(fmt::format("lights: [{{type: environment, radiance_W_per_sr_m2: 1, map: {{file: {}}}}}]",
+                                         (d / file).string()));
+  };
+  EXPECT_NE(err("negative.exr").find("lights.0.map.file: " + (d / "negative.exr").string() +
+                                     ": pixel (5, 0) of channel Y is -1: a radiance map holds finite values ≥ 0"),
+            std::string::npos)
+      << err("negative.exr");
+  EXPECT_NE(err("black.exr").find("is black"), std::string::npos);
+  EXPECT_NE(err("other.exr").find("has no R, G, B or Y channels"), std::string::npos);
+  EXPECT_NE(err("missing.exr").find("lights.0.map.file"), std::string::npos);
+  EXPECT_EQ(err("negative.exr").rfind("test.yaml:1:", 0), 0u);
+}
+
+}  // namespace camsim

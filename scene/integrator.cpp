@@ -61,6 +61,14 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
         const double w = prevBsdfPdf > 0.0 ? powerHeuristic(prevBsdfPdf, env.pdf(prevP, d, prevP)) : 1.0;
         L += beta * env.environmentRadiance(d) * (static_cast<float>(w) * power(env));
       }
+      for (int li : scene_.discs()) {
+        // A sun disc, found by this escaping ray: MIS against its cone sampling.
+        const Light& sun = lights[li];
+        const double pl = sun.discPdf(d, tAbs);
+        if (!(pl > 0.0)) continue;
+        const double w = prevBsdfPdf > 0.0 ? powerHeuristic(prevBsdfPdf, pl) : 1.0;
+        L += beta * sun.discRadiance(d, tAbs) * (static_cast<float>(w) * power(sun));
+      }
       break;
     }
     const glm::dvec3 wo = -d;

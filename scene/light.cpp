@@ -101,6 +101,13 @@ Light::Light(const LightDesc& desc, const WavelengthGrid& grid) : type_(desc.typ
       break;
     case LightDesc::Type::Directional:
       direction_ = glm::normalize(desc.direction);
+      if (desc.angularDiameter_rad > 0.0) {
+        // A uniform disc of half angle α: E = L·π·sin²α at normal incidence.
+        const double a = 0.5 * desc.angularDiameter_rad, s = std::sin(a);
+        cosDisc_ = std::cos(a);
+        oneMinusCosDisc_ = 2.0 * std::sin(0.5 * a) * std::sin(0.5 * a);
+        value_ *= static_cast<float>(1.0 / (kPi * s * s));
+      }
       break;
     case LightDesc::Type::SphereArea:
       centre_ = motion_.empty() ? desc.position_m : glm::dvec3(0.0);  // a moving one: its frame's origin
@@ -207,7 +214,7 @@ bool Light::sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t
   constexpr double kInf = std::numeric_limits<double>::infinity();
   // A moving delta light where it is at t: its position and its direction turned.
   glm::dvec3 centre = centre_, direction = direction_;
-  if (!motion_.empty() && isDelta()) {
+  if (!motion_.empty() && !isArea()) {
     const Pose at = motion_.at(t_s);
     centre = at.t;
     direction = at.q.rotate(direction_);
@@ -237,11 +244,21 @@ bool Light::sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t
       return true;
     }
     case LightDesc::Type::Directional:
-      out.wi = -direction;
       out.distance = kInf;
+      out.Li = value_;
+      if (isDisc()) {
+        // Uniform over the disc's cone (1 − cosθ kept exact for a tiny sun).
+        const double oneMinusCos = u.x * oneMinusCosDisc_, cosT = 1.0 - oneMinusCos;
+        const double sinT = std::sqrt(std::max(0.0, oneMinusCos * (2.0 - oneMinusCos))), phi = 2.0 * kPi * u.y;
+        const Frame f(-direction);
+        out.wi = glm::normalize(f.toWorld({sinT * std::cos(phi), sinT * std::sin(phi), cosT}));
+        out.delta = false;
+        out.pdf = 1.0 / (2.0 * kPi * oneMinusCosDisc_);
+        return true;
+      }
+      out.wi = -direction;
       out.delta = true;
       out.pdf = 1.0;
-      out.Li = value_;
       return true;
     case LightDesc::Type::Environment:
       out.distance = kInf;
@@ -338,6 +355,16 @@ double Light::pdf(const glm::dvec3& p, const glm::dvec3& wi, const glm::dvec3& q
     default:
       return 0.0;
   }
+}
+
+BandValues Light::discRadiance(const glm::dvec3& toward, double t_s) const {
+  if (!isDisc() || glm::dot(toward, -directionAt(t_s)) < cosDisc_) return BandValues(value_.n);
+  return value_;
+}
+
+double Light::discPdf(const glm::dvec3& toward, double t_s) const {
+  if (!isDisc() || glm::dot(toward, -directionAt(t_s)) < cosDisc_) return 0.0;
+  return 1.0 / (2.0 * kPi * oneMinusCosDisc_);
 }
 
 BandValues Light::environmentRadiance(const glm::dvec3& d) const {

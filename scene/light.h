@@ -30,8 +30,15 @@ class Light {
   LightDesc::Type type() const { return type_; }
   bool isDelta() const {
     return type_ == LightDesc::Type::Point || type_ == LightDesc::Type::Spot ||
-           type_ == LightDesc::Type::Directional;
+           (type_ == LightDesc::Type::Directional && !isDisc());
   }
+  /// A directional light with an angular size (a sun disc): sampled over its cone, and found by
+  /// rays that escape toward it.
+  bool isDisc() const { return type_ == LightDesc::Type::Directional && cosDisc_ < 1.0; }
+  /// A disc's radiance along an escaping ray `toward` at time t_s (0 outside the disc).
+  BandValues discRadiance(const glm::dvec3& toward, double t_s) const;
+  /// The density sample() draws `toward` with, for a disc at time t_s.
+  double discPdf(const glm::dvec3& toward, double t_s) const;
   bool isArea() const {
     return type_ == LightDesc::Type::SphereArea || type_ == LightDesc::Type::RectArea;
   }
@@ -40,6 +47,8 @@ class Light {
   /// (Scene::lightPose, which follows the Embree instance the rays see).
   bool sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t_s = 0.0,
               const Pose* placed = nullptr) const;
+  /// The way a directional light travels at time t_s (turned by its motion).
+  glm::dvec3 directionAt(double t_s) const { return motion_.empty() ? direction_ : motion_.at(t_s).q.rotate(direction_); }
   /// True when the light moves (a light with a motion).
   bool moves() const { return !motion_.empty(); }
   /// The light's motion: a delta light's position and turn of its direction, an area light's
@@ -79,6 +88,7 @@ class Light {
   glm::dvec3 centre_{0.0}, direction_{0.0, 0.0, -1.0};
   double cosInner_ = 1.0, cosOuter_ = 1.0;
   double radius_ = 0.0;
+  double cosDisc_ = 1.0, oneMinusCosDisc_ = 0.0;  // a directional disc's half angle
   glm::dvec3 corner_{0.0}, e0_{0.0}, e1_{0.0}, normal_{0.0};
   double area_m2_ = 0.0;
   double flickerOmega_ = 0.0, flickerDepth_ = 0.0, flickerPhase_ = 0.0;

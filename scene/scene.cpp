@@ -151,7 +151,8 @@ Scene::Scene(const SceneDesc& desc, const WavelengthGrid& grid)
     if (ld.type == LightDesc::Type::Environment) environment_ = li;
     if (l.flickers()) hasFlicker_ = true;
     if (l.moves()) hasMovingLights_ = true;
-    if (l.isArea() || ld.type == LightDesc::Type::Environment) hasSampledEmitters_ = true;
+    if (l.isArea() || ld.type == LightDesc::Type::Environment || l.isDisc()) hasSampledEmitters_ = true;
+    if (l.isDisc()) discs_.push_back(li);
     lightObject_.push_back(l.isArea() ? static_cast<int>(objects.size()) : -1);
     if (l.isArea() && l.moves()) {
       // A moving area light: its geometry in its own frame, instanced with motion as an object's.

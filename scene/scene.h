@@ -54,6 +54,8 @@ class Scene {
   const std::vector<Material>& materials() const { return materials_; }
   /// Index of the environment light, or -1.
   int environment() const { return environment_; }
+  /// The directional lights with a disc (suns), which rays escaping toward them see.
+  const std::vector<int>& discs() const { return discs_; }
   /// True when some light is reached by BSDF rays too (area lights, environment), so direct
   /// lighting combines light and BSDF sampling with MIS.
   bool hasSampledEmitters() const { return hasSampledEmitters_; }
@@ -135,6 +137,7 @@ class Scene {
   std::vector<Material> materials_;
   std::vector<Light> lights_;
   int environment_ = -1;
+  std::vector<int> discs_;
   bool hasSampledEmitters_ = false;
   bool hasEmissiveSurfaces_ = false;
   bool hasFlicker_ = false, hasMovingLights_ = false;

@@ -103,6 +103,9 @@ struct LightDesc {
   double innerAngle_rad = 20.0 * 3.14159265358979323846 / 180.0;  ///< spot: full intensity inside
   double outerAngle_rad = 30.0 * 3.14159265358979323846 / 180.0;  ///< spot: zero outside
   double radius_m = 0.1;                 ///< sphere area light
+  /// Directional: the angular diameter of its disc (the sun: 0.533°), 0 for a delta direction.
+  /// Its irradiance at normal incidence is then that of the whole disc, of radiance E/(π·sin²α).
+  double angularDiameter_rad = 0.0;
   glm::dvec2 size_m{0.5, 0.5};           ///< rectangle area light (emits along local +z)
   TransformDesc transform;               ///< rectangle area light placement
   /// Environment: a map whose mean radiance over the sphere is radiance_W_per_sr_m2, or null

@@ -94,7 +94,7 @@ const std::string& environmentMapYaml() {
     std::vector<float> y(8 * 4, 1.0f);
     writeFloatChannelsExr((d / "sky.exr").string(), 8, 4, {{"Y", &y}}, "");
     return "lights: [{type: environment, radiance_W_per_sr_m2: 1, map: {file: " + (d / "sky.exr").string() +
-           ", rotate_deg: 10}}]";
+           ", rotate_deg: 10}}, {type: directional, irradiance_W_per_m2: 1000, angular_diameter_deg: 0.533}]";
   }();
   return yaml;
 }

@@ -161,3 +161,49 @@ TEST(EnvironmentMap, BadMapsAreFileLineErrorsNamingTheKeyAndThePixel) {
 }
 
 }  // namespace camsim
+
+namespace camsim {
+
+TEST(EnvironmentMap, ASunDiscGivesItsIrradianceAndItsRadiance) {
+  // A directional light of angular diameter 0.533° and 1000 W/m² at normal incidence is a disc
+  // of radiance L = E/(π·sin²α), α = 0.2665°: 1.4713·10⁷ W·sr⁻¹·m⁻². On a plane tilted 40° from
+  // it the disc (wholly above the horizon) gives E·cos 40°, as the delta direction does: the
+  // frames agree to the cone's spread of cosines (±0.3 % per sample, 10⁻⁴ over the frame).
+  // Looking at it through a 200 mm lens (93 px of radius), the disc's pixels read L against an
+  // emitter of radiance 1 seen by the same camera.
+  const std::string plane = R"(
+render: {spp: 16}
+camera: {model: pinhole, position_m: [0, -2, 2], look_at_m: [0, 0, 0], up: [0, 0, 1], focal_length_mm: 20}
+sensor: {enabled: false, resolution_px: [48, 32], pixel_pitch_um: 20}
+materials: {m: {type: lambert, albedo: 0.5}}
+objects: [{shape: rectangle, size_m: [4, 4], material: m}]
+lights: [{type: directional, direction: [0, 0.6427876, -0.7660444], irradiance_W_per_m2: 1000)";
+  const IrradianceImage delta = test::render(test::build(plane + "}]\n"), 2);
+  const IrradianceImage disc = test::render(test::build(plane + ", angular_diameter_deg: 0.533}]\n"), 2);
+  double worst = 0.0, sum = 0.0;
+  for (size_t p = 0; p < delta.pixels(); ++p) {
+    const double r = disc.totalIrradiance(p) / delta.totalIrradiance(p);
+    worst = std::max(worst, std::abs(r - 1.0));
+    sum += r;
+  }
+  std::printf("sun disc on a plane: mean ratio to the delta sun %.6f, worst pixel %.2e\n", sum / delta.pixels(), worst);
+  EXPECT_NEAR(sum / delta.pixels(), 1.0, 2e-4);
+  EXPECT_LT(worst, 2e-3);
+  const std::string view = R"(
+render: {spp: 4}
+camera: {model: pinhole, position_m: [0, 0, 0], look_at_m: [0, 1, 0], up: [0, 0, 1], focal_length_mm: 200}
+sensor: {enabled: false, resolution_px: [16, 16], pixel_pitch_um: 10}
+)";
+  const IrradianceImage sun =
+      test::render(test::build(view + "lights: [{type: directional, direction: [0, -1, 0], irradiance_W_per_m2: 1000, "
+                                      "angular_diameter_deg: 0.533}]\n"), 2);
+  const IrradianceImage lamp = test::render(test::build(view + R"(
+materials: {lamp: {type: emissive, radiance_W_per_sr_m2: 1}}
+objects: [{shape: rectangle, size_m: [4, 4], material: lamp, transform: {rotate_deg: [90, 0, 0], translate_m: [0, 2, 0]}}]
+)"), 2);
+  const double a = 0.5 * 0.533 * kPi / 180.0, L = 1000.0 / (kPi * std::sin(a) * std::sin(a));
+  for (size_t p = 0; p < sun.pixels(); ++p)
+    EXPECT_NEAR(sun.totalIrradiance(p) / lamp.totalIrradiance(p), L, 2e-5 * L) << "pixel " << p;
+}
+
+}  // namespace camsim

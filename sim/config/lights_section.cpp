@@ -102,6 +102,9 @@ void parseLightsSection(const CNode& n, json& out, SceneDesc& scene, ParseState&
     } else if (type == "directional") {
       d.type = LightDesc::Type::Directional;
       d.direction = unitVector(r, "direction", d.direction);
+      // A disc of this angular diameter (the sun's 0.53°), or 0: a delta direction.
+      d.angularDiameter_rad = units::degToRad(
+          r.number("angular_diameter_deg", 0.0, Range{0.0, 20.0, false, false, "the sun is 0.53°; wider discs are area lights"}));
       const Quantity q = exactlyOneOf(r, l, {"irradiance_W_per_m2", "illuminance_lux"});
       d.irradiance_W_per_m2 = inWatts(q, q.key == "illuminance_lux", d.spectrum);
     } else if (type == "sphere" || type == "rectangle") {

@@ -70,8 +70,8 @@ namespace {
 // The index i with cdf[i] ≤ u < cdf[i + 1] among n cells, and u's place in it.
 int sampleCdf(const double* cdf, int n, double u, double& within) {
   const double* it = std::upper_bound(cdf, cdf + n + 1, u);
-  int i = std::clamp(static_cast<int>(it - cdf) - 1, 0, n - 1);
-  while (i > 0 && cdf[i + 1] - cdf[i] <= 0.0 && u <= cdf[i]) --i;  // a zero-width cell is never chosen
+  // upper_bound gives cdf[i] ≤ u < cdf[i + 1]: a zero-width cell is never chosen.
+  const int i = std::clamp(static_cast<int>(it - cdf) - 1, 0, n - 1);
   const double width = cdf[i + 1] - cdf[i];
   within = width > 0.0 ? std::clamp((u - cdf[i]) / width, 0.0, 1.0 - 1e-12) : 0.5;
   return i;

@@ -52,6 +52,48 @@ MaterialDesc conductor(double roughness, double n = 1.0, double k = 1000.0) {
   return d;
 }
 
+// One of every scattering model, rough where it can be: Lambert, Phong, an anisotropic gold and
+// a custom conductor, a rough plastic, a rough glass of constant index and a dispersive N-BK7
+// one (its density a mixture over the bands), and glTF's metallic-roughness.
+std::vector<MaterialDesc> everyModel() {
+  std::vector<MaterialDesc> ds;
+  ds.push_back(MaterialDesc{});
+  MaterialDesc phong;
+  phong.type = MaterialDesc::Type::Phong;
+  phong.albedo.value = Spectrum::constant(0.4);
+  phong.specular = Spectrum::constant(0.5);
+  ds.push_back(phong);
+  MaterialDesc gold = conductor(0.4);
+  gold.metal = "Au";
+  gold.n = tabulatedMetal("Au")->n;
+  gold.k = tabulatedMetal("Au")->k;
+  gold.roughness = {0.3, 0.7};
+  ds.push_back(gold);
+  ds.push_back(conductor(0.5, 0.2, 3.0));
+  ds.back().roughness = {0.4, 0.8};
+  MaterialDesc plastic;
+  plastic.type = MaterialDesc::Type::Plastic;
+  plastic.roughness = {0.4, 0.4};
+  plastic.albedo.value = Spectrum::constant(0.7);
+  ds.push_back(plastic);
+  MaterialDesc glass;
+  glass.type = MaterialDesc::Type::Dielectric;
+  glass.roughness = {0.5, 0.5};
+  ds.push_back(glass);
+  glass.ior.sellmeier = true;  // SCHOTT's N-BK7
+  const double B[3] = {1.03961212, 0.231792344, 1.01046945}, C[3] = {0.00600069867, 0.0200179144, 103.560653};
+  std::copy(B, B + 3, glass.ior.B);
+  std::copy(C, C + 3, glass.ior.C_um2);
+  ds.push_back(glass);
+  MaterialDesc painted;
+  painted.type = MaterialDesc::Type::MetallicRoughness;
+  painted.albedo.value = Spectrum::constant(0.6);
+  painted.metallic = 0.3;
+  painted.roughness = {0.5, 0.5};
+  ds.push_back(painted);
+  return ds;
+}
+
 }  // namespace
 
 TEST(Fresnel, DielectricMatchesTheAngleFormAndVanishesForPAtBrewster) {
@@ -178,39 +220,7 @@ TEST(Bsdf, EveryModelIsReciprocal) {
   // f(wi→wo)/η²(wo side), with the relative index 1 on wo's side: eval(wo, wi)·η² = eval(wi, wo)
   // seen from the other side.
   const WavelengthGrid grid(400.0, 700.0, 4);
-  std::vector<MaterialDesc> ds;
-  MaterialDesc lambert;
-  ds.push_back(lambert);
-  MaterialDesc phong;
-  phong.type = MaterialDesc::Type::Phong;
-  phong.albedo.value = Spectrum::constant(0.4);
-  phong.specular = Spectrum::constant(0.5);
-  ds.push_back(phong);
-  MaterialDesc gold = conductor(0.4);
-  gold.metal = "Au";
-  gold.n = tabulatedMetal("Au")->n;
-  gold.k = tabulatedMetal("Au")->k;
-  gold.roughness = {0.3, 0.7};
-  ds.push_back(gold);
-  MaterialDesc plastic;
-  plastic.type = MaterialDesc::Type::Plastic;
-  plastic.roughness = {0.4, 0.4};
-  plastic.albedo.value = Spectrum::constant(0.7);
-  ds.push_back(plastic);
-  MaterialDesc glass;
-  glass.type = MaterialDesc::Type::Dielectric;
-  glass.roughness = {0.5, 0.5};
-  glass.ior.sellmeier = true;
-  const double B[3] = {1.03961212, 0.231792344, 1.01046945}, C[3] = {0.00600069867, 0.0200179144, 103.560653};
-  std::copy(B, B + 3, glass.ior.B);
-  std::copy(C, C + 3, glass.ior.C_um2);
-  ds.push_back(glass);
-  MaterialDesc painted;
-  painted.type = MaterialDesc::Type::MetallicRoughness;
-  painted.albedo.value = Spectrum::constant(0.6);
-  painted.metallic = 0.3;
-  painted.roughness = {0.5, 0.5};
-  ds.push_back(painted);
+  const std::vector<MaterialDesc> ds = everyModel();
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> U(0.0, 1.0);
   for (const MaterialDesc& d : ds) {
@@ -248,28 +258,7 @@ TEST(Bsdf, EachSamplersDensityIntegratesToItsAcceptedFraction) {
   // visible normal can reflect below the horizon): the quadrature against 2·10⁵ draws (σ of the
   // fraction ≤ 1.1·10⁻³; bound 4·10⁻³).
   const WavelengthGrid grid(400.0, 700.0, 3);
-  std::vector<MaterialDesc> ds;
-  ds.push_back(MaterialDesc{});
-  ds.push_back(conductor(0.5, 0.2, 3.0));
-  ds.back().roughness = {0.4, 0.8};
-  MaterialDesc plastic;
-  plastic.type = MaterialDesc::Type::Plastic;
-  plastic.roughness = {0.5, 0.5};
-  ds.push_back(plastic);
-  MaterialDesc glass;
-  glass.type = MaterialDesc::Type::Dielectric;
-  glass.roughness = {0.6, 0.6};
-  ds.push_back(glass);
-  glass.ior.sellmeier = true;  // dispersive: a mixture over the bands
-  glass.ior.B[0] = 1.2;
-  glass.ior.C_um2[0] = 0.01;
-  ds.push_back(glass);
-  MaterialDesc painted;
-  painted.type = MaterialDesc::Type::MetallicRoughness;
-  painted.albedo.value = Spectrum::constant(0.8);
-  painted.metallic = 0.5;
-  painted.roughness = {0.6, 0.6};
-  ds.push_back(painted);
+  const std::vector<MaterialDesc> ds = everyModel();
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> U(0.0, 1.0);
   for (const MaterialDesc& d : ds) {

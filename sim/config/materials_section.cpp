@@ -2,6 +2,8 @@
 // dielectric and plastic, with their textures.
 #include "sim/config/sections.h"
 
+#include <cctype>
+
 #include "core/image_header.h"
 #include "core/input_file.h"
 #include "core/units.h"
@@ -212,7 +214,6 @@ void parseMaterialsSection(const CNode& n, json& out, SceneDesc& scene, ParseSta
       if (a.present()) md.albedo = parseTexture(a, out[name]["albedo"], st.memoryLimit_MiB);
       else out[name]["albedo"] = spectrumJson(md.albedo.value);
       const CNode in = r.child("ior");
-      if (in.present() && !in.y.IsScalar()) in.fail("a plastic's coating takes a constant index (a number)");
       md.ior = parseIor(in, out[name]["ior"], 1.5);
       if (md.ior.sellmeier) in.fail("a plastic's coating takes a constant index (a number)");
       md.roughness = parseRoughness(r, 0.0);

@@ -4,6 +4,7 @@ add_library(camsim_scene STATIC
   light.cpp
   light_units.cpp
   material.cpp
+  medium.cpp
   metals.cpp
   microfacet.cpp
   mesh_obj.cpp

@@ -11,6 +11,9 @@ namespace camsim {
 
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Medium boundaries a path or a shadow ray may cross before it is given up (a guard against
+// rays caught between coincident boundaries).
+constexpr int kMaxCrossings = 64;
 
 // Veach's power heuristic (β = 2) for one sample from each of two strategies.
 inline double powerHeuristic(double pa, double pb) {
@@ -18,6 +21,59 @@ inline double powerHeuristic(double pa, double pb) {
   return a + b > 0.0 ? a / (a + b) : 0.0;
 }
 }  // namespace
+
+bool PathIntegrator::sampleMediumDistance(const Medium& m, double tMax, int heroBand, glm::dvec2 u, BandValues& beta,
+                                          double& t) const {
+  // Free-flight distance from one band's σ_t (the path's band, or one chosen uniformly), weighted
+  // by the balance heuristic over the bands (one-sample MIS), so every band's estimate is
+  // unbiased whatever its own σ_t: scattering at t weighs σ_s·T(t) / mean(σ_t·T(t)), passing to
+  // tMax weighs T(tMax) / mean(T(tMax)).
+  const BandValues& st = m.sigmaT();
+  const int nb = st.n;
+  const int b = heroBand >= 0 ? heroBand : std::min(nb - 1, static_cast<int>(u.x * nb));
+  t = st[b] > 0.0f ? -std::log1p(-u.y) / st[b] : kInf;
+  const int b0 = heroBand >= 0 ? heroBand : 0, b1 = heroBand >= 0 ? heroBand + 1 : nb;
+  const bool scatter = t < tMax;
+  const double at = scatter ? t : tMax;
+  const BandValues tr = m.transmittance(at);
+  double mean = 0.0;
+  for (int k = b0; k < b1; ++k) mean += scatter ? static_cast<double>(st[k]) * tr[k] : tr[k];
+  mean /= (b1 - b0);
+  if (!(mean > 0.0)) return false;
+  for (int k = 0; k < nb; ++k)
+    beta[k] *= static_cast<float>((scatter ? static_cast<double>(m.sigmaS()[k]) * tr[k] : tr[k]) / mean);
+  return !beta.isZero();
+}
+
+BandValues PathIntegrator::shadowTransmittance(glm::dvec3 p, const glm::dvec3& w, double reach, int medium,
+                                               float time) const {
+  const int nb = scene_.bands();
+  BandValues tr(nb, 1.0f);
+  if (!scene_.hasBoundedMedia()) {
+    // One medium everywhere: blocked, or its transmittance over the whole way.
+    if (!scene_.unoccluded(p, w, reach, time)) return BandValues(nb);
+    if (medium >= 0) tr = scene_.media()[medium].transmittance(std::max(reach, 0.0));
+    return tr;
+  }
+  // Through medium boundaries (which let it pass), each stretch in its own medium.
+  for (int i = 0; i <= kMaxCrossings; ++i) {
+    if (!(reach > 0.0)) return tr;
+    SurfaceHit h;
+    const bool found = scene_.intersect(p, w, reach, h, time);
+    const double seg = found ? h.t : reach;
+    if (medium >= 0) {
+      tr *= scene_.media()[medium].transmittance(seg);
+      if (tr.isZero()) return tr;
+    }
+    if (!found) return tr;
+    if (h.material < 0 || !scene_.materials()[h.material].isInterface()) return BandValues(nb);
+    medium = scene_.mediumBeyond(h.object, h.ng, w);
+    const double off = rayOffset(h.errorScale);
+    p = h.p + h.ng * (glm::dot(h.ng, w) > 0.0 ? off : -off);
+    reach -= seg;
+  }
+  return BandValues(nb);
+}
 
 PathIntegrator::PathIntegrator(const Scene& scene, IntegratorSettings settings)
     : scene_(scene),
@@ -44,6 +100,12 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
   bool emissionOnly = false;
   int heroBand = -1;  // the one band a dispersive refraction left the path carrying, or −1
   const auto& lights = scene_.lights();
+  // Participating media: only a scene with one runs any of their code. `rayO` is where the
+  // current ray starts (past a crossed medium boundary), prevP the last scattering vertex.
+  const bool media = scene_.hasMedia();
+  int medium = media ? scene_.mediumAt(origin, time) : -1;
+  glm::dvec3 rayO = origin;
+  int crossings = 0;
   // Flickering lights: their power at the path's time (a factor 1 for steady ones).
   const double tAbs = scene_.hasFlicker() || scene_.hasMovingLights() ? scene_.timeOf(time) : 0.0;
   auto power = [&](const Light& l) { return l.flickers() ? static_cast<float>(l.powerScale(tAbs)) : 1.0f; };
@@ -54,7 +116,62 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
     return &store;
   };
 
+  const auto roulette = [&](int depth) {
+    // Russian roulette: survive with probability max(β), re-weighted, so the estimate stays
+    // unbiased and β never grows above 1 for energy-conserving materials.
+    if (emissionOnly || depth + 1 < settings_.rouletteDepth) return true;
+    const double q = std::min(1.0, static_cast<double>(beta.maxValue()));
+    if (sampler.next1D() >= q) return false;
+    beta *= static_cast<float>(1.0 / q);
+    return true;
+  };
+
   for (int depth = 0;; ++depth) {
+    if (media && medium >= 0) {
+      // The segment from rayO to the hit (or to infinity) crosses a medium: it scatters there,
+      // or the path passes with its transmittance.
+      const Medium& m = scene_.media()[medium];
+      const double tMax = hit ? hit->t : kInf;
+      if (emissionOnly || !m.scatters()) {
+        // Looking for an emitter only, or a pure absorber: the exact transmittance.
+        beta *= m.transmittance(tMax);
+        if (beta.isZero()) break;
+      } else if (m.attenuates()) {
+        double tScatter = 0.0;
+        if (!sampleMediumDistance(m, tMax, heroBand, sampler.next2D(), beta, tScatter)) break;
+        if (tScatter < tMax) {
+          const glm::dvec3 ps = rayO + d * tScatter;
+          const bool traceBsdf = depth < settings_.maxBounces || needEmissionRays_;
+          // Direct light at the scattering point: one sample of every light, its shadow ray
+          // attenuated on its way out, MIS against phase-function sampling.
+          for (size_t li = 0; li < lights.size(); ++li) {
+            const Light& l = lights[li];
+            LightSample ls;
+            const glm::dvec2 u = sampler.next2D();
+            Pose place;
+            if (!l.sample(ps, u, ls, tAbs, placement(static_cast<int>(li), place))) continue;
+            if (ls.Li.isZero()) continue;
+            const double ph = henyeyGreenstein(glm::dot(d, ls.wi), m.g());
+            ++counts.shadow;
+            const double reach = std::isinf(ls.distance) ? kInf : ls.distance - rayOffset(ls.pointErrorScale);
+            const BandValues tr = shadowTransmittance(ps, ls.wi, reach, medium, time);
+            if (tr.isZero()) continue;
+            const double w = (ls.delta || !traceBsdf) ? 1.0 : powerHeuristic(ls.pdf, ph);
+            L += beta * tr * ls.Li * (static_cast<float>(ph * w / ls.pdf) * power(l));
+          }
+          if (!traceBsdf) break;
+          const glm::dvec3 wi = sampleHenyeyGreenstein(d, m.g(), sampler.next2D());
+          emissionOnly = depth >= settings_.maxBounces;
+          if (!roulette(depth)) break;
+          prevBsdfPdf = henyeyGreenstein(glm::dot(d, wi), m.g());
+          prevP = rayO = ps;
+          d = wi;
+          ++counts.bounce;
+          hit = scene_.intersect(ps, wi, kInf, hitStore, time) ? &hitStore : nullptr;
+          continue;
+        }
+      }
+    }
     if (!hit) {
       if (scene_.environment() >= 0) {
         const Light& env = lights[scene_.environment()];
@@ -82,6 +199,17 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
       break;
     }
     const Material& mat = scene_.materials()[hit->material];
+    if (media && mat.isInterface()) {
+      // A medium's boundary and nothing else: the ray goes on into the medium beyond, and the
+      // crossing is no bounce.
+      if (++crossings > kMaxCrossings) break;
+      medium = scene_.mediumBeyond(hit->object, hit->ng, d);
+      const double off = rayOffset(hit->errorScale);
+      rayO = hit->p + hit->ng * (glm::dot(hit->ng, d) > 0.0 ? off : -off);
+      hit = scene_.intersect(rayO, d, kInf, hitStore, time) ? &hitStore : nullptr;
+      --depth;
+      continue;
+    }
     if (mat.emits()) {
       // Emissive surfaces are found by camera and BSDF rays only, so no MIS weight.
       if (glm::dot(hit->ng, wo) > 0.0) L += beta * mat.emission();
@@ -128,15 +256,25 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
       // light's own surface by that surface's offset.
       ++counts.shadow;
       const glm::dvec3 p = leave(cosG);
-      if (std::isinf(ls.distance)) {
-        if (!scene_.unoccluded(p, ls.wi, kInf, time)) continue;
-      } else {
+      glm::dvec3 toward = ls.wi;
+      double reach = kInf;
+      if (!std::isinf(ls.distance)) {
         const glm::dvec3 toLight = ls.point - p;
         const double dist = glm::length(toLight);
-        if (!scene_.unoccluded(p, toLight / dist, dist - rayOffset(ls.pointErrorScale), time)) continue;
+        toward = toLight / dist;
+        reach = dist - rayOffset(ls.pointErrorScale);
+      }
+      BandValues tr;
+      if (media) {
+        // Through the medium on the light's side: across the surface for a transmission.
+        tr = shadowTransmittance(p, toward, reach, cosG > 0.0 ? medium : scene_.mediumBeyond(hit->object, hit->ng, ls.wi), time);
+        if (tr.isZero()) continue;
+      } else if (!scene_.unoccluded(p, toward, reach, time)) {
+        continue;
       }
       const double w = (ls.delta || !traceBsdf) ? 1.0 : powerHeuristic(ls.pdf, mat.pdf(kd, woL, wiL, side));
-      L += beta * f * ls.Li * (static_cast<float>(std::abs(cosS) * w / ls.pdf) * power(l));
+      const BandValues c = beta * f * ls.Li * (static_cast<float>(std::abs(cosS) * w / ls.pdf) * power(l));
+      L += media ? c * tr : c;
     }
     if (!traceBsdf) break;
 
@@ -152,16 +290,14 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
     beta *= bs.weight;
     heroBand = bs.band;
     emissionOnly = depth >= settings_.maxBounces;
-    if (!emissionOnly && depth + 1 >= settings_.rouletteDepth) {
-      // Russian roulette: survive with probability max(β), re-weighted, so the estimate stays
-      // unbiased and β never grows above 1 for energy-conserving materials.
-      const double q = std::min(1.0, static_cast<double>(beta.maxValue()));
-      if (sampler.next1D() >= q) break;
-      beta *= static_cast<float>(1.0 / q);
-    }
+    if (!roulette(depth)) break;
     // A delta direction is found by the BSDF only: the emitter it reaches takes full weight.
     prevBsdfPdf = bs.delta ? 0.0 : bs.pdf;
     const glm::dvec3 p = leave(cosG);
+    if (media) {
+      if (cosG < 0.0) medium = scene_.mediumBeyond(hit->object, hit->ng, wi);  // refracted into the other side
+      rayO = p;
+    }
     prevP = p;
     d = wi;
     ++counts.bounce;

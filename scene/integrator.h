@@ -46,6 +46,14 @@ class PathIntegrator {
   bool tracesBsdfRays() const { return settings_.maxBounces > 0 || needEmissionRays_; }
 
  private:
+  /// Draws where the ray from its origin scatters in medium m before tMax (t < tMax) or passes
+  /// (t ≥ tMax), multiplying beta by the event's weight; false when the path ends.
+  bool sampleMediumDistance(const Medium& m, double tMax, int heroBand, glm::dvec2 u, BandValues& beta,
+                            double& t) const;
+  /// Transmittance along p + s·w for s in (0, reach) starting in `medium`, through medium
+  /// boundaries; zero when a surface blocks it.
+  BandValues shadowTransmittance(glm::dvec3 p, const glm::dvec3& w, double reach, int medium, float time) const;
+
   const Scene& scene_;
   IntegratorSettings settings_;
   bool needEmissionRays_;

@@ -36,7 +36,9 @@ class Material {
   Material(const MaterialDesc& desc, const WavelengthGrid& grid);
 
   MaterialDesc::Type type() const { return type_; }
-  bool reflects() const { return type_ != MaterialDesc::Type::Emissive; }
+  bool reflects() const { return type_ != MaterialDesc::Type::Emissive && type_ != MaterialDesc::Type::Interface; }
+  /// No surface, only a medium's boundary: rays cross it unchanged.
+  bool isInterface() const { return type_ == MaterialDesc::Type::Interface; }
   bool emits() const { return type_ == MaterialDesc::Type::Emissive; }
   /// Light passes through to the other side (a dielectric).
   bool transmits() const { return type_ == MaterialDesc::Type::Dielectric; }

@@ -61,6 +61,8 @@ bool sceneIsGrey(const SceneDesc& desc, double min_nm, double max_nm) {
     if (m.type == MaterialDesc::Type::Conductor && !(spectrumIsFlat(m.n) && spectrumIsFlat(m.k))) return false;
     if ((m.type == MaterialDesc::Type::Dielectric || m.type == MaterialDesc::Type::Plastic) && m.ior.sellmeier) return false;
   }
+  for (const auto& m : desc.media)
+    if (!spectrumIsFlat(m.sigmaA_per_m) || !spectrumIsFlat(m.sigmaS_per_m)) return false;
   for (const auto& l : desc.lights)
     if (!spectrumIsFlat(l.spectrum) || l.map) return false;
   return true;
@@ -79,6 +81,10 @@ Scene::Scene(const SceneDesc& desc, const WavelengthGrid& grid)
     if (m.type == MaterialDesc::Type::Emissive) hasEmissiveSurfaces_ = true;
   }
 
+  media_.reserve(desc.media.size());
+  for (const auto& m : desc.media) media_.emplace_back(m, grid_);
+  sceneMedium_ = desc.sceneMedium;
+
   std::vector<Object> objects;
   std::vector<Moving> moving;
   for (const auto& s : desc.shapes) {
@@ -86,6 +92,8 @@ Scene::Scene(const SceneDesc& desc, const WavelengthGrid& grid)
     o.name = s.name;
     o.type = s.type;
     o.material = s.material;
+    o.interior = s.interior;
+    if (s.interior >= 0) hasBoundedMedia_ = true;
     // A moving object is built in its own frame (scaled only); its instance places it.
     TransformDesc placed = s.transform;
     if (!s.motion.empty()) {
@@ -391,6 +399,28 @@ bool Scene::intersect(const glm::dvec3& o, const glm::dvec3& d, double tMax, Sur
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
   resolveHit(o, d, rh.hit.instID[0], rh.hit.geomID, rh.hit.primID, rh.hit.u, rh.hit.v, rh.ray.tfar, time, hit);
   return true;
+}
+
+int Scene::mediumBeyond(int object, const glm::dvec3& ng, const glm::dvec3& d) const {
+  const int inside = objects_[object].interior;
+  if (inside < 0) return sceneMedium_;
+  return glm::dot(ng, d) < 0.0 ? inside : sceneMedium_;
+}
+
+int Scene::mediumAt(const glm::dvec3& p, float time) const {
+  if (!hasBoundedMedia_) return sceneMedium_;
+  // Along one fixed direction (not along an axis, so that it misses the edges of boxes and
+  // rectangles placed on the axes), the first medium boundary met from its inside holds p.
+  const glm::dvec3 d = glm::normalize(glm::dvec3(0.3141592, 0.2718281, 0.9113));
+  glm::dvec3 o = p;
+  SurfaceHit h;
+  for (int i = 0; i < 256; ++i) {
+    if (!intersect(o, d, std::numeric_limits<double>::infinity(), h, time)) return sceneMedium_;
+    if (h.object >= 0 && objects_[h.object].interior >= 0)
+      return glm::dot(h.ng, d) > 0.0 ? objects_[h.object].interior : sceneMedium_;
+    o = h.p + d * (rayOffset(h.errorScale) + 1e-9 * glm::length(h.p));
+  }
+  return sceneMedium_;
 }
 
 bool Scene::unoccluded(const glm::dvec3& o, const glm::dvec3& d, double tMax, float time) const {

@@ -10,6 +10,7 @@
 #include "scene/light.h"
 #include "scene/material.h"
 #include "scene/motion.h"
+#include "scene/medium.h"
 #include "scene/scene_desc.h"
 #include "core/spectrum.h"
 #include "scene/texture.h"
@@ -67,6 +68,21 @@ class Scene {
   int objectLight(int i) const { return objects_[i].light; }
   /// Object i's material index, or -1 (an area light's geometry).
   int objectMaterial(int i) const { return objects_[i].material; }
+  /// The participating media; the scene's own (filling space outside every interior) or -1.
+  const std::vector<Medium>& media() const { return media_; }
+  int sceneMedium() const { return sceneMedium_; }
+  /// True when the scene holds any medium: only then does the integrator trace medium code.
+  bool hasMedia() const { return !media_.empty(); }
+  /// True when some shape encloses a medium (its boundary switches media as rays cross it).
+  bool hasBoundedMedia() const { return hasBoundedMedia_; }
+  /// The medium object i encloses, or -1.
+  int objectInterior(int i) const { return objects_[i].interior; }
+  /// The medium a ray crossing object `object`'s surface along `d` enters: its interior when it
+  /// goes in (against the outward normal `ng`), the scene's medium when it comes out.
+  int mediumBeyond(int object, const glm::dvec3& ng, const glm::dvec3& d) const;
+  /// The medium at point p at ray time `time`: inside the first medium boundary a ray from p
+  /// finds from within, else the scene's.
+  int mediumAt(const glm::dvec3& p, float time) const;
   /// A conservative world-space extent of the scene's geometry (m).
   double extent() const { return extent_; }
 
@@ -114,6 +130,7 @@ class Scene {
     double radius = 0.0;
     Affine objectFromWorldRotation{};  // for sphere texture coordinates
     int moving = -1;                   // index into moving_, or -1
+    int interior = -1;                 // the medium inside, or -1
   };
   /// A moving object: its geometry in its own frame (a child scene), instanced with motion.
   struct Moving {
@@ -136,6 +153,9 @@ class Scene {
   std::vector<int> instanceObject_;  // a top-level instance's geomID → moving object, or -1 (the still child)
   std::vector<Material> materials_;
   std::vector<Light> lights_;
+  std::vector<Medium> media_;
+  int sceneMedium_ = -1;
+  bool hasBoundedMedia_ = false;
   int environment_ = -1;
   std::vector<int> discs_;
   bool hasSampledEmitters_ = false;

@@ -48,7 +48,8 @@ struct IorDesc {
 };
 
 struct MaterialDesc {
-  enum class Type { Lambert, Phong, Emissive, Conductor, Dielectric, Plastic, MetallicRoughness };
+  /// Interface: no surface at all, only the boundary of a medium (light crosses it unchanged).
+  enum class Type { Lambert, Phong, Emissive, Conductor, Dielectric, Plastic, MetallicRoughness, Interface };
   std::string name;
   Type type = Type::Lambert;
   TextureDesc albedo;                          ///< Lambert ρ, Phong diffuse kd, Plastic's base
@@ -75,6 +76,9 @@ struct ShapeDesc {
   std::string meshPath;                  ///< Mesh: resolved OBJ path
   TransformDesc transform;
   int material = 0;                      ///< index into SceneDesc::materials
+  /// The medium filling the closed shape's inside (index into SceneDesc::media), or -1. Its
+  /// outside is the scene's medium: media do not nest.
+  int interior = -1;
   /// The object's placement over time (translation and rotation; the transform's scale stays),
   /// or empty for a still object. Only a trajectory that moves is kept here.
   Trajectory motion;
@@ -131,8 +135,19 @@ inline double radiometricStrength(const LightDesc& d) {
   }
 }
 
+/// \brief A homogeneous participating medium (haze, fog, smoke, murky water): absorption and
+/// scattering coefficients per metre and a Henyey–Greenstein phase function of asymmetry g.
+struct MediumDesc {
+  std::string name;
+  Spectrum sigmaA_per_m = Spectrum::constant(0.0);
+  Spectrum sigmaS_per_m = Spectrum::constant(0.0);
+  double g = 0.0;  ///< mean cosine of the scattering angle: 0 isotropic, > 0 forward
+};
+
 struct SceneDesc {
   std::vector<MaterialDesc> materials;
+  std::vector<MediumDesc> media;
+  int sceneMedium = -1;  ///< the medium filling space outside every shape's interior, or -1 (vacuum)
   std::vector<ShapeDesc> shapes;
   std::vector<LightDesc> lights;
 };

@@ -3,6 +3,7 @@ add_library(camsim_sim STATIC
   config/camera_section.cpp
   config/lights_section.cpp
   config/materials_section.cpp
+  config/media_section.cpp
   config/objects_section.cpp
   config/output_section.cpp
   config/reader.cpp

@@ -164,7 +164,7 @@ void checkSequence(Config& cfg, const ParseState& st, const CNode& seq) {
 }  // namespace
 
 Config parseRoot(const YAML::Node& root, Context& ctx) {
-  ParseState st{ctx, {}, {}, {}, {}, {}, {}};
+  ParseState st{ctx, {}, {}, {}, {}, {}, {}, {}};
   Config cfg;
   cfg.source = ctx.fileName;
   cfg.resolved = std::make_shared<json>(json::object());
@@ -179,6 +179,7 @@ Config parseRoot(const YAML::Node& root, Context& ctx) {
   MapReader r(top, out);
   parseRenderSection(r.child("render"), out["render"], cfg.render, st);
   parseMaterialsSection(r.child("materials"), out["materials"], cfg.scene, st);
+  parseMediaSection(r.child("media"), out["media"], cfg.scene, st);
   parseObjectsSection(r.child("objects"), out["objects"], cfg.scene, st);
   parseLightsSection(r.child("lights"), out["lights"], cfg.scene, st);
   parseCameraSection(r.child("camera"), out["camera"], cfg.camera, st);
@@ -239,12 +240,16 @@ int resolveMaxBounces(const Config& cfg) {
   // Indirect light matters when a reflecting surface can see another one (or itself). A single
   // convex shape cannot; anything more gets 3 bounces, after which Russian roulette decides. A
   // dielectric needs two bounces to be seen through and more for its inner reflections: 8.
+  // A scattering medium: light scattered many times (fog's albedo is near 1) needs 16 bounces,
+  // after which the roulette decides.
+  for (const auto& m : cfg.scene.media)
+    if (m.sigmaS_per_m.maxOver(cfg.render.wavelengthMin_nm, cfg.render.wavelengthMax_nm) > 0.0) return 16;
   int reflecting = 0;
   bool concave = false;
   for (const auto& s : cfg.scene.shapes) {
     const MaterialDesc::Type t = cfg.scene.materials[s.material].type;
     if (t == MaterialDesc::Type::Dielectric) return 8;
-    if (t == MaterialDesc::Type::Emissive) continue;
+    if (t == MaterialDesc::Type::Emissive || t == MaterialDesc::Type::Interface) continue;
     ++reflecting;
     if (s.type == ShapeDesc::Type::Mesh) concave = true;
   }

@@ -1,5 +1,7 @@
 #include "sim/pipeline.h"
 
+#include "scene/medium.h"
+
 #include <chrono>
 #include <cctype>
 #include <cmath>
@@ -17,6 +19,7 @@
 #include "optics/camera_metadata.h"
 #include "render/frame_job.h"
 #include "render/render_metadata.h"
+#include "scene/medium.h"
 #include "sensor/sensor.h"
 #include "sensor/sensor_metadata.h"
 #include "sim/cam/controls.h"
@@ -161,6 +164,32 @@ void runSensorStage(const Config& cfg, const IrradianceImage& image, const Wavel
   if (!dngMeta.is_null()) meta["dng"] = dngMeta;
 }
 
+// Each medium's extinction at 550 nm and the meteorological visibility it gives (Koschmieder,
+// 3.912/σ_ext), where it is, and the render's model of it.
+json mediaMetadata(const SceneDesc& scene) {
+  json arr = json::array();
+  for (size_t i = 0; i < scene.media.size(); ++i) {
+    const MediumDesc& m = scene.media[i];
+    const double sa = m.sigmaA_per_m.eval(550.0), ss = m.sigmaS_per_m.eval(550.0), ext = sa + ss;
+    json where = json::array();
+    if (scene.sceneMedium == static_cast<int>(i)) where.push_back("the scene");
+    for (const auto& s : scene.shapes)
+      if (s.interior == static_cast<int>(i)) where.push_back("objects: " + s.name);
+    const double v = koschmiederVisibility_m(ext);
+    arr.push_back({{"name", m.name},
+                   {"sigma_ext_550nm_per_m", ext},
+                   {"albedo_550nm", ext > 0.0 ? json(ss / ext) : json(nullptr)},
+                   {"visibility_m", std::isfinite(v) ? json(v) : json(nullptr)},
+                   {"visibility_means", "meteorological visibility at 550 nm, 3.912 / sigma_ext (Koschmieder: a black "
+                                        "object's contrast against the horizon falls to 2 %)"},
+                   {"phase_function", {{"model", "Henyey-Greenstein"}, {"g", m.g}}},
+                   {"fills", where},
+                   {"tracking", "homogeneous: free-flight sampling by one band's sigma_t, balance heuristic over the "
+                                "bands; exact transmittance on shadow rays"}});
+  }
+  return arr;
+}
+
 // What a rendered frame says about itself: the config, camera, grid, sampling, cost, error, ids.
 void addRenderMetadata(json& meta, const Config& cfg, const FrameJob& job, const RenderedFrame& frame, int threads) {
   const Camera& camera = *job.camera;
@@ -187,6 +216,7 @@ void addRenderMetadata(json& meta, const Config& cfg, const FrameJob& job, const
   meta["error"] = errorMetadata(job, frame.stats);
   meta["irradiance"] = irradianceMetadata(frame.image, photopicWeights(grid));
   meta["ids"] = idsMetadata(*job.scene);
+  if (!cfg.scene.media.empty()) meta["media"] = mediaMetadata(cfg.scene);
 }
 
 }  // namespace

@@ -22,6 +22,7 @@ add_executable(camsim_tests
   test_furnace.cpp
   test_outputs.cpp
   test_pbr_render.cpp
+  test_media.cpp
   test_poisson.cpp
   test_radiometry.cpp
   test_raw_files.cpp

@@ -85,6 +85,11 @@ materials:
   glass: {type: dielectric, ior: {sellmeier: {B: [1.04, 0.23, 1.01], C_um2: [0.006, 0.02, 103.6]}}, roughness: 0}
   plastic: {type: plastic, albedo: 0.6, ior: 1.5, roughness: 0.1}
   painted: {type: metallic_roughness, base_color: 0.3, metallic: 0.2, roughness: 0.5}
+media:
+  haze: {sigma_a_per_m: 0.001, sigma_s_per_m: {tabulated: [[300, 0.02], [2500, 0.01]]}, g: 0.7, fills_scene: true}
+  fog: {visibility_m: 30, albedo: 0.95}
+objects:
+  - {shape: box, material: none, interior_medium: fog}
 )";
 
 // An environment map, written to a temporary folder.

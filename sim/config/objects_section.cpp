@@ -22,9 +22,30 @@ void parseObjectsSection(const CNode& n, json& out, SceneDesc& scene, ParseState
     const CNode matNode = r.child("material");
     const std::string mat = r.string("material", "");
     if (mat.empty()) matNode.fail("required key is missing: the name of a material");
+    // A medium inside: the closed shape bounds it (its surface a material, or `none`).
+    if (const CNode med = r.child("interior_medium"); med.present()) {
+      const std::string mn = r.string("interior_medium", "");
+      const auto it = st.mediumIndex.find(mn);
+      if (it == st.mediumIndex.end()) med.fail(fmt::format("no medium named '{}' (media)", mn));
+      if (it->second == scene.sceneMedium) med.fail(fmt::format("'{}' fills the scene: an object encloses another medium", mn));
+      s.interior = it->second;
+    }
     const auto mi = st.materialIndex.find(mat);
-    if (mi == st.materialIndex.end()) matNode.fail(fmt::format("no material named '{}'", mat));
-    s.material = mi->second;
+    if (mat == "none" && mi == st.materialIndex.end()) {
+      // No surface: only the medium's boundary (one shared interface material).
+      if (s.interior < 0) matNode.fail("material none is a medium's boundary only: give interior_medium too");
+      if (!st.interfaceMaterial) {
+        MaterialDesc md;
+        md.name = "none";
+        md.type = MaterialDesc::Type::Interface;
+        st.interfaceMaterial = static_cast<int>(scene.materials.size());
+        scene.materials.push_back(md);
+      }
+      s.material = *st.interfaceMaterial;
+    } else {
+      if (mi == st.materialIndex.end()) matNode.fail(fmt::format("no material named '{}'", mat));
+      s.material = mi->second;
+    }
     s.transform = parseTransform(r.child("transform"), oj["transform"]);
     if (const CNode m = r.child("motion"); m.present()) {
       parseObjectMotion(m, oj["motion"], s);

@@ -19,6 +19,8 @@ namespace camsim::config {
 struct ParseState {
   Context& ctx;
   std::map<std::string, int> materialIndex;
+  std::map<std::string, int> mediumIndex;
+  std::optional<int> interfaceMaterial;  ///< the `none` material of medium boundaries, once added
   CNode wavelengthMax;  ///< render.wavelength_max_nm, for grid errors
   std::optional<CNode> principalPoint, distortion, roi, noiseBudget, resolution, diffraction;
   double workingFNumber = 0.0;
@@ -29,6 +31,8 @@ struct ParseState {
 
 void parseRenderSection(const CNode& n, json& out, RenderDesc& d, ParseState& st);
 void parseMaterialsSection(const CNode& n, json& out, SceneDesc& scene, ParseState& st);
+/// The media: named homogeneous media, one of which may fill the scene (sim/config/media_section.cpp).
+void parseMediaSection(const CNode& n, json& out, SceneDesc& scene, ParseState& st);
 void parseObjectsSection(const CNode& n, json& out, SceneDesc& scene, ParseState& st);
 void parseLightsSection(const CNode& n, json& out, SceneDesc& scene, ParseState& st);
 void parseCameraSection(const CNode& n, json& out, CameraDesc& c, ParseState& st);

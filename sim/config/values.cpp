@@ -29,7 +29,11 @@ json spectrumJson(const Spectrum& s) {
 Spectrum parseSpectrum(const CNode& n, json& out, SpectrumUse use) {
   const Context& ctx = *n.ctx;
   constexpr Range kIndex{0.0, 100.0, false, false, "an optical constant; metals' n and k stay below 100 in 0.2–2.5 µm"};
-  const Range valueRange = use == SpectrumUse::Emission ? kEmissionValue : use == SpectrumUse::Index ? kIndex : kUnit;
+  constexpr Range kCoefficient{0.0, 1e6, false, false, "per metre: 10⁶ m⁻¹ is a micrometre's mean free path"};
+  const Range valueRange = use == SpectrumUse::Emission ? kEmissionValue
+                           : use == SpectrumUse::Index   ? kIndex
+                           : use == SpectrumUse::Coefficient ? kCoefficient
+                                                         : kUnit;
   // An emitter's constant spectrum is equal energy over the reference range, zero outside it,
   // so that an automatic grid reaching into the near infrared adds no power it was not given.
   const auto constant = [&](double v) {
@@ -91,7 +95,7 @@ Spectrum parseSpectrum(const CNode& n, json& out, SpectrumUse use) {
       arr.push_back(pair);
     }
     out["tabulated"] = arr;
-    if (use == SpectrumUse::Reflectance || use == SpectrumUse::Index)
+    if (use == SpectrumUse::Reflectance || use == SpectrumUse::Index || use == SpectrumUse::Coefficient)
       ctx.reflectanceTables.push_back({t.where(), t.path, tab.nm.front(), tab.nm.back()});
     s = Spectrum(tab);
   }

@@ -23,7 +23,7 @@ inline std::array<double, 2> a2(const glm::dvec2& v) { return {v.x, v.y}; }
 /// its table; a constant is equal energy over the radiometric reference range only).
 /// What a spectrum is: a reflectance (0–1), a response (0–1), an emission (relative shape), or an
 /// optical constant (a conductor's n or k, 0–100). Reflectance and index tables must cover the grid.
-enum class SpectrumUse { Reflectance, Response, Emission, Index };
+enum class SpectrumUse { Reflectance, Response, Emission, Index, Coefficient };
 
 /// The resolved-config form of a spectrum (for defaults, which have no YAML of their own).
 json spectrumJson(const Spectrum& s);

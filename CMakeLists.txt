@@ -51,6 +51,11 @@ find_package(tinyobjloader REQUIRED)
 find_package(TIFF REQUIRED)
 find_package(ZLIB REQUIRED)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
+# OpenVDB (Debian's libopenvdb-dev) for heterogeneous media: its CMake module wants Boost
+# components Debian splits off, so the header and library are found directly. Only
+# scene/vdb_grid.cpp (and the test that writes grids) include it: its headers are heavy.
+find_path(OPENVDB_INCLUDE_DIR openvdb/openvdb.h REQUIRED)
+find_library(OPENVDB_LIBRARY openvdb REQUIRED)
 set(CAMSIM_HAVE_LIBCAMERA OFF)
 if(CAMSIM_WITH_LIBCAMERA)
   find_package(PkgConfig)

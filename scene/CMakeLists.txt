@@ -11,7 +11,8 @@ add_library(camsim_scene STATIC
   motion.cpp
   scene.cpp
   texture.cpp
+  vdb_grid.cpp
 )
 target_link_libraries(camsim_scene
   PUBLIC camsim_core embree glm::glm
-  PRIVATE fmt::fmt spdlog::spdlog tinyobjloader::tinyobjloader opencv_core opencv_imgcodecs)
+  PRIVATE ${OPENVDB_LIBRARY} Imath::Imath fmt::fmt spdlog::spdlog tinyobjloader::tinyobjloader opencv_core opencv_imgcodecs)

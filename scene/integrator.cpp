@@ -45,14 +45,68 @@ bool PathIntegrator::sampleMediumDistance(const Medium& m, double tMax, int hero
   return !beta.isZero();
 }
 
+BandValues PathIntegrator::segmentTransmittance(const Medium& m, const glm::dvec3& o, const glm::dvec3& d, double s,
+                                                Sampler& sampler) const {
+  if (!m.heterogeneous()) return m.transmittance(s);
+  // Ratio tracking (Novák et al. 2014): tentative collisions at the majorant's rate, each
+  // multiplying every band by its null-collision probability 1 − σ_t(x)/μ, an unbiased estimate
+  // of exp(−∫σ_t) in [0, 1].
+  BandValues tr(m.sigmaT().n, 1.0f);
+  double t0, t1;
+  if (!m.clip(o, d, s, t0, t1) || !(m.majorant() > 0.0)) return tr;
+  const double mu = m.majorant();
+  for (double t = t0;;) {
+    t -= std::log1p(-sampler.next1D()) / mu;
+    if (!(t < t1)) return tr;
+    const double rho = m.density(o + d * t);
+    for (int k = 0; k < tr.n; ++k) tr[k] *= static_cast<float>(1.0 - rho * m.sigmaT()[k] / mu);
+    if (tr.maxValue() < 1e-6f) {
+      // Russian roulette on a nearly opaque stretch, so that thick media end their walk.
+      if (sampler.next1D() >= 0.5) return BandValues(tr.n);
+      tr *= 2.0f;
+    }
+  }
+}
+
+bool PathIntegrator::deltaTrack(const Medium& m, const glm::dvec3& o, const glm::dvec3& d, double tMax, int heroBand,
+                                Sampler& sampler, BandValues& beta, double& t) const {
+  // Delta tracking with spectral weights (Kutz et al. 2017, "Spectral and decomposition
+  // tracking"): tentative collisions at the grey majorant μ; each is real with probability
+  // P = mean(β·σ_t)/mean(β·μ) over the path's bands, and then scatters with weight
+  // σ_s/(μ·P), else it is null with weight (μ − σ_t)/(μ·(1 − P)). Unbiased in every band.
+  t = kInf;
+  double t0, t1;
+  if (!m.clip(o, d, tMax, t0, t1) || !(m.majorant() > 0.0)) return true;
+  const double mu = m.majorant();
+  const int nb = beta.n, b0 = heroBand >= 0 ? heroBand : 0, b1 = heroBand >= 0 ? heroBand + 1 : nb;
+  for (double s = t0;;) {
+    s -= std::log1p(-sampler.next1D()) / mu;
+    if (!(s < t1)) return true;  // passes the grid: weight 1
+    const double rho = m.density(o + d * s);
+    double real = 0.0, all = 0.0;
+    for (int k = b0; k < b1; ++k) {
+      real += static_cast<double>(beta[k]) * rho * m.sigmaT()[k];
+      all += static_cast<double>(beta[k]) * mu;
+    }
+    const double P = all > 0.0 ? std::clamp(real / all, 0.0, 1.0) : 0.0;
+    if (sampler.next1D() < P) {
+      for (int k = 0; k < nb; ++k) beta[k] *= static_cast<float>(rho * m.sigmaS()[k] / (mu * P));
+      t = s;
+      return !beta.isZero();
+    }
+    for (int k = 0; k < nb; ++k) beta[k] *= static_cast<float>((mu - rho * m.sigmaT()[k]) / (mu * (1.0 - P)));
+    if (beta.isZero()) return false;
+  }
+}
+
 BandValues PathIntegrator::shadowTransmittance(glm::dvec3 p, const glm::dvec3& w, double reach, int medium,
-                                               float time) const {
+                                               float time, Sampler& sampler) const {
   const int nb = scene_.bands();
   BandValues tr(nb, 1.0f);
   if (!scene_.hasBoundedMedia()) {
     // One medium everywhere: blocked, or its transmittance over the whole way.
     if (!scene_.unoccluded(p, w, reach, time)) return BandValues(nb);
-    if (medium >= 0) tr = scene_.media()[medium].transmittance(std::max(reach, 0.0));
+    if (medium >= 0) tr = segmentTransmittance(scene_.media()[medium], p, w, std::max(reach, 0.0), sampler);
     return tr;
   }
   // Through medium boundaries (which let it pass), each stretch in its own medium.
@@ -62,7 +116,7 @@ BandValues PathIntegrator::shadowTransmittance(glm::dvec3 p, const glm::dvec3& w
     const bool found = scene_.intersect(p, w, reach, h, time);
     const double seg = found ? h.t : reach;
     if (medium >= 0) {
-      tr *= scene_.media()[medium].transmittance(seg);
+      tr *= segmentTransmittance(scene_.media()[medium], p, w, seg, sampler);
       if (tr.isZero()) return tr;
     }
     if (!found) return tr;
@@ -134,11 +188,13 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
       const double tMax = hit ? hit->t : kInf;
       if (emissionOnly || !m.scatters()) {
         // Looking for an emitter only, or a pure absorber: the exact transmittance.
-        beta *= m.transmittance(tMax);
+        beta *= segmentTransmittance(m, rayO, d, tMax, sampler);
         if (beta.isZero()) break;
       } else if (m.attenuates()) {
         double tScatter = 0.0;
-        if (!sampleMediumDistance(m, tMax, heroBand, sampler.next2D(), beta, tScatter)) break;
+        const bool alive = m.heterogeneous() ? deltaTrack(m, rayO, d, tMax, heroBand, sampler, beta, tScatter)
+                                             : sampleMediumDistance(m, tMax, heroBand, sampler.next2D(), beta, tScatter);
+        if (!alive) break;
         if (tScatter < tMax) {
           const glm::dvec3 ps = rayO + d * tScatter;
           const bool traceBsdf = depth < settings_.maxBounces || needEmissionRays_;
@@ -154,7 +210,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
             const double ph = henyeyGreenstein(glm::dot(d, ls.wi), m.g());
             ++counts.shadow;
             const double reach = std::isinf(ls.distance) ? kInf : ls.distance - rayOffset(ls.pointErrorScale);
-            const BandValues tr = shadowTransmittance(ps, ls.wi, reach, medium, time);
+            const BandValues tr = shadowTransmittance(ps, ls.wi, reach, medium, time, sampler);
             if (tr.isZero()) continue;
             const double w = (ls.delta || !traceBsdf) ? 1.0 : powerHeuristic(ls.pdf, ph);
             L += beta * tr * ls.Li * (static_cast<float>(ph * w / ls.pdf) * power(l));
@@ -267,7 +323,8 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
       BandValues tr;
       if (media) {
         // Through the medium on the light's side: across the surface for a transmission.
-        tr = shadowTransmittance(p, toward, reach, cosG > 0.0 ? medium : scene_.mediumBeyond(hit->object, hit->ng, ls.wi), time);
+        tr = shadowTransmittance(p, toward, reach, cosG > 0.0 ? medium : scene_.mediumBeyond(hit->object, hit->ng, ls.wi), time,
+                                 sampler);
         if (tr.isZero()) continue;
       } else if (!scene_.unoccluded(p, toward, reach, time)) {
         continue;

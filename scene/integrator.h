@@ -52,7 +52,15 @@ class PathIntegrator {
                             double& t) const;
   /// Transmittance along p + s·w for s in (0, reach) starting in `medium`, through medium
   /// boundaries; zero when a surface blocks it.
-  BandValues shadowTransmittance(glm::dvec3 p, const glm::dvec3& w, double reach, int medium, float time) const;
+  BandValues shadowTransmittance(glm::dvec3 p, const glm::dvec3& w, double reach, int medium, float time,
+                                 Sampler& sampler) const;
+  /// Transmittance of medium m over o + t·d, t in (0, s): exact when homogeneous, ratio tracking
+  /// (an unbiased estimate) when heterogeneous.
+  BandValues segmentTransmittance(const Medium& m, const glm::dvec3& o, const glm::dvec3& d, double s,
+                                  Sampler& sampler) const;
+  /// sampleMediumDistance for a heterogeneous medium: spectral delta tracking along o + t·d.
+  bool deltaTrack(const Medium& m, const glm::dvec3& o, const glm::dvec3& d, double tMax, int heroBand, Sampler& sampler,
+                  BandValues& beta, double& t) const;
 
   const Scene& scene_;
   IntegratorSettings settings_;

@@ -4,6 +4,7 @@
 
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
+#include <memory>
 #include <string>
 
 #include "core/spectrum.h"
@@ -23,11 +24,13 @@ glm::dvec3 sampleHenyeyGreenstein(const glm::dvec3& d, double g, glm::dvec2 u);
 /// 3.912 / σ_ext), or infinity for σ_ext = 0.
 double koschmiederVisibility_m(double sigmaExt_per_m);
 
-/// \brief A homogeneous medium on the scene's wavelength grid.
+/// \brief A medium on the scene's wavelength grid: homogeneous, or its coefficients scaled by a
+/// density grid (heterogeneous).
 class Medium {
  public:
   Medium(const MediumDesc& desc, const WavelengthGrid& grid);
   const std::string& name() const { return name_; }
+  /// Coefficients per band: the medium's own, or per unit density for a heterogeneous one.
   const BandValues& sigmaS() const { return sigmaS_; }
   const BandValues& sigmaT() const { return sigmaT_; }
   double g() const { return g_; }
@@ -39,10 +42,22 @@ class Medium {
   /// True when some band scatters (σ_s > 0); a pure absorber only attenuates.
   bool scatters() const { return sigmaS_.maxValue() > 0.0f; }
 
+  /// A density grid scales the coefficients: tracked by delta and ratio tracking.
+  bool heterogeneous() const { return grid_ != nullptr; }
+  /// The density at world point p (trilinear between voxel centres, 0 beyond the grid).
+  double density(const glm::dvec3& p) const;
+  /// A bound of σ_t over every band and point (m⁻¹): the trackers' majorant.
+  double majorant() const { return majorant_; }
+  /// The part [t0, t1] of o + t·d, t in [0, tMax], where the density may be non-zero; false
+  /// when the ray misses the grid.
+  bool clip(const glm::dvec3& o, const glm::dvec3& d, double tMax, double& t0, double& t1) const;
+
  private:
   std::string name_;
   BandValues sigmaS_, sigmaT_;
   double g_ = 0.0;
+  std::shared_ptr<const DensityGridDesc> grid_;
+  double majorant_ = 0.0;
 };
 
 }  // namespace camsim

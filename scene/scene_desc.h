@@ -135,13 +135,33 @@ inline double radiometricStrength(const LightDesc& d) {
   }
 }
 
-/// \brief A homogeneous participating medium (haze, fog, smoke, murky water): absorption and
+/// \brief A density grid (from an OpenVDB file), stored dense: voxel (i, j, k) of the grid's
+/// index space holds values[((k − lo.z)·ny + (j − lo.y))·nx + (i − lo.x)] at its centre, the
+/// integer point (i, j, k); between centres the density is trilinear, and zero a voxel beyond.
+struct DensityGridDesc {
+  std::string source;               ///< file and grid name, for messages and metadata
+  int lo[3] = {0, 0, 0};            ///< index of the first voxel
+  int n[3] = {0, 0, 0};             ///< voxels along x, y, z
+  std::vector<float> values;        ///< ≥ 0, finite
+  float maxValue = 0.0f;
+  /// World → index: index = A·world + b (row-major 3×3 A, then b), the grid's linear transform.
+  double worldToIndex[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
+  double voxelSize_m = 1.0;         ///< the largest voxel edge in world space
+};
+/// Reads float grid `grid` of an OpenVDB file, dense over its active voxels' bounding box, at
+/// most `memoryLimit_MiB` of it; throws std::runtime_error naming the file and the grid.
+std::shared_ptr<const DensityGridDesc> loadVdbDensity(const std::string& path, const std::string& grid,
+                                                     double memoryLimit_MiB);
+
+/// \brief A participating medium (haze, fog, smoke, murky water): absorption and
 /// scattering coefficients per metre and a Henyey–Greenstein phase function of asymmetry g.
 struct MediumDesc {
   std::string name;
   Spectrum sigmaA_per_m = Spectrum::constant(0.0);
   Spectrum sigmaS_per_m = Spectrum::constant(0.0);
   double g = 0.0;  ///< mean cosine of the scattering angle: 0 isotropic, > 0 forward
+  /// A heterogeneous medium: the coefficients scale by this density (null: homogeneous).
+  std::shared_ptr<const DensityGridDesc> density;
 };
 
 struct SceneDesc {

@@ -184,8 +184,17 @@ json mediaMetadata(const SceneDesc& scene) {
                                         "object's contrast against the horizon falls to 2 %)"},
                    {"phase_function", {{"model", "Henyey-Greenstein"}, {"g", m.g}}},
                    {"fills", where},
-                   {"tracking", "homogeneous: free-flight sampling by one band's sigma_t, balance heuristic over the "
-                                "bands; exact transmittance on shadow rays"}});
+                   {"tracking", m.density ? "heterogeneous: spectral delta tracking (Kutz et al. 2017) against the "
+                                            "majorant; ratio tracking on shadow rays"
+                                          : "homogeneous: free-flight sampling by one band's sigma_t, balance heuristic "
+                                            "over the bands; exact transmittance on shadow rays"}});
+    if (m.density) {
+      arr.back()["density"] = {{"source", m.density->source},
+                               {"voxels", {m.density->n[0], m.density->n[1], m.density->n[2]}},
+                               {"voxel_size_m", m.density->voxelSize_m},
+                               {"max", m.density->maxValue},
+                               {"means", "the coefficients, sigma_ext and visibility are per unit density"}};
+    }
   }
   return arr;
 }

@@ -23,6 +23,7 @@ add_executable(camsim_tests
   test_outputs.cpp
   test_pbr_render.cpp
   test_media.cpp
+  test_media_vdb.cpp
   test_poisson.cpp
   test_radiometry.cpp
   test_raw_files.cpp
@@ -37,7 +38,7 @@ add_executable(camsim_tests
   test_sweep.cpp
   test_thin_lens.cpp
 )
-target_link_libraries(camsim_tests PRIVATE camsim_sim GTest::gtest_main fmt::fmt opencv_core opencv_imgcodecs opencv_imgproc opencv_calib3d opencv_features2d ZLIB::ZLIB)
+target_link_libraries(camsim_tests PRIVATE camsim_sim ${OPENVDB_LIBRARY} Imath::Imath GTest::gtest_main fmt::fmt opencv_core opencv_imgcodecs opencv_imgproc opencv_calib3d opencv_features2d ZLIB::ZLIB)
 target_compile_definitions(camsim_tests PRIVATE CAMSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # The executables' paths (which name the build folder) go only to the files that run them, and
 # libcamera only to the frame-interface test, so the other files are the same in every build.

@@ -1,8 +1,9 @@
 # Crepuscular rays: low sunlight through the gaps of a barn's back wall into a foggy room. The
-# fog (visibility 25 m, forward-scattering droplets, g = 0.7) fills the room's box, bounded by a
+# fog (visibility 40 m, forward-scattering droplets, g = 0.7) fills the room's box, bounded by a
 # `none` surface; the sun (a 0.533 deg disc) shines through the gaps and the beams glow where it
 # scatters toward the camera. Every key is documented in docs/config.md (`media`).
 #   camsim render configs/examples/crepuscular.yaml --out crepuscular
+# (README's picture: --set render.spp=512; fog is noisy where beams cross a line of sight)
 
 render: {spp: 64, seed: 1, max_bounces: 4}
 
@@ -10,18 +11,18 @@ camera:
   position_m: [1.2, -2.6, 1.1]
   look_at_m: [-0.4, 3.0, 1.5]
   up: [0, 0, 1]
-  focal_length_mm: 3.2
+  focal_length_mm: 2.4
 
 sensor:
   resolution_px: [640, 480]
   pixel_pitch_um: 3.45
-  exposure_time_ms: 4
+  exposure_time_ms: 0.25
   cfa: RGGB
   ir_cut:
     tabulated: [[380, 0.0], [400, 0.9], [640, 0.92], [660, 0.5], [680, 0.05], [730, 0.0]]
 
 media:
-  fog: {visibility_m: 25, albedo: 0.95, g: 0.7}
+  fog: {visibility_m: 40, albedo: 0.95, g: 0.7}
 
 materials:
   wood: {type: lambert, albedo: 0.35}

@@ -40,6 +40,22 @@ void parseMediaSection(const CNode& n, json& out, SceneDesc& scene, ParseState& 
       if (!(md.sigmaA_per_m.maxOver(lo, hi) > 0.0) && !(md.sigmaS_per_m.maxOver(lo, hi) > 0.0))
         m.fail("the medium neither absorbs nor scatters (sigma_a_per_m and sigma_s_per_m are 0): leave it out");
     }
+    if (const CNode dn = r.child("density"); dn.present()) {
+      // A heterogeneous medium: the coefficients per unit density of an OpenVDB float grid.
+      MapReader dr(dn, out[name]["density"]);
+      const CNode f = dr.child("file");
+      if (!f.present()) f.fail("required key is missing: an OpenVDB file (.vdb) with a float density grid");
+      const std::string path = resolvePath(f, dr.string("file", ""));
+      const CNode gn = dr.child("grid");
+      const std::string grid = dr.string("grid", "density");
+      dr.finish();
+      try {
+        md.density = loadVdbDensity(path, grid, st.memoryLimit_MiB);
+      } catch (const std::exception& e) {
+        (gn.present() && std::string(e.what()).find("no grid named") != std::string::npos ? gn : f).fail(e.what());
+      }
+      if (!(md.density->maxValue > 0.0f)) f.fail(fmt::format("{}: the grid's densities are all 0", md.density->source));
+    }
     // |g| < 1: at ±1 the phase function is a delta and its density diverges.
     md.g = r.number("g", 0.0, Range{-0.99, 0.99, false, false, "Henyey–Greenstein: g → ±1 is a delta lobe"});
     const CNode fillNode = r.child("fills_scene");

@@ -23,24 +23,6 @@ namespace camsim {
 namespace {
 
 
-// The mean of each band over the frame, and its standard error from the spread of the pixels
-// (the view is narrow: every pixel estimates the same radiance).
-struct BandStats {
-  std::vector<double> mean, se;
-};
-BandStats bandStats(const IrradianceImage& img) {
-  BandStats s{std::vector<double>(img.bands, 0.0), std::vector<double>(img.bands, 0.0)};
-  const double n = static_cast<double>(img.pixels());
-  std::vector<double> sq(img.bands, 0.0);
-  for (size_t p = 0; p < img.pixels(); ++p)
-    for (int b = 0; b < img.bands; ++b) {
-      const double v = img.E[p * img.bands + b];
-      s.mean[b] += v / n;
-      sq[b] += v * v / n;
-    }
-  for (int b = 0; b < img.bands; ++b) s.se[b] = std::sqrt(std::max(0.0, sq[b] - s.mean[b] * s.mean[b]) / (n - 1.0));
-  return s;
-}
 
 // A 200 mm pinhole at the origin looking along +y on 64 × 64 px of 10 µm: ±0.09° about the axis.
 const std::string kNarrow = R"(
@@ -129,7 +111,7 @@ TEST(Media, ASceneFillingAbsorberAttenuatesEachBandByBeerLambert) {
   const std::string fog = "media: {ink: {sigma_a_per_m: {tabulated: [[380, 0.1], [730, 0.8]]}, fills_scene: true}}\n";
   const test::Built openB = test::build(base), fogB = test::build(base + fog);
   ASSERT_EQ(fogB.grid.bands(), 16);
-  const BandStats open = bandStats(test::render(openB, 2)), through = bandStats(test::render(fogB, 2));
+  const test::BandStats open = test::bandStats(test::render(openB, 2)), through = test::bandStats(test::render(fogB, 2));
   const double d = 3.0;
   const auto sigma = [](double nm) { return 0.1 + 0.7 * (nm - 380.0) / 350.0; };
   double worst = 0.0;
@@ -162,7 +144,7 @@ objects:
   - {shape: box, size_m: [3, 0.2, 3], material: none, interior_medium: ink, transform: {translate_m: [0, 2, 0]}}
 media: {ink: {sigma_a_per_m: 2}}
 )";
-  const BandStats open = bandStats(test::render(test::build(base), 2)), through = bandStats(test::render(test::build(base + slab), 2));
+  const test::BandStats open = test::bandStats(test::render(test::build(base), 2)), through = test::bandStats(test::render(test::build(base + slab), 2));
   ASSERT_EQ(open.mean.size(), 1u);
   EXPECT_GT(open.mean[0], 0.0);
   EXPECT_NEAR(through.mean[0] / open.mean[0], std::exp(-0.8), 3e-5 * std::exp(-0.8));
@@ -187,7 +169,7 @@ objects:
 )";
   const test::Built calB = test::build(cal), fogB = test::build(fog);
   ASSERT_EQ(fogB.grid.bands(), 8);
-  const BandStats lamp = bandStats(test::render(calB, 2)), seen = bandStats(test::render(fogB, 2));
+  const test::BandStats lamp = test::bandStats(test::render(calB, 2)), seen = test::bandStats(test::render(fogB, 2));
   const double g = 0.6, p90 = (1.0 - g * g) / (4.0 * kPi * std::pow(1.0 + g * g, 1.5)), a = 0.2, w = 0.5;
   double worst = 0.0;
   for (int b = 0; b < 8; ++b) {
@@ -223,7 +205,7 @@ media: {cloud: {sigma_s_per_m: {tabulated: [[380, 1], [730, 6]]}, g: 0.5}}
 objects:
   - {shape: sphere, radius_m: 0.5, material: none, interior_medium: cloud, transform: {translate_m: [0, 2, 0]}}
 )";
-  const BandStats sky = bandStats(test::render(test::build(open), 2)), seen = bandStats(test::render(test::build(ball), 2));
+  const test::BandStats sky = test::bandStats(test::render(test::build(open), 2)), seen = test::bandStats(test::render(test::build(ball), 2));
   ASSERT_EQ(seen.mean.size(), 4u);
   for (int b = 0; b < 4; ++b) {
     const double got = seen.mean[b] / sky.mean[b], se = seen.se[b] / sky.mean[b];

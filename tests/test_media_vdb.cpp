@@ -35,22 +35,6 @@ void writeGrid(const std::string& path, const std::string& name, int nx, int ny,
   f.close();
 }
 
-struct BandStats {
-  std::vector<double> mean, se;
-};
-BandStats bandStats(const IrradianceImage& img) {
-  BandStats s{std::vector<double>(img.bands, 0.0), std::vector<double>(img.bands, 0.0)};
-  const double n = static_cast<double>(img.pixels());
-  std::vector<double> sq(img.bands, 0.0);
-  for (size_t p = 0; p < img.pixels(); ++p)
-    for (int b = 0; b < img.bands; ++b) {
-      const double v = img.E[p * img.bands + b];
-      s.mean[b] += v / n;
-      sq[b] += v * v / n;
-    }
-  for (int b = 0; b < img.bands; ++b) s.se[b] = std::sqrt(std::max(0.0, sq[b] - s.mean[b] * s.mean[b]) / (n - 1.0));
-  return s;
-}
 
 const std::string kNarrow = R"(
 camera: {model: pinhole, position_m: [0, 0, 0], look_at_m: [0, 1, 0], up: [0, 0, 1], focal_length_mm: 200}
@@ -96,8 +80,8 @@ objects:
   const test::Built calB = test::build(cal), homB = test::build(scene("")),
                     hetB = test::build(scene(", density: {file: " + constantGrid() + "}"));
   ASSERT_TRUE(hetB.scene->media()[0].heterogeneous());
-  const BandStats lamp = bandStats(test::render(calB, 2)), hom = bandStats(test::render(homB, 2)),
-                  het = bandStats(test::render(hetB, 2));
+  const test::BandStats lamp = test::bandStats(test::render(calB, 2)), hom = test::bandStats(test::render(homB, 2)),
+                  het = test::bandStats(test::render(hetB, 2));
   const double g = 0.6, p90 = (1.0 - g * g) / (4.0 * 3.14159265358979323846 * std::pow(1.0 + g * g, 1.5));
   for (int b = 0; b < 8; ++b) {
     const double lo = hetB.grid.lower_nm(b), hi = hetB.grid.upper_nm(b);
@@ -126,7 +110,7 @@ media: {cloud: {sigma_s_per_m: {tabulated: [[380, 1], [730, 6]]}, g: 0.5, densit
 objects:
   - {shape: sphere, radius_m: 0.35, material: none, interior_medium: cloud, transform: {translate_m: [0, 2, 0]}}
 )";
-  const BandStats sky = bandStats(test::render(test::build(open), 2)), seen = bandStats(test::render(test::build(ball), 2));
+  const test::BandStats sky = test::bandStats(test::render(test::build(open), 2)), seen = test::bandStats(test::render(test::build(ball), 2));
   for (int b = 0; b < 4; ++b) {
     const double got = seen.mean[b] / sky.mean[b], se = seen.se[b] / sky.mean[b];
     std::printf("grid furnace band %d: %.5f +- %.5f\n", b, got, se);
@@ -151,7 +135,7 @@ objects:
 )";
   const std::string slab = "  - {shape: box, size_m: [0.3, 0.5, 0.3], material: none, interior_medium: ink, transform: {translate_m: [0, 2, 0]}}\n"
                            "media: {ink: {sigma_a_per_m: 3, density: {file: " + path + "}}}\n";
-  const BandStats open = bandStats(test::render(test::build(base), 2)), through = bandStats(test::render(test::build(base + slab), 2));
+  const test::BandStats open = test::bandStats(test::render(test::build(base), 2)), through = test::bandStats(test::render(test::build(base + slab), 2));
   const double got = through.mean[0] / open.mean[0], se = through.se[0] / open.mean[0];
   std::printf("ramp: T = %.6f +- %.6f (closed form %.6f)\n", got, se, std::exp(-1.5));
   EXPECT_NEAR(got, std::exp(-1.5), 5.0 * se + 1e-5);

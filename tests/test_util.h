@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <memory>
@@ -148,6 +149,25 @@ inline IrradianceImage render(const FrameJob& job, int threads = 1, RenderStats*
 }
 inline IrradianceImage render(const Built& b, int threads = 1, RenderStats* stats = nullptr) {
   return render(b.job, threads, stats);
+}
+
+/// The mean of each band over a frame, and its standard error from the spread of the pixels (for
+/// a narrow view in which every pixel estimates the same radiance).
+struct BandStats {
+  std::vector<double> mean, se;
+};
+inline BandStats bandStats(const IrradianceImage& img) {
+  BandStats s{std::vector<double>(img.bands, 0.0), std::vector<double>(img.bands, 0.0)};
+  const double n = static_cast<double>(img.pixels());
+  std::vector<double> sq(img.bands, 0.0);
+  for (size_t p = 0; p < img.pixels(); ++p)
+    for (int b = 0; b < img.bands; ++b) {
+      const double v = img.E[p * img.bands + b];
+      s.mean[b] += v / n;
+      sq[b] += v * v / n;
+    }
+  for (int b = 0; b < img.bands; ++b) s.se[b] = std::sqrt(std::max(0.0, sq[b] - s.mean[b] * s.mean[b]) / (n - 1.0));
+  return s;
 }
 
 /// A pixel array of w × h square pixels of area `area_m2`, without a region of interest.

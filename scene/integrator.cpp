@@ -45,6 +45,21 @@ bool PathIntegrator::sampleMediumDistance(const Medium& m, double tMax, int hero
   return !beta.isZero();
 }
 
+int PathIntegrator::mediumAt(const glm::dvec3& p, float time) const {
+  if (!scene_.hasBoundedMedia()) return scene_.sceneMedium();
+  // Every path of a pinhole camera starts at the same point: each thread keeps its last answer.
+  struct Last {
+    const Scene* scene = nullptr;
+    glm::dvec3 p{0.0};
+    float time = 0.0f;
+    int medium = -1;
+  };
+  thread_local Last last;
+  if (last.scene == &scene_ && last.p == p && last.time == time) return last.medium;
+  last = {&scene_, p, time, scene_.mediumAt(p, time)};
+  return last.medium;
+}
+
 BandValues PathIntegrator::segmentTransmittance(const Medium& m, const glm::dvec3& o, const glm::dvec3& d, double s,
                                                 Sampler& sampler) const {
   if (!m.heterogeneous()) return m.transmittance(s);
@@ -109,6 +124,9 @@ BandValues PathIntegrator::shadowTransmittance(glm::dvec3 p, const glm::dvec3& w
     if (medium >= 0) tr = segmentTransmittance(scene_.media()[medium], p, w, std::max(reach, 0.0), sampler);
     return tr;
   }
+  // Nothing in the way (no boundary either): one stretch of the medium it starts in.
+  if (scene_.unoccluded(p, w, reach, time))
+    return medium >= 0 ? segmentTransmittance(scene_.media()[medium], p, w, std::max(reach, 0.0), sampler) : tr;
   // Through medium boundaries (which let it pass), each stretch in its own medium.
   for (int i = 0; i <= kMaxCrossings; ++i) {
     if (!(reach > 0.0)) return tr;
@@ -157,7 +175,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
   // Participating media: only a scene with one runs any of their code. `rayO` is where the
   // current ray starts (past a crossed medium boundary), prevP the last scattering vertex.
   const bool media = scene_.hasMedia();
-  int medium = media ? scene_.mediumAt(origin, time) : -1;
+  int medium = media ? mediumAt(origin, time) : -1;
   glm::dvec3 rayO = origin;
   int crossings = 0;
   // Flickering lights: their power at the path's time (a factor 1 for steady ones).

@@ -58,6 +58,8 @@ class PathIntegrator {
   /// (an unbiased estimate) when heterogeneous.
   BandValues segmentTransmittance(const Medium& m, const glm::dvec3& o, const glm::dvec3& d, double s,
                                   Sampler& sampler) const;
+  /// Scene::mediumAt, remembered per thread for the last point asked (a camera's centre).
+  int mediumAt(const glm::dvec3& p, float time) const;
   /// sampleMediumDistance for a heterogeneous medium: spectral delta tracking along o + t·d.
   bool deltaTrack(const Medium& m, const glm::dvec3& o, const glm::dvec3& d, double tMax, int heroBand, Sampler& sampler,
                   BandValues& beta, double& t) const;

@@ -40,6 +40,7 @@ Medium::Medium(const MediumDesc& desc, const WavelengthGrid& grid)
       sigmaT_(desc.sigmaS_per_m.bandAverages(grid) + desc.sigmaA_per_m.bandAverages(grid)),
       g_(desc.g),
       grid_(desc.density) {
+  for (int b = 1; b < sigmaT_.n; ++b) grey_ = grey_ && sigmaT_[b] == sigmaT_[0];
   if (grid_) majorant_ = static_cast<double>(grid_->maxValue) * sigmaT_.maxValue();
 }
 
@@ -91,6 +92,11 @@ bool Medium::clip(const glm::dvec3& o, const glm::dvec3& d, double tMax, double&
 }
 
 BandValues Medium::transmittance(double s) const {
+  if (grey_) {
+    // One σ_t for every band (a fog given by its visibility): one exponential.
+    const double st = sigmaT_[0];
+    return BandValues(sigmaT_.n, st > 0.0 ? static_cast<float>(std::exp(-st * s)) : 1.0f);
+  }
   BandValues t(sigmaT_.n);
   for (int b = 0; b < sigmaT_.n; ++b) {
     const double st = sigmaT_[b];

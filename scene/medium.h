@@ -58,6 +58,7 @@ class Medium {
   double g_ = 0.0;
   std::shared_ptr<const DensityGridDesc> grid_;
   double majorant_ = 0.0;
+  bool grey_ = true;  // every band's σ_t the same
 };
 
 }  // namespace camsim

@@ -121,6 +121,11 @@ void TileRenderer::aovs(const Tile& t, uint64_t& aovRays) const {
       SurfaceHit hit;
       scene_.resolveHit(origins[i], dirs[i], rh.hit.instID[0][i], rh.hit.geomID[i], rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i],
                         rh.ray.tfar[i], times[i], hit);
+      // A medium's boundary (material none) is no surface: the outputs see what lies beyond it.
+      if (scene_.hasBoundedMedia() && !scene_.firstSolid(dirs[i], times[i], hit)) {
+        img_.depth_m[p] = std::numeric_limits<float>::infinity();
+        continue;
+      }
       // Depth along the optical axis of the camera as it was when the ray left.
       img_.depth_m[p] = static_cast<float>(glm::dot(hit.p - origins[i], axes[i]));
       for (int c = 0; c < 3; ++c) img_.normal[p * 3 + c] = static_cast<float>(hit.ng[c]);

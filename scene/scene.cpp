@@ -407,6 +407,18 @@ int Scene::mediumBeyond(int object, const glm::dvec3& ng, const glm::dvec3& d) c
   return glm::dot(ng, d) < 0.0 ? inside : sceneMedium_;
 }
 
+bool Scene::firstSolid(const glm::dvec3& d, float time, SurfaceHit& hit) const {
+  for (int i = 0; i < 256; ++i) {
+    if (hit.material < 0 || !materials_[hit.material].isInterface()) return true;
+    const double off = rayOffset(hit.errorScale);
+    const glm::dvec3 o = hit.p + hit.ng * (glm::dot(hit.ng, d) > 0.0 ? off : -off);
+    const double before = hit.t;
+    if (!intersect(o, d, std::numeric_limits<double>::infinity(), hit, time)) return false;
+    hit.t += before;  // the distance from the first origin
+  }
+  return false;
+}
+
 int Scene::mediumAt(const glm::dvec3& p, float time) const {
   if (!hasBoundedMedia_) return sceneMedium_;
   // Along one fixed direction (not along an axis, so that it misses the edges of boxes and

@@ -83,6 +83,9 @@ class Scene {
   /// The medium at point p at ray time `time`: inside the first medium boundary a ray from p
   /// finds from within, else the scene's.
   int mediumAt(const glm::dvec3& p, float time) const;
+  /// Moves `hit` (found along direction d) past medium boundaries with no surface (material
+  /// none) to the first real surface beyond; false when the ray escapes.
+  bool firstSolid(const glm::dvec3& d, float time, SurfaceHit& hit) const;
   /// A conservative world-space extent of the scene's geometry (m).
   double extent() const { return extent_; }
 

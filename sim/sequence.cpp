@@ -116,6 +116,7 @@ SequenceRenderer::Flow SequenceRenderer::flow(const SequenceFrame& f, double nex
       }
       SurfaceHit hit;
       if (!scene_->intersect(o, d, std::numeric_limits<double>::infinity(), hit, tau)) continue;
+      if (scene_->hasBoundedMedia() && !scene_->firstSolid(d, tau, hit)) continue;  // past bare medium boundaries
       // The point in its object's frame: still objects (and lights) are their own frame.
       const bool moving = scene_->objectMoves(hit.object);
       const glm::dvec3 local = moving ? scene_->objectPose(hit.object, tau).inversePoint(hit.p) : hit.p;

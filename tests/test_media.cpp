@@ -150,6 +150,26 @@ media: {ink: {sigma_a_per_m: 2}}
   EXPECT_NEAR(through.mean[0] / open.mean[0], std::exp(-0.8), 3e-5 * std::exp(-0.8));
 }
 
+TEST(Media, ImageOutputsSeeThroughAMediumsBareBoundary) {
+  // Depth, normal and ids come from the first real surface: a wall 3 m ahead behind a fog box
+  // of material none (1.9–2.1 m) reads depth 3 m and the wall's id, not the box's.
+  const test::Built b = test::build(kNarrow + R"(
+render: {spp: 1, max_bounces: 0}
+materials: {white: {type: lambert, albedo: 1}}
+lights: [{type: point, position_m: [0, 0.5, 0], intensity_W_per_sr: 10}]
+media: {ink: {sigma_a_per_m: 2}}
+objects:
+  - {shape: rectangle, size_m: [4, 4], material: white, transform: {rotate_deg: [90, 0, 0], translate_m: [0, 3, 0]}}
+  - {shape: box, size_m: [3, 0.2, 3], material: none, interior_medium: ink, transform: {translate_m: [0, 2, 0]}}
+)");
+  const IrradianceImage img = test::render(b, 2);
+  for (size_t p : {size_t{0}, img.pixels() / 2 + 32, img.pixels() - 1}) {
+    EXPECT_EQ(img.objectId[p], 1u) << "pixel " << p;
+    EXPECT_NEAR(img.depth_m[p], 3.0, 1e-5) << "pixel " << p;  // depth along the axis: the wall's plane
+    EXPECT_NEAR(std::abs(img.normal[p * 3 + 1]), 1.0, 1e-6) << "pixel " << p;
+  }
+}
+
 TEST(Media, SingleScatteringOfACollimatedBeamSeenFromTheSide) {
   // A beam of irradiance E = 1 W/m² travelling along +x through a box of fog 0.4 m wide along x
   // and w = 0.5 m deep along the line of sight (y), seen from the side at the box's middle, where

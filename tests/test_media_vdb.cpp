@@ -148,6 +148,8 @@ TEST(MediaVdb, BadGridsAreFileLineErrors) {
   const std::string good = (d / "good.vdb").string(), neg = (d / "neg.vdb").string(), vec = (d / "vec.vdb").string(),
                     junk = (d / "junk.vdb").string();
   writeGrid(good, "density", 2, 2, 2, 0.1, {0, 0, 0}, [](int, int, int) { return 1.0; });
+  const std::string big = (d / "big.vdb").string();  // 2 voxels of 100 m: a 346 m diagonal
+  writeGrid(big, "density", 2, 2, 2, 100.0, {0, 0, 0}, [](int, int, int) { return 1.0; });
   writeGrid(neg, "density", 2, 2, 2, 0.1, {0, 0, 0}, [](int i, int, int) { return i ? -1.0 : 1.0; });
   {
     auto g = openvdb::Vec3SGrid::create();
@@ -169,6 +171,9 @@ TEST(MediaVdb, BadGridsAreFileLineErrors) {
       {"media: {f: {sigma_s_per_m: 1, density: {file: " + vec + "}}}", "grid 'density' holds vec3s, not float densities"},
       {"media: {f: {sigma_s_per_m: 1, density: {file: " + junk + "}}}", "not a readable OpenVDB file"},
       {"media: {f: {sigma_s_per_m: 1, density: {grid: density}}}", "media.f.density.file: required key is missing"},
+      {"media: {f: {sigma_s_per_m: 1e6, sigma_a_per_m: 1, density: {file: " + good + "}}}",
+       "media.f.density: " + good + " (grid 'density'): its largest density 1 times the largest σ_t 1e+06 m⁻¹ is 1e+06"},
+      {"media: {f: {sigma_s_per_m: 1e6, density: {file: " + big + "}}}", "tracking steps at the majorant 1e+06 m⁻¹, beyond 10⁷"},
   };
   for (const Case& c : cases) {
     const std::string e = test::configError(c.yaml);

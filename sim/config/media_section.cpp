@@ -3,6 +3,8 @@
 // Henyey–Greenstein phase function. One may fill the scene; objects enclose the others.
 #include "sim/config/sections.h"
 
+#include <cmath>
+
 #include "scene/medium.h"
 #include "sim/config/values.h"
 
@@ -55,6 +57,22 @@ void parseMediaSection(const CNode& n, json& out, SceneDesc& scene, ParseState& 
         (gn.present() && std::string(e.what()).find("no grid named") != std::string::npos ? gn : f).fail(e.what());
       }
       if (!(md.density->maxValue > 0.0f)) f.fail(fmt::format("{}: the grid's densities are all 0", md.density->source));
+    }
+    if (md.density) {
+      // The trackers step at the majorant (largest density × largest σ_t): it must stay within
+      // the coefficients' own bound, and a crossing of the grid within 10⁷ expected steps.
+      const double lo = st.ctx.minNm, hi = st.ctx.extentMaxNm;
+      const double sigmaMax = md.sigmaA_per_m.maxOver(lo, hi) + md.sigmaS_per_m.maxOver(lo, hi);
+      const double majorant = sigmaMax * md.density->maxValue;
+      const DensityGridDesc& g = *md.density;
+      const double diagonal_m = g.voxelSize_m * std::sqrt(double(g.n[0]) * g.n[0] + double(g.n[1]) * g.n[1] + double(g.n[2]) * g.n[2]);
+      if (majorant > 1e6)
+        r.child("density").fail(fmt::format("{}: its largest density {:g} times the largest σ_t {:g} m⁻¹ is {:g} m⁻¹, beyond "
+                                            "10⁶ m⁻¹ (a micrometre's mean free path)", g.source, g.maxValue, sigmaMax, majorant));
+      if (majorant * diagonal_m > 1e7)
+        r.child("density").fail(fmt::format("{}: crossing its {:g} m diagonal takes {:.3g} tracking steps at the majorant {:g} "
+                                            "m⁻¹, beyond 10⁷: scale the coefficients or the grid down", g.source, diagonal_m,
+                                            majorant * diagonal_m, majorant));
     }
     // |g| < 1: at ±1 the phase function is a delta and its density diverges.
     md.g = r.number("g", 0.0, Range{-0.99, 0.99, false, false, "Henyey–Greenstein: g → ±1 is a delta lobe"});

@@ -48,15 +48,16 @@ bool PathIntegrator::sampleMediumDistance(const Medium& m, double tMax, int hero
 int PathIntegrator::mediumAt(const glm::dvec3& p, float time) const {
   if (!scene_.hasBoundedMedia()) return scene_.sceneMedium();
   // Every path of a pinhole camera starts at the same point: each thread keeps its last answer.
+  // (Keyed by the scene's generation: another scene, or this one's objects moved, asks anew.)
   struct Last {
-    const Scene* scene = nullptr;
+    uint64_t generation = 0;
     glm::dvec3 p{0.0};
     float time = 0.0f;
     int medium = -1;
   };
   thread_local Last last;
-  if (last.scene == &scene_ && last.p == p && last.time == time) return last.medium;
-  last = {&scene_, p, time, scene_.mediumAt(p, time)};
+  if (last.generation == scene_.generation() && last.p == p && last.time == time) return last.medium;
+  last = {scene_.generation(), p, time, scene_.mediumAt(p, time)};
   return last.medium;
 }
 

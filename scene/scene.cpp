@@ -1,6 +1,7 @@
 #include "scene/scene.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <limits>
@@ -68,8 +69,12 @@ bool sceneIsGrey(const SceneDesc& desc, double min_nm, double max_nm) {
   return true;
 }
 
+namespace {
+std::atomic<uint64_t> nextGeneration{1};
+}
+
 Scene::Scene(const SceneDesc& desc, const WavelengthGrid& grid)
-    : grid_(grid), embree_(std::make_unique<EmbreeScene>()) {
+    : grid_(grid), embree_(std::make_unique<EmbreeScene>()), generation_(nextGeneration++) {
   materials_.reserve(desc.materials.size());
   for (const auto& m : desc.materials) {
     try {
@@ -253,6 +258,7 @@ Scene::Scene(const SceneDesc& desc, const WavelengthGrid& grid)
 }
 
 void Scene::setShutter(double t0, double t1) {
+  generation_ = nextGeneration++;
   shutterStart_s_ = t0;
   shutterSpan_s_ = t1 - t0;
   if (moving_.empty()) return;

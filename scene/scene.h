@@ -1,6 +1,7 @@
 // The scene interface: geometry in Embree, materials, lights and the wavelength grid.
 #pragma once
 
+#include <cstdint>
 #include <glm/vec3.hpp>
 #include <memory>
 #include <string>
@@ -86,6 +87,9 @@ class Scene {
   /// Moves `hit` (found along direction d) past medium boundaries with no surface (material
   /// none) to the first real surface beyond; false when the ray escapes.
   bool firstSolid(const glm::dvec3& d, float time, SurfaceHit& hit) const;
+  /// A number no other scene, and no other placement of this one's moving objects, has: to key
+  /// what callers remember about the geometry (a new one at construction and every setShutter).
+  uint64_t generation() const { return generation_; }
   /// A conservative world-space extent of the scene's geometry (m).
   double extent() const { return extent_; }
 
@@ -166,6 +170,7 @@ class Scene {
   bool hasFlicker_ = false, hasMovingLights_ = false;
   double shutterStart_s_ = 0.0, shutterSpan_s_ = 0.0;
   double extent_ = 0.0;
+  uint64_t generation_ = 0;
 };
 
 /// Smallest grid that renders the scene exactly: one band when every spectrum is flat over

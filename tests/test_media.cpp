@@ -150,6 +150,22 @@ media: {ink: {sigma_a_per_m: 2}}
   EXPECT_NEAR(through.mean[0] / open.mean[0], std::exp(-0.8), 3e-5 * std::exp(-0.8));
 }
 
+TEST(Media, TheCamerasMediumIsFoundForEachScene) {
+  // The medium a camera starts in is remembered per thread for its centre: a second scene with
+  // the camera at the same point, now inside an absorbing box (edge 5 m, σa = 0.4 m⁻¹) instead of
+  // outside one, must see the lamp 3 m away through 2.5 m of it: e^{−1} (offsets: 10⁻⁵).
+  const std::string base = kNarrow + "render: {spp: 1}\nmaterials: {lamp: {type: emissive, radiance_W_per_sr_m2: 1}}\n"
+                                     "media: {ink: {sigma_a_per_m: 0.4}}\nobjects:" + kLamp;
+  double open = 0.0;
+  {
+    const test::Built a = test::build(base + "  - {shape: box, size_m: [1, 1, 1], material: none, interior_medium: ink, "
+                                             "transform: {translate_m: [0, -3, 0]}}\n");
+    open = test::bandStats(test::render(a, 1)).mean[0];
+  }
+  const test::Built b = test::build(base + "  - {shape: box, size_m: [5, 5, 5], material: none, interior_medium: ink}\n");
+  EXPECT_NEAR(test::bandStats(test::render(b, 1)).mean[0] / open, std::exp(-1.0), 1e-5);
+}
+
 TEST(Media, ImageOutputsSeeThroughAMediumsBareBoundary) {
   // Depth, normal and ids come from the first real surface: a wall 3 m ahead behind a fog box
   // of material none (1.9–2.1 m) reads depth 3 m and the wall's id, not the box's.

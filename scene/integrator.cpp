@@ -119,15 +119,10 @@ BandValues PathIntegrator::shadowTransmittance(glm::dvec3 p, const glm::dvec3& w
                                                float time, Sampler& sampler) const {
   const int nb = scene_.bands();
   BandValues tr(nb, 1.0f);
-  if (!scene_.hasBoundedMedia()) {
-    // One medium everywhere: blocked, or its transmittance over the whole way.
-    if (!scene_.unoccluded(p, w, reach, time)) return BandValues(nb);
-    if (medium >= 0) tr = segmentTransmittance(scene_.media()[medium], p, w, std::max(reach, 0.0), sampler);
-    return tr;
-  }
   // Nothing in the way (no boundary either): one stretch of the medium it starts in.
   if (scene_.unoccluded(p, w, reach, time))
     return medium >= 0 ? segmentTransmittance(scene_.media()[medium], p, w, std::max(reach, 0.0), sampler) : tr;
+  if (!scene_.hasBoundedMedia()) return BandValues(nb);  // no boundaries: a surface blocks it
   // Through medium boundaries (which let it pass), each stretch in its own medium.
   for (int i = 0; i <= kMaxCrossings; ++i) {
     if (!(reach > 0.0)) return tr;
@@ -141,8 +136,7 @@ BandValues PathIntegrator::shadowTransmittance(glm::dvec3 p, const glm::dvec3& w
     if (!found) return tr;
     if (h.material < 0 || !scene_.materials()[h.material].isInterface()) return BandValues(nb);
     medium = scene_.mediumBeyond(h.object, h.ng, w);
-    const double off = rayOffset(h.errorScale);
-    p = h.p + h.ng * (glm::dot(h.ng, w) > 0.0 ? off : -off);
+    p = pastSurface(h, w);
     reach -= seg;
   }
   return BandValues(nb);
@@ -209,7 +203,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
         // Looking for an emitter only, or a pure absorber: the exact transmittance.
         beta *= segmentTransmittance(m, rayO, d, tMax, sampler);
         if (beta.isZero()) break;
-      } else if (m.attenuates()) {
+      } else {
         double tScatter = 0.0;
         const bool alive = m.heterogeneous() ? deltaTrack(m, rayO, d, tMax, heroBand, sampler, beta, tScatter)
                                              : sampleMediumDistance(m, tMax, heroBand, sampler.next2D(), beta, tScatter);
@@ -279,8 +273,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
       // crossing is no bounce.
       if (++crossings > kMaxCrossings) break;
       medium = scene_.mediumBeyond(hit->object, hit->ng, d);
-      const double off = rayOffset(hit->errorScale);
-      rayO = hit->p + hit->ng * (glm::dot(hit->ng, d) > 0.0 ? off : -off);
+      rayO = pastSurface(*hit, d);
       hit = scene_.intersect(rayO, d, kInf, hitStore, time) ? &hitStore : nullptr;
       --depth;
       continue;

@@ -37,8 +37,6 @@ class Medium {
   /// Beer–Lambert transmittance exp(−σ_t·s) per band over a distance s (m), 0 for bands with
   /// σ_t > 0 over an infinite distance.
   BandValues transmittance(double s) const;
-  /// True when some band attenuates (σ_t > 0).
-  bool attenuates() const { return sigmaT_.maxValue() > 0.0f; }
   /// True when some band scatters (σ_s > 0); a pure absorber only attenuates.
   bool scatters() const { return sigmaS_.maxValue() > 0.0f; }
 

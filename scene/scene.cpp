@@ -413,11 +413,15 @@ int Scene::mediumBeyond(int object, const glm::dvec3& ng, const glm::dvec3& d) c
   return glm::dot(ng, d) < 0.0 ? inside : sceneMedium_;
 }
 
+glm::dvec3 pastSurface(const SurfaceHit& hit, const glm::dvec3& d) {
+  const double off = rayOffset(hit.errorScale);
+  return hit.p + hit.ng * (glm::dot(hit.ng, d) > 0.0 ? off : -off);
+}
+
 bool Scene::firstSolid(const glm::dvec3& d, float time, SurfaceHit& hit) const {
   for (int i = 0; i < 256; ++i) {
     if (hit.material < 0 || !materials_[hit.material].isInterface()) return true;
-    const double off = rayOffset(hit.errorScale);
-    const glm::dvec3 o = hit.p + hit.ng * (glm::dot(hit.ng, d) > 0.0 ? off : -off);
+    const glm::dvec3 o = pastSurface(hit, d);
     const double before = hit.t;
     if (!intersect(o, d, std::numeric_limits<double>::infinity(), hit, time)) return false;
     hit.t += before;  // the distance from the first origin
@@ -436,7 +440,7 @@ int Scene::mediumAt(const glm::dvec3& p, float time) const {
     if (!intersect(o, d, std::numeric_limits<double>::infinity(), h, time)) return sceneMedium_;
     if (h.object >= 0 && objects_[h.object].interior >= 0)
       return glm::dot(h.ng, d) > 0.0 ? objects_[h.object].interior : sceneMedium_;
-    o = h.p + d * (rayOffset(h.errorScale) + 1e-9 * glm::length(h.p));
+    o = pastSurface(h, d);
   }
   return sceneMedium_;
 }

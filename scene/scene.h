@@ -45,6 +45,10 @@ MeshData loadObjMesh(const std::string& path, const TransformDesc& transform);
 /// The same from the OBJ text itself (`name` for messages); no file is opened, `mtllib` included.
 MeshData parseObjMesh(const std::string& text, const std::string& name, const TransformDesc& transform);
 
+/// Where a ray going along d continues after crossing `hit`'s surface: the hit point moved off
+/// the surface (rayOffset) to the side d goes.
+glm::dvec3 pastSurface(const SurfaceHit& hit, const glm::dvec3& d);
+
 class Scene {
  public:
   Scene(const SceneDesc& desc, const WavelengthGrid& grid);

@@ -5,6 +5,7 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -147,6 +148,10 @@ struct DensityGridDesc {
   /// World → index: index = A·world + b (row-major 3×3 A, then b), the grid's linear transform.
   double worldToIndex[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
   double voxelSize_m = 1.0;         ///< the largest voxel edge in world space
+};
+/// The file holds no grid of the name asked for (the config's `grid` key is at fault, not `file`).
+struct MissingGridError : std::runtime_error {
+  using std::runtime_error::runtime_error;
 };
 /// Reads float grid `grid` of an OpenVDB file, dense over its active voxels' bounding box, at
 /// most `memoryLimit_MiB` of it; throws std::runtime_error naming the file and the grid.

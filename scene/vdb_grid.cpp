@@ -26,7 +26,7 @@ std::shared_ptr<const DensityGridDesc> loadVdbDensity(const std::string& path, c
       std::string names;
       for (auto it = f.beginName(); it != f.endName(); ++it) names += (names.empty() ? "" : ", ") + it.gridName();
       f.close();
-      throw std::runtime_error(fmt::format("{} has no grid named '{}' (it has: {})", path, gridName,
+      throw MissingGridError(fmt::format("{} has no grid named '{}' (it has: {})", path, gridName,
                                            names.empty() ? "none" : names));
     }
     base = f.readGrid(gridName);

@@ -191,10 +191,12 @@ TEST(Media, SingleScatteringOfACollimatedBeamSeenFromTheSide) {
   // and w = 0.5 m deep along the line of sight (y), seen from the side at the box's middle, where
   // the beam has crossed a = 0.2 m of fog. Direct light of the first scattering only
   // (max_bounces 0): L = σs·p(90°)·E·e^{−σt·a}·(1 − e^{−σt·w})/σt, p the HG phase at 90°
-  // (the line of sight is ±0.09° from perpendicular: cos θ ≤ 1.6·10⁻³ changes p by < 10⁻³·g).
+  // (the line of sight is ±0.09° from perpendicular: cos θ ≤ 1.6·10⁻³ tilts p by up to 2·10⁻³ and
+  // the sun's path by ±3 mm, both linear across the symmetric view, so they cancel in the mean to
+  // second order, < 10⁻⁵).
   // σs falls linearly from 0.9 to 0.2 m⁻¹ over the range, σa = 0.1 m⁻¹, g = 0.6, 8 bands: the
   // closed form's band mean against each band, within 5 standard errors (from the pixels' spread)
-  // plus 10⁻³ for the phase's slope across the view.
+  // plus 10⁻⁵ for those second-order terms.
   const std::string cal = kNarrow + "render: {spp: 4, bands: 8}\nmaterials: {lamp: {type: emissive, radiance_W_per_sr_m2: 1}}\nobjects:" + kLamp;
   const std::string fog = kNarrow + R"(
 render: {spp: 256, bands: 8, max_bounces: 0}
@@ -219,7 +221,7 @@ objects:
     // Both frames' radiance per unit of the band's share of the reference range: the lamp's
     // radiance 1 and the beam's irradiance 1 spread over the bands alike.
     const double got = seen.mean[b] / lamp.mean[b];
-    const double tol = 5.0 * seen.se[b] / lamp.mean[b] + 1e-3 * want;
+    const double tol = 5.0 * seen.se[b] / lamp.mean[b] + 1e-5 * want;
     worst = std::max(worst, std::abs(got / want - 1.0));
     EXPECT_NEAR(got, want, tol) << "band " << b << ": σ " << seen.se[b] / lamp.mean[b];
   }
@@ -246,7 +248,7 @@ objects:
   for (int b = 0; b < 4; ++b) {
     const double got = seen.mean[b] / sky.mean[b], se = seen.se[b] / sky.mean[b];
     std::printf("furnace band %d: %.5f +- %.5f\n", b, got, se);
-    EXPECT_NEAR(got, 1.0, 5.0 * se + 1e-4) << "band " << b;
+    EXPECT_NEAR(got, 1.0, 5.0 * se) << "band " << b;
     EXPECT_LT(se, 5e-3) << "band " << b;  // the check has power
   }
 }

@@ -61,8 +61,8 @@ TEST(MediaVdb, AConstantGridScattersAsTheHomogeneousMediumAndTheClosedForm) {
   // L = σs·p(90°)·E·e^{−σt·a}·(1 − e^{−σt·w})/σt, 8 bands of σs from 0.9 to 0.2 m⁻¹, σa 0.1 m⁻¹,
   // g = 0.6. The grid's medium is the same coefficients per unit density on a grid of 1s:
   // delta tracking along the line of sight, ratio tracking toward the sun. Each band within 5
-  // combined standard errors of the homogeneous render and of the closed form (+10⁻³ for the
-  // phase's slope across the view).
+  // combined standard errors of the homogeneous render, and within 5 of the closed form (+10⁻⁵
+  // for the view's second-order terms, as there).
   const std::string coeff = "sigma_s_per_m: {tabulated: [[380, 0.9], [730, 0.2]]}, sigma_a_per_m: 0.1, g: 0.6";
   const auto scene = [&](const std::string& medium) {
     return kNarrow + "render: {spp: 256, bands: 8, max_bounces: 0}\nmedia: {fog: {" + coeff + medium + R"(}}
@@ -94,7 +94,7 @@ objects:
     const double sh = hom.se[b] / lamp.mean[b], sv = het.se[b] / lamp.mean[b];
     std::printf("band %d: closed form %.6f, homogeneous %.6f +- %.6f, grid %.6f +- %.6f\n", b, want, h, sh, v, sv);
     EXPECT_NEAR(v, h, 5.0 * std::hypot(sh, sv)) << "band " << b;
-    EXPECT_NEAR(v, want, 5.0 * sv + 1e-3 * want) << "band " << b;
+    EXPECT_NEAR(v, want, 5.0 * sv + 1e-5 * want) << "band " << b;
   }
 }
 
@@ -114,7 +114,7 @@ objects:
   for (int b = 0; b < 4; ++b) {
     const double got = seen.mean[b] / sky.mean[b], se = seen.se[b] / sky.mean[b];
     std::printf("grid furnace band %d: %.5f +- %.5f\n", b, got, se);
-    EXPECT_NEAR(got, 1.0, 5.0 * se + 1e-4) << "band " << b;
+    EXPECT_NEAR(got, 1.0, 5.0 * se) << "band " << b;
     EXPECT_LT(se, 5e-3) << "band " << b;
   }
 }
@@ -138,7 +138,7 @@ objects:
   const test::BandStats open = test::bandStats(test::render(test::build(base), 2)), through = test::bandStats(test::render(test::build(base + slab), 2));
   const double got = through.mean[0] / open.mean[0], se = through.se[0] / open.mean[0];
   std::printf("ramp: T = %.6f +- %.6f (closed form %.6f)\n", got, se, std::exp(-1.5));
-  EXPECT_NEAR(got, std::exp(-1.5), 5.0 * se + 1e-5);
+  EXPECT_NEAR(got, std::exp(-1.5), 5.0 * se);
   EXPECT_GT(se, 0.0);
   std::filesystem::remove_all(d);
 }

@@ -53,8 +53,10 @@ void parseMediaSection(const CNode& n, json& out, SceneDesc& scene, ParseState& 
       dr.finish();
       try {
         md.density = loadVdbDensity(path, grid, st.memoryLimit_MiB);
+      } catch (const MissingGridError& e) {
+        (gn.present() ? gn : f).fail(e.what());
       } catch (const std::exception& e) {
-        (gn.present() && std::string(e.what()).find("no grid named") != std::string::npos ? gn : f).fail(e.what());
+        f.fail(e.what());
       }
       if (!(md.density->maxValue > 0.0f)) f.fail(fmt::format("{}: the grid's densities are all 0", md.density->source));
     }

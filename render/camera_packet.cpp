@@ -10,6 +10,7 @@ namespace camsim {
 CameraPacket::CameraPacket() {
   initRayPacket(rh);
   for (float& t : time) t = 0.0f;
+  for (float& a : spread) a = 0.0f;
 }
 
 Sampler CameraPacket::sampler(uint64_t seed, int i, int sample) const {
@@ -25,6 +26,8 @@ CameraRayGenerator::CameraRayGenerator(const Camera& camera, uint64_t seed, int 
   strataX_ = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(spp))));
   strataY_ = (spp + strataX_ - 1) / strataX_;
   activeSide_ = std::sqrt(camera.pixels().fillFactor);
+  // A stratum is activeSide/√(strata) pixels wide: on axis that is this angle (fx, fy in pixels).
+  stratumAngle_ = activeSide_ / std::sqrt(camera.intrinsics().fx * camera.intrinsics().fy * strataX_ * strataY_);
   invStrataX_ = 1.0 / strataX_;
   invStrataY_ = 1.0 / strataY_;
   const int cells = strataX_ * strataY_;
@@ -126,6 +129,12 @@ void CameraRayGenerator::fill(const Tile& t, int k0, int s, const uint32_t* rota
     }
   }
   camera_.generate<N>(x, y, lu, lv, cp.ox, cp.oy, cp.oz, cp.dx, cp.dy, cp.dz, cp.weight);
+  // Off axis a pixel's solid angle falls as cos³θ (a pinhole's image plane), its width as cos^1.5.
+  const glm::dvec3& axis = camera_.axis();
+  for (int i = 0; i < N; ++i) {
+    const double c = std::max(0.0, cp.dx[i] * axis.x + cp.dy[i] * axis.y + cp.dz[i] * axis.z);
+    cp.spread[i] = static_cast<float>(stratumAngle_ * c * std::sqrt(c));
+  }
   if (timing_) {
     // Each ray's time within its row's exposure: strata of the exposure in a third stride
     // through the cells, jittered by a Philox block of its own (counter word 3 = 1), so that

@@ -46,6 +46,9 @@ struct CameraPacket {
   float dx[kPacketSize], dy[kPacketSize], dz[kPacketSize];
   float weight[kPacketSize];  ///< radiance → focal-plane irradiance (before T)
   float time[kPacketSize];    ///< ray time (0 without a frame timing)
+  /// The ray cone's angle (rad): its sample's stratum of the pixel seen from the camera, which
+  /// filtered textures average over.
+  float spread[kPacketSize];
   uint64_t pixel[kPacketSize];
   uint32_t block[4][kPacketSize];  ///< each lane's first Philox block; words 0, 1 jitter the ray
   int lanes = 0;
@@ -87,6 +90,7 @@ class CameraRayGenerator {
   uint64_t lensStride_ = 1, timeStride_ = 1;
   const FrameTiming* timing_ = nullptr;
   double activeSide_ = 1.0;
+  double stratumAngle_ = 0.0;  // a stratum's width seen from the centre of projection, on axis (rad)
 };
 
 }  // namespace camsim

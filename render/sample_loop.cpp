@@ -57,7 +57,8 @@ void TileRenderer::renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& 
           scene_.resolveHit(org, dir, rh.hit.instID[0][i], rh.hit.geomID[i], rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i],
                             rh.ray.tfar[i], cp.time[i], hit);
         Sampler sampler = cp.sampler(s_.seed, i, s);
-        const BandValues E = integrator_.radiance(org, dir, found ? &hit : nullptr, sampler, counts, cp.time[i]) *
+        const double spread = s_.textureFootprint ? cp.spread[i] : 0.0;
+        const BandValues E = integrator_.radiance(org, dir, found ? &hit : nullptr, sampler, counts, cp.time[i], spread) *
                              camera_.transmittance() * cp.weight[i];
         double total = 0.0;
         for (int b = 0; b < nb; ++b) {

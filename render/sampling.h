@@ -49,6 +49,9 @@ struct SamplingSettings {
   uint64_t seed = 1;  ///< keys every random number, with the full sensor's pixel index and the sample
   int tileSize = 16;  ///< tiles are the unit of parallel work
   IntegratorSettings integrator;
+  /// Filtered textures averaged over each sample's footprint (its stratum of the pixel, carried
+  /// by a ray cone); false: looked up at the sample's point (bilinear).
+  bool textureFootprint = true;
   /// Adaptive sampling (when > 0): sample each pixel until its relative standard error is at
   /// most this, starting with `spp` and doubling, up to maxSpp samples and maxSeconds (0: no cap).
   /// A frame job's noise budget samples adaptively too, with the same caps.

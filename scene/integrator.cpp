@@ -157,7 +157,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& o, const glm::dvec3& d, Sa
 
 BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& dir,
                                     const SurfaceHit* firstHit, Sampler& sampler,
-                                    RayCounts& counts, float time) const {
+                                    RayCounts& counts, float time, double spread) const {
   const int nb = scene_.bands();
   BandValues L(nb), beta(nb, 1.0f);
   SurfaceHit hitStore;
@@ -173,6 +173,10 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
   int medium = media ? mediumAt(origin, time) : -1;
   glm::dvec3 rayO = origin;
   int crossings = 0;
+  // Filtered textures: the ray cone's width grows by `spread` per metre along the path (kept
+  // through bounces: a conservative footprint after a curved or rough one).
+  const bool footprints = spread > 0.0 && scene_.needsFootprints();
+  double coneWidth = 0.0;
   // Flickering lights: their power at the path's time (a factor 1 for steady ones).
   const double tAbs = scene_.hasFlicker() || scene_.hasMovingLights() ? scene_.timeOf(time) : 0.0;
   auto power = [&](const Light& l) { return l.flickers() ? static_cast<float>(l.powerScale(tAbs)) : 1.0f; };
@@ -210,6 +214,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
         if (!alive) break;
         if (tScatter < tMax) {
           const glm::dvec3 ps = rayO + d * tScatter;
+          coneWidth += spread * tScatter;
           const bool traceBsdf = depth < settings_.maxBounces || needEmissionRays_;
           // Direct light at the scattering point: one sample of every light, its shadow ray
           // attenuated on its way out, MIS against phase-function sampling.
@@ -258,6 +263,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
       break;
     }
     const glm::dvec3 wo = -d;
+    coneWidth += spread * hit->t;
     if (hit->light >= 0) {
       // Area-light geometry: emits, reflects nothing.
       const Light& l = lights[hit->light];
@@ -297,7 +303,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
     // Anisotropic roughness runs along the surface's u direction.
     const Frame frame = mat.anisotropic() ? Frame(ns, hit->dpdu) : Frame(ns);
     const glm::dvec3 woL = frame.toLocal(wo);
-    const BandValues kd = mat.albedo(hit->tc);
+    const BandValues kd = mat.albedo(footprints ? withFootprint(*hit, d, coneWidth) : hit->tc);
     const bool transmits = mat.transmits();
     // Ray origins leave the surface on the side their direction goes.
     const double offset = rayOffset(hit->errorScale);

@@ -35,8 +35,10 @@ class PathIntegrator {
   /// \brief Radiance (per band, W·sr⁻¹·m⁻²) arriving at o from direction d (unit).
   /// `firstHit` is the closest hit already found for this ray, or nullptr when it escaped. The
   /// whole path lives at ray time `time` (motion blur: the scene as it is at that instant).
+  /// `spread` is the ray's cone angle (rad): the width of the image region the sample stands for
+  /// per metre along the ray, which filtered textures are averaged over (0: point lookups).
   BandValues radiance(const glm::dvec3& o, const glm::dvec3& d, const SurfaceHit* firstHit,
-                      Sampler& sampler, RayCounts& counts, float time = 0.0f) const;
+                      Sampler& sampler, RayCounts& counts, float time = 0.0f, double spread = 0.0) const;
   /// Same, tracing the first hit itself.
   BandValues radiance(const glm::dvec3& o, const glm::dvec3& d, Sampler& sampler,
                       RayCounts& counts, float time = 0.0f) const;

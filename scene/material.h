@@ -49,6 +49,8 @@ class Material {
   bool anisotropic() const { return ggx_.ax != ggx_.ay; }
   /// Emitted radiance per band (emissive only), from the front face.
   const BandValues& emission() const { return emission_; }
+  /// True when its look depends on the sample's footprint (a filtered texture).
+  bool usesFootprint() const { return albedo_.filtered(); }
   /// Diffuse reflectance at a surface point (ρ for Lambert, kd for Phong, the base of plastic).
   BandValues albedo(const TexCoord& tc) const { return albedo_.eval(tc); }
 

@@ -84,6 +84,7 @@ Scene::Scene(const SceneDesc& desc, const WavelengthGrid& grid)
       throw std::runtime_error("materials." + m.name + ".albedo.image: " + e.what());
     }
     if (m.type == MaterialDesc::Type::Emissive) hasEmissiveSurfaces_ = true;
+    needsFootprints_ = needsFootprints_ || materials_.back().usesFootprint();
   }
 
   media_.reserve(desc.media.size());
@@ -319,6 +320,7 @@ void Scene::resolveHit(const glm::dvec3& o, const glm::dvec3& d, unsigned instId
   hit.ng = pose.q.rotate(hit.ng);
   hit.ns = pose.q.rotate(hit.ns);
   hit.dpdu = pose.q.rotate(hit.dpdu);
+  hit.dpdv = pose.q.rotate(hit.dpdv);
   hit.errorScale = hit.errorScale * std::sqrt(3.0) + maxAbsComponent(pose.t);
 }
 
@@ -336,10 +338,19 @@ void Scene::resolveLocal(const Object& obj, const glm::dvec3& o, const glm::dvec
     // transpose of the (orthonormal) rotation.
     const Affine& r = obj.objectFromWorldRotation;
     const glm::dvec3 tl(-l.y, l.x, 0.0);
-    hit.dpdu = {r.col0.x * tl.x + r.col0.y * tl.y + r.col0.z * tl.z, r.col1.x * tl.x + r.col1.y * tl.y + r.col1.z * tl.z,
-                r.col2.x * tl.x + r.col2.y * tl.y + r.col2.z * tl.z};
+    auto toWorld = [&](const glm::dvec3& v) {
+      return glm::dvec3(r.col0.x * v.x + r.col0.y * v.y + r.col0.z * v.z, r.col1.x * v.x + r.col1.y * v.y + r.col1.z * v.z,
+                        r.col2.x * v.x + r.col2.y * v.y + r.col2.z * v.z);
+    };
     const double phi = std::atan2(l.y, l.x) + (l.y < 0 ? 2.0 * kPi : 0.0);
     const double theta = std::acos(std::clamp(l.z, -1.0, 1.0));
+    // uv01 = (φ/2π, θ/π): ∂p/∂u = 2πr·∂l/∂φ, ∂p/∂v = πr·∂l/∂θ, ∂l/∂θ = (cosθ cosφ, cosθ sinφ, −sinθ).
+    const double sinT = std::sqrt(l.x * l.x + l.y * l.y);
+    const glm::dvec3 dTheta = sinT > 0.0 ? glm::dvec3(l.z * l.x / sinT, l.z * l.y / sinT, -sinT) : glm::dvec3(0.0);
+    hit.dpdu = toWorld(tl) * (2.0 * kPi * obj.radius);
+    hit.dpdv = toWorld(dTheta) * (kPi * obj.radius);
+    hit.duvmDu = {2.0 * kPi * obj.radius, 0.0};
+    hit.duvmDv = {0.0, kPi * obj.radius};
     hit.tc.uv01 = {phi / (2.0 * kPi), theta / kPi};
     hit.tc.uv_m = {phi * obj.radius, theta * obj.radius};
     return;
@@ -373,7 +384,16 @@ void Scene::resolveLocal(const Object& obj, const glm::dvec3& o, const glm::dvec
   // ∂p/∂u from the triangle's texture coordinates (zero when they are degenerate).
   const glm::dvec2 d1 = glm::dvec2(m.uv01[i1]) - glm::dvec2(m.uv01[i0]), d2 = glm::dvec2(m.uv01[i2]) - glm::dvec2(m.uv01[i0]);
   const double det = d1.x * d2.y - d1.y * d2.x;
-  hit.dpdu = std::abs(det) > 1e-12 ? ((p1 - p0) * d2.y - (p2 - p0) * d1.y) / det : glm::dvec3(0.0);
+  if (std::abs(det) > 1e-12) {
+    hit.dpdu = ((p1 - p0) * d2.y - (p2 - p0) * d1.y) / det;
+    hit.dpdv = ((p2 - p0) * d1.x - (p1 - p0) * d2.x) / det;
+    const glm::dvec2 e1 = glm::dvec2(m.uv_m[i1]) - glm::dvec2(m.uv_m[i0]), e2 = glm::dvec2(m.uv_m[i2]) - glm::dvec2(m.uv_m[i0]);
+    hit.duvmDu = (e1 * d2.y - e2 * d1.y) / det;
+    hit.duvmDv = (e2 * d1.x - e1 * d2.x) / det;
+  } else {
+    hit.dpdu = hit.dpdv = glm::dvec3(0.0);
+    hit.duvmDu = hit.duvmDv = glm::dvec2(0.0);
+  }
   hit.tc.uv01 = glm::dvec2(m.uv01[i0]) * b0 + glm::dvec2(m.uv01[i1]) * b1 + glm::dvec2(m.uv01[i2]) * b2;
   hit.tc.uv_m = glm::dvec2(m.uv_m[i0]) * b0 + glm::dvec2(m.uv_m[i1]) * b1 + glm::dvec2(m.uv_m[i2]) * b2;
 }
@@ -411,6 +431,34 @@ int Scene::mediumBeyond(int object, const glm::dvec3& ng, const glm::dvec3& d) c
   const int inside = objects_[object].interior;
   if (inside < 0) return sceneMedium_;
   return glm::dot(ng, d) < 0.0 ? inside : sceneMedium_;
+}
+
+TexCoord withFootprint(const SurfaceHit& hit, const glm::dvec3& d, double width) {
+  TexCoord tc = hit.tc;
+  tc.fp01 = tc.fpM = Footprint{};
+  if (!(width > 0.0)) return tc;
+  const glm::dvec3& n = hit.ng;
+  const double cosT = std::abs(glm::dot(d, n));
+  // Across the plane of incidence the cone's width; along it, stretched by 1/cosθ (at grazing
+  // incidence capped at 10⁴: the coarsest mip level or the board's mean long before).
+  glm::dvec3 along = d - n * glm::dot(d, n);
+  const double len = glm::length(along);
+  if (len > 1e-12) along /= len;
+  else along = Frame(n).s;
+  const glm::dvec3 across = glm::cross(n, along);
+  const glm::dvec3 a = along * (width / std::max(cosT, 1e-4)), b = across * width;
+  // Least squares over the tangent plane: J = [∂p/∂u ∂p/∂v], Δuv = (JᵀJ)⁻¹Jᵀ·Δp.
+  const double uu = glm::dot(hit.dpdu, hit.dpdu), uv = glm::dot(hit.dpdu, hit.dpdv), vv = glm::dot(hit.dpdv, hit.dpdv);
+  const double det = uu * vv - uv * uv;
+  if (!(det > 1e-18 * uu * vv) || !(uu > 0.0) || !(vv > 0.0)) return tc;
+  auto toUv = [&](const glm::dvec3& dp) {
+    const double ru = glm::dot(hit.dpdu, dp), rv = glm::dot(hit.dpdv, dp);
+    return glm::dvec2(vv * ru - uv * rv, uu * rv - uv * ru) / det;
+  };
+  tc.fp01 = {toUv(a), toUv(b)};
+  auto toM = [&](glm::dvec2 q) { return hit.duvmDu * q.x + hit.duvmDv * q.y; };
+  tc.fpM = {toM(tc.fp01.a), toM(tc.fp01.b)};
+  return tc;
 }
 
 glm::dvec3 pastSurface(const SurfaceHit& hit, const glm::dvec3& d) {

@@ -23,7 +23,10 @@ struct SurfaceHit {
   glm::dvec3 p{0.0};        ///< world position (m)
   glm::dvec3 ng{0.0};       ///< unit geometric normal, as the shape defines its outside
   glm::dvec3 ns{0.0};       ///< unit shading normal, on the same side as ng
-  glm::dvec3 dpdu{0.0};     ///< the surface's u direction (texture coordinates), zero where undefined
+  /// ∂p/∂u and ∂p/∂v of the texture coordinates uv01 (m per unit), zero where undefined.
+  glm::dvec3 dpdu{0.0}, dpdv{0.0};
+  /// ∂uv_m/∂u and ∂uv_m/∂v: how the metric texture coordinates follow uv01.
+  glm::dvec2 duvmDu{0.0}, duvmDv{0.0};
   TexCoord tc;
   double t = 0.0;           ///< ray distance (m)
   double errorScale = 0.0;  ///< magnitude scale of the computation, for offsets (m)
@@ -49,6 +52,13 @@ MeshData parseObjMesh(const std::string& text, const std::string& name, const Tr
 /// the surface (rayOffset) to the side d goes.
 glm::dvec3 pastSurface(const SurfaceHit& hit, const glm::dvec3& d);
 
+/// \brief hit.tc with its footprints: a ray cone of width `width` (m, across the ray) arriving
+/// along d covers an ellipse on the surface, width/|cosθ| long in the plane of incidence and
+/// `width` across it; its two axes carried into uv01 and uv_m by the inverse of the surface's
+/// texture Jacobian (least squares over the tangent plane). Left empty where the Jacobian is
+/// degenerate.
+TexCoord withFootprint(const SurfaceHit& hit, const glm::dvec3& d, double width);
+
 class Scene {
  public:
   Scene(const SceneDesc& desc, const WavelengthGrid& grid);
@@ -65,6 +75,9 @@ class Scene {
   /// True when some light is reached by BSDF rays too (area lights, environment), so direct
   /// lighting combines light and BSDF sampling with MIS.
   bool hasSampledEmitters() const { return hasSampledEmitters_; }
+  /// True when some material's look depends on a sample's footprint (filtered textures): only
+  /// then are footprints computed.
+  bool needsFootprints() const { return needsFootprints_; }
   /// True when some surface material emits (seen by camera and BSDF rays).
   bool hasEmissiveSurfaces() const { return hasEmissiveSurfaces_; }
   size_t objectCount() const { return objects_.size(); }
@@ -171,6 +184,7 @@ class Scene {
   std::vector<int> discs_;
   bool hasSampledEmitters_ = false;
   bool hasEmissiveSurfaces_ = false;
+  bool needsFootprints_ = false;
   bool hasFlicker_ = false, hasMovingLights_ = false;
   double shutterStart_s_ = 0.0, shutterSpan_s_ = 0.0;
   double extent_ = 0.0;

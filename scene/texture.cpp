@@ -1,20 +1,23 @@
 #include "scene/texture.h"
 
 #include "core/colour_chart.h"
-#include "core/input_file.h"
 
 #include <algorithm>
 #include <cmath>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <stdexcept>
 
 namespace camsim {
 
 namespace {
 
-float srgbToLinear(float c) {
-  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+// The mean over [x − h, x + h] of the square wave that is +1 on [0, 1) and −1 on [1, 2)
+// (period 2), from its integral, the triangle wave F (F(0) = 0, F(1) = 1, F(2) = 0).
+double boxSquareWave(double x, double h) {
+  if (!(h > 1e-12)) return x - 2.0 * std::floor(0.5 * x) < 1.0 ? 1.0 : -1.0;
+  auto F = [](double t) {
+    const double r = t - 2.0 * std::floor(0.5 * t);
+    return r < 1.0 ? r : 2.0 - r;
+  };
+  return (F(x + h) - F(x - h)) / (2.0 * h);
 }
 
 // Logistic step of width ~10 nm centred on `edge`.
@@ -71,29 +74,8 @@ Texture::Texture(const TextureDesc& desc, const WavelengthGrid& grid) : kind_(de
       break;
     }
     case TextureDesc::Kind::Image: {
-      checkInputFile(desc.imagePath, kMaxImageFileBytes, "image texture");
-      cv::Mat img = cv::imread(desc.imagePath, cv::IMREAD_COLOR | cv::IMREAD_ANYDEPTH);
-      if (img.empty()) throw std::runtime_error("cannot read image texture '" + desc.imagePath + "'");
-      const double scale = img.depth() == CV_16U ? 1.0 / 65535.0 : img.depth() == CV_8U ? 1.0 / 255.0 : 1.0;
-      cv::Mat f;
-      img.convertTo(f, CV_32FC3, scale);
-      cv::Point bad;
-      if (!cv::checkRange(f, true, &bad))
-        throw std::runtime_error("image texture '" + desc.imagePath + "' has a NaN or infinite texel (first at x " +
-                                 std::to_string(bad.x) + ", y " + std::to_string(bad.y) + ")");
-      width_ = f.cols;
-      height_ = f.rows;
-      rgb_.resize(static_cast<size_t>(width_) * height_ * 3);
-      for (int y = 0; y < height_; ++y)
-        for (int x = 0; x < width_; ++x) {
-          const cv::Vec3f bgr = f.at<cv::Vec3f>(y, x);
-          float* o = &rgb_[(static_cast<size_t>(y) * width_ + x) * 3];
-          for (int c = 0; c < 3; ++c) {
-            float v = std::clamp(bgr[2 - c], 0.0f, 1.0f);
-            o[c] = desc.imageSrgb ? srgbToLinear(v) : v;
-            max_ = std::max(max_, o[c]);
-          }
-        }
+      image_ = MipMap::load(desc.imagePath, desc.imageSrgb, "image texture");
+      max_ = image_.maxValue();
       rgbBasis(grid, basisR_, basisG_, basisB_);
       break;
     }
@@ -105,9 +87,24 @@ BandValues Texture::eval(const TexCoord& tc) const {
     case TextureDesc::Kind::Uniform:
       return a_;
     case TextureDesc::Kind::Checker: {
-      const long i = static_cast<long>(std::floor(tc.uv_m.x / squareSize_m_));
-      const long j = static_cast<long>(std::floor(tc.uv_m.y / squareSize_m_));
-      return ((i + j) & 1) == 0 ? a_ : b_;
+      if (tc.fpM.empty()) {
+        const long i = static_cast<long>(std::floor(tc.uv_m.x / squareSize_m_));
+        const long j = static_cast<long>(std::floor(tc.uv_m.y / squareSize_m_));
+        return ((i + j) & 1) == 0 ? a_ : b_;
+      }
+      // The board is (a + b)/2 + (a − b)/2·s(x)·s(y) with s the square wave of period two squares:
+      // over each probe's box the mean of the product is the product of the means.
+      const double inv = 1.0 / squareSize_m_;
+      const FootprintProbes p(tc.fpM, glm::dvec2(inv));
+      double m = 0.0;
+      for (int i = 0; i < p.count; ++i) {
+        const glm::dvec2 c = (tc.uv_m + p.step * (i - 0.5 * (p.count - 1))) * inv;
+        m += boxSquareWave(c.x, p.halfBox.x * inv) * boxSquareWave(c.y, p.halfBox.y * inv);
+      }
+      m /= p.count;
+      BandValues out(a_.n);
+      for (int k = 0; k < out.n; ++k) out[k] = static_cast<float>(0.5 * (a_[k] + b_[k]) + 0.5 * (a_[k] - b_[k]) * m);
+      return out;
     }
     case TextureDesc::Kind::SlantedEdge: {
       // A straight edge through the centre of the [0,1]² domain, tilted from the v axis; `a`
@@ -134,12 +131,8 @@ BandValues Texture::eval(const TexCoord& tc) const {
       return patches_[row * 6 + col];
     }
     case TextureDesc::Kind::Image: {
-      // Nearest texel, v = 0 at the bottom of the image as in OBJ texture coordinates.
-      const double u = tc.uv01.x - std::floor(tc.uv01.x);
-      const double v = tc.uv01.y - std::floor(tc.uv01.y);
-      const int x = std::min(width_ - 1, static_cast<int>(u * width_));
-      const int y = std::min(height_ - 1, static_cast<int>((1.0 - v) * height_));
-      const float* c = &rgb_[(static_cast<size_t>(y) * width_ + x) * 3];
+      // v = 0 at the bottom of the image as in OBJ texture coordinates; repeating outside [0,1]².
+      const glm::vec3 c = image_.lookup(tc.uv01, tc.fp01);
       BandValues out(basisR_.n);
       for (int k = 0; k < out.n; ++k) out[k] = c[0] * basisR_[k] + c[1] * basisG_[k] + c[2] * basisB_[k];
       return out;

@@ -1,19 +1,23 @@
-// Reflectance textures: uniform spectra, a procedural checkerboard and images (via OpenCV).
+// Reflectance textures: uniform spectra, a procedural checkerboard and images (via OpenCV), the
+// checkerboard and images filtered over each sample's footprint.
 #pragma once
 
 #include <glm/vec2.hpp>
 #include <memory>
 #include <vector>
 
-#include "scene/scene_desc.h"
 #include "core/spectrum.h"
+#include "scene/mipmap.h"
+#include "scene/scene_desc.h"
 
 namespace camsim {
 
-/// \brief Where a texture is looked up: uv in [0,1]² and the same point in metres on the surface.
+/// \brief Where a texture is looked up: uv in [0,1]² and the same point in metres on the surface,
+/// with the region of each that the sample stands for (empty: a point).
 struct TexCoord {
   glm::dvec2 uv01{0.0};
   glm::dvec2 uv_m{0.0};
+  Footprint fp01, fpM;
 };
 
 /// \brief A band-sampled reflectance that can vary over a surface.
@@ -22,7 +26,11 @@ class Texture {
   /// Builds from the description; loads images (throws on unreadable files).
   Texture(const TextureDesc& desc, const WavelengthGrid& grid);
 
+  /// The reflectance at tc: a checkerboard averaged over the footprint exactly (box filter), an
+  /// image by its mip-map (bilinear for a point); the test charts point-sampled.
   BandValues eval(const TexCoord& tc) const;
+  /// True when the value depends on the footprint (a checkerboard or an image).
+  bool filtered() const { return kind_ == TextureDesc::Kind::Checker || kind_ == TextureDesc::Kind::Image; }
   /// Largest reflectance in any band anywhere: for energy checks.
   float maxValue() const { return max_; }
   bool isUniform() const { return kind_ == TextureDesc::Kind::Uniform; }
@@ -34,8 +42,7 @@ class Texture {
   glm::dvec2 edgeNormal_{1.0, 0.0};
   std::vector<BandValues> patches_;  // colour chart, row-major from the top left
   int spokes_ = 36;
-  int width_ = 0, height_ = 0;
-  std::vector<float> rgb_;        // linear RGB, row-major, top row first
+  MipMap image_;
   BandValues basisR_, basisG_, basisB_;
   float max_ = 0.0f;
 };

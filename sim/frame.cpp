@@ -35,6 +35,7 @@ FrameJob buildJob(const Config& cfg, std::shared_ptr<const Scene> scene) {
   s.targetRelativeError = cfg.render.targetRelativeError;
   s.maxSpp = cfg.render.maxSpp;
   s.maxSeconds = cfg.render.maxSeconds;
+  s.textureFootprint = cfg.render.textureFootprint;
   job.diffraction = cfg.camera.diffraction;
   return job;
 }

@@ -36,6 +36,7 @@ add_executable(camsim_tests
   test_sfr.cpp
   test_spectrum.cpp
   test_sweep.cpp
+  test_textures.cpp
   test_thin_lens.cpp
 )
 target_link_libraries(camsim_tests PRIVATE camsim_sim ${OPENVDB_LIBRARY} Imath::Imath GTest::gtest_main fmt::fmt opencv_core opencv_imgcodecs opencv_imgproc opencv_calib3d opencv_features2d ZLIB::ZLIB)

@@ -293,7 +293,10 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
 
     // Put the normals on the side the light arrives from: opaque surfaces reflect on both sides,
     // and a dielectric knows from this which side of its interface the path is on.
-    glm::dvec3 ng = hit->ng, ns = hit->ns;
+    // The material's parameters here: textures and maps over the sample's footprint.
+    const TexCoord tc = footprints ? withFootprint(*hit, d, coneWidth) : hit->tc;
+    const Shading sh = mat.shading(tc);
+    glm::dvec3 ng = hit->ng, ns = mat.hasNormalMap() ? mat.mappedNormal(hit->ns, hit->dpdu, hit->dpdv, tc) : hit->ns;
     const ShadingSide side{glm::dot(ng, wo) >= 0.0, heroBand};
     if (!side.front) {
       ng = -ng;
@@ -303,7 +306,6 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
     // Anisotropic roughness runs along the surface's u direction.
     const Frame frame = mat.anisotropic() ? Frame(ns, hit->dpdu) : Frame(ns);
     const glm::dvec3 woL = frame.toLocal(wo);
-    const BandValues kd = mat.albedo(footprints ? withFootprint(*hit, d, coneWidth) : hit->tc);
     const bool transmits = mat.transmits();
     // Ray origins leave the surface on the side their direction goes.
     const double offset = rayOffset(hit->errorScale);
@@ -324,7 +326,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
       // Above the surface; below it too for a dielectric (on the same side of both normals).
       if (transmits ? !(cosS * cosG > 0.0) : (cosS <= 0.0 || cosG <= 0.0)) continue;
       const glm::dvec3 wiL = frame.toLocal(ls.wi);
-      const BandValues f = mat.eval(kd, woL, wiL, side);
+      const BandValues f = mat.eval(sh, woL, wiL, side);
       if (f.isZero() || ls.Li.isZero()) continue;
       // The shadow ray runs from the offset origin to the sampled point, stopping short of the
       // light's own surface by that surface's offset.
@@ -347,7 +349,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
       } else if (!scene_.unoccluded(p, toward, reach, time)) {
         continue;
       }
-      const double w = (ls.delta || !traceBsdf) ? 1.0 : powerHeuristic(ls.pdf, mat.pdf(kd, woL, wiL, side));
+      const double w = (ls.delta || !traceBsdf) ? 1.0 : powerHeuristic(ls.pdf, mat.pdf(sh, woL, wiL, side));
       const BandValues c = beta * f * ls.Li * (static_cast<float>(std::abs(cosS) * w / ls.pdf) * power(l));
       L += media ? c * tr : c;
     }
@@ -356,7 +358,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
     BsdfSample bs;
     const glm::dvec2 u = sampler.next2D();
     const double uLobe = sampler.next1D();
-    if (!mat.sample(kd, woL, u, uLobe, bs, side)) break;
+    if (!mat.sample(sh, woL, u, uLobe, bs, side)) break;
     const glm::dvec3 wi = frame.toWorld(bs.wi);
     const double cosG = glm::dot(ng, wi);
     // A reflection stays above the surface, a refraction goes below (the shading normal's side

@@ -80,8 +80,8 @@ Scene::Scene(const SceneDesc& desc, const WavelengthGrid& grid)
     try {
       materials_.emplace_back(m, grid_);
     } catch (const std::runtime_error& e) {
-      // Only an image texture can fail here: name its config key.
-      throw std::runtime_error("materials." + m.name + ".albedo.image: " + e.what());
+      // Only an image (a texture or a map) can fail here; the message starts with its key.
+      throw std::runtime_error("materials." + m.name + "." + e.what());
     }
     if (m.type == MaterialDesc::Type::Emissive) hasEmissiveSurfaces_ = true;
     needsFootprints_ = needsFootprints_ || materials_.back().usesFootprint();

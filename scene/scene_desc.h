@@ -48,6 +48,15 @@ struct IorDesc {
   double at(double nm) const;
 };
 
+/// \brief An image map of a material parameter (read linear, not sRGB): the file, the channel a
+/// scalar is read from (0 R, 1 G, 2 B), and a scale.
+struct MapDesc {
+  std::string path;  ///< resolved; empty: no map
+  int channel = 0;
+  double scale = 1.0;
+  bool present() const { return !path.empty(); }
+};
+
 struct MaterialDesc {
   /// Interface: no surface at all, only the boundary of a medium (light crosses it unchanged).
   enum class Type { Lambert, Phong, Emissive, Conductor, Dielectric, Plastic, MetallicRoughness, Interface };
@@ -65,6 +74,13 @@ struct MaterialDesc {
   std::string metal;                          ///< Conductor: the tabulated metal, or "" for given n, k
   IorDesc ior;                                ///< Dielectric, Plastic (the coating): relative to the outside
   double metallic = 1.0;                      ///< MetallicRoughness (glTF 2.0's): 0 dielectric, 1 metal
+  /// Tangent-space normals (OpenGL's convention: +x along ∂p/∂u, +y along ∂p/∂v), each
+  /// n = normalize((2c − 1)·(scale, scale, 1)) as glTF's normalTexture; any reflecting material.
+  MapDesc normalMap;
+  /// Multiplies `roughness` (glTF's metallicRoughnessTexture holds it in G); GGX materials.
+  MapDesc roughnessMap;
+  /// Multiplies `metallic` (glTF's in B); MetallicRoughness only.
+  MapDesc metallicMap;
 };
 
 struct ShapeDesc {

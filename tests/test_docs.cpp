@@ -7,6 +7,8 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <sstream>
 
@@ -92,6 +94,19 @@ objects:
   - {shape: box, material: none, interior_medium: fog}
 )";
 
+// Materials with maps, their image written to a temporary folder.
+const std::string& materialMapsYaml() {
+  static const std::string yaml = [] {
+    const auto d = test::tempDir("docs", "maps");
+    const std::string f = (d / "map.png").string();
+    cv::imwrite(f, cv::Mat(4, 4, CV_8UC3, cv::Scalar(255, 128, 128)));
+    return "materials:\n  bumpy: {type: lambert, normal_map: {file: " + f + ", scale: 0.5}}\n"
+           "  asset: {type: metallic_roughness, roughness_map: {file: " + f + ", channel: g}, metallic_map: {file: " + f + ", channel: b}}\n"
+           "render: {texture_filter: point}\n";
+  }();
+  return yaml;
+}
+
 // An environment map, written to a temporary folder.
 const std::string& environmentMapYaml() {
   static const std::string yaml = [] {
@@ -125,6 +140,7 @@ camera: {model: thin_lens, focal_length_mm: 25, aperture_diameter_mm: 10, focus_
   collectKeys(*test::configFrom("sequence: {frame_times_s: [0, 0.1]}\nsensor: {readout: {total_time_ms: 5}}").resolved, keys);
   collectKeys(*test::configFrom(kMaterials).resolved, keys);
   collectKeys(*test::configFrom(environmentMapYaml()).resolved, keys);
+  collectKeys(*test::configFrom(materialMapsYaml()).resolved, keys);
   EXPECT_GT(keys.size(), 60u);
   for (const auto& k : keys) {
     const bool listed = doc.find("`" + k + "`") != std::string::npos || doc.find("." + k + "`") != std::string::npos ||
@@ -154,7 +170,7 @@ TEST(Docs, ConfigReferenceListsTheBoundOfEveryNumericKey) {
         "render: {target_relative_error: 0.1, max_spp: 64, max_seconds: 10}\nsensor: {roi_px: [10, 20, 100, 50], read_noise_shape: tukey_lambda}",
         "render: {noise_budget: 0.1}\nsensor: {sensor_size_mm: [2, 1.5]}", kSequence,
         "sequence: {frame_times_s: [0, 0.1]}\nsensor: {readout: {total_time_ms: 5}}", kMaterials,
-        environmentMapYaml().c_str()}) {
+        environmentMapYaml().c_str(), materialMapsYaml().c_str()}) {
     const Config c = test::configFrom(yaml);
     for (const auto& [k, v] : *c.bounds) bounds[k] = v;
   }

@@ -340,4 +340,183 @@ lights: [{type: directional, direction: [0, 0, -1], irradiance_W_per_m2: 1}]
   EXPECT_LT(vf, 0.1 * vp);
 }
 
+
+namespace {
+
+// A constant image (every texel the same RGB in [0,1]) as a 16-bit linear PNG: values to 1/65535.
+std::string constantPng(const std::filesystem::path& dir, const std::string& name, glm::dvec3 rgb) {
+  cv::Mat img(8, 8, CV_16UC3);
+  const cv::Vec3w v(static_cast<uint16_t>(std::lround(rgb.z * 65535)), static_cast<uint16_t>(std::lround(rgb.y * 65535)),
+                    static_cast<uint16_t>(std::lround(rgb.x * 65535)));  // OpenCV's BGR
+  img.setTo(cv::Scalar(v[0], v[1], v[2]));
+  const std::string file = (dir / name).string();
+  cv::imwrite(file, img);
+  return file;
+}
+
+// An image whose left half (u < ½) is one 8-bit value and its right half another, in every channel.
+std::string halvesPng(const std::filesystem::path& dir, const std::string& name, uint8_t left, uint8_t right) {
+  cv::Mat img(64, 64, CV_8UC3);
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) {
+      const uint8_t v = x < 32 ? left : right;
+      img.at<cv::Vec3b>(y, x) = {v, v, v};
+    }
+  const std::string file = (dir / name).string();
+  cv::imwrite(file, img);
+  return file;
+}
+
+// Directional albedo of a GGX reflector with F = 1 seen at θo, E = ∫ D(h)·G2·(o·h)/cosθo dω_h
+// over half vectors whose mirror direction is above the surface (dωi = 4(o·h)dω_h), with the
+// isotropic D and Smith Λ written out here (Walter et al. 2007 eq. 33; Heitz 2014 eq. 72):
+// D = α²/(π·(cos²θ(α² − 1) + 1)²), Λ = (√(1 + α²tan²θ) − 1)/2. Midpoint rule in s with θh = (π/2)s²
+// (fine cells near the normal, where a sharp lobe lives) and in φ.
+double ggxAlbedo(double thetaO, double alpha) {
+  const glm::dvec3 o(std::sin(thetaO), 0.0, std::cos(thetaO));
+  auto lambda = [&](double c) {
+    const double t2 = (1.0 - c * c) / (c * c);
+    return (std::sqrt(1.0 + alpha * alpha * t2) - 1.0) / 2.0;
+  };
+  const int ns = 4000, nphi = 720;
+  double sum = 0.0;
+  for (int i = 0; i < ns; ++i) {
+    const double sv = (i + 0.5) / ns, th = 0.5 * kPi * sv * sv, dth = kPi * sv / ns;
+    const double c = std::cos(th), sn = std::sin(th);
+    const double D = alpha * alpha / (kPi * std::pow(c * c * (alpha * alpha - 1.0) + 1.0, 2));
+    for (int j = 0; j < nphi; ++j) {
+      const double phi = (j + 0.5) * 2.0 * kPi / nphi;
+      const glm::dvec3 h(sn * std::cos(phi), sn * std::sin(phi), c);
+      const double oh = glm::dot(o, h);
+      if (oh <= 0.0) continue;
+      const glm::dvec3 wi = 2.0 * oh * h - o;
+      if (wi.z <= 0.0) continue;
+      const double G2 = 1.0 / (1.0 + lambda(o.z) + lambda(wi.z));
+      sum += D * G2 * oh / o.z * sn * dth * (2.0 * kPi / nphi);
+    }
+  }
+  return sum;
+}
+
+// A 200 mm pinhole 2 m from `target` on a plane z = 0, looking down at θ from the normal in the
+// xz plane (64 × 64 px of 10 µm: ±0.09°, a 3.5 mm patch).
+std::string lookingAt(glm::dvec2 target, double thetaDeg) {
+  const double t = thetaDeg * kPi / 180.0;
+  const glm::dvec3 p(target.x - 2.0 * std::sin(t), target.y, 2.0 * std::cos(t));
+  char buf[400];
+  std::snprintf(buf, sizeof buf,
+                "camera: {model: pinhole, position_m: [%.9f, %.9f, %.9f], look_at_m: [%.9f, %.9f, 0], up: [0, 1, 0], "
+                "focal_length_mm: 200}\nsensor: {enabled: false, resolution_px: [64, 64], pixel_pitch_um: 10}\n",
+                p.x, p.y, p.z, target.x, target.y);
+  return buf;
+}
+
+// The frame's mean over that of a white Lambert plane in the same uniform sky (which returns the
+// sky's radiance exactly), and the ratio's standard error: the radiance over the sky's.
+std::pair<double, double> overWhite(const std::string& view, const std::string& material) {
+  auto stats = [&](const std::string& m) {
+    return test::bandStats(test::render(test::build(view + "render: {spp: 64, max_bounces: 0}\nmaterials: {m: " + m + "}\n" +
+                                                    "objects: [{shape: rectangle, size_m: [1, 1], material: m}]\n" +
+                                                    "lights: [{type: environment, radiance_W_per_sr_m2: 1}]\n"),
+                                        2));
+  };
+  const test::BandStats a = stats(material), w = stats("{type: lambert, albedo: 1}");
+  const double r = a.mean[0] / w.mean[0];
+  return {r, r * std::hypot(a.se[0] / a.mean[0], w.se[0] / w.mean[0])};
+}
+
+}  // namespace
+
+TEST(Textures, ANormalMapTiltsTheShadingNormalAlongUAndV) {
+  // A white-ish Lambert plane (u along +x, v along +y) whose map holds one tilted normal, 30°
+  // toward +u (n = (sin 30°, 0, cos 30°), stored as (n + 1)/2) or toward +v, lit by a directional
+  // light from w. The shading normal sets the cosine: L = ρ·E·(n·w)/π, against the unmapped plane
+  // lit from straight above (ρE/π): 1 with w along n, cos 60° = ½ from the mirrored side, and
+  // cos²30° = ¾ from the other axis's tilt. Deterministic (one directional light, no bounces);
+  // the 16-bit texels hold n to 1e-5.
+  const auto dir = test::tempDir("textures", "normal_map");
+  const double s30 = 0.5, c30 = std::sqrt(3.0) / 2.0;
+  const std::string tiltU = constantPng(dir, "u.png", {(s30 + 1) / 2, 0.5, (c30 + 1) / 2});
+  const std::string tiltV = constantPng(dir, "v.png", {0.5, (s30 + 1) / 2, (c30 + 1) / 2});
+  auto frame = [&](const std::string& map, glm::dvec3 w) {
+    char light[200];
+    std::snprintf(light, sizeof light, "lights: [{type: directional, direction: [%.9f, %.9f, %.9f], irradiance_W_per_m2: 1}]\n",
+                  -w.x, -w.y, -w.z);
+    const std::string mat = map.empty() ? "{type: lambert, albedo: 0.8}" : "{type: lambert, albedo: 0.8, normal_map: {file: " + map + "}}";
+    const std::string yaml = lookingAt({0.0, 0.0}, 0.0) + "render: {spp: 1, max_bounces: 0}\nmaterials: {m: " + mat + "}\n" +
+                             "objects: [{shape: rectangle, size_m: [1, 1], material: m}]\n" + light;
+    return test::bandStats(test::render(test::build(yaml), 2)).mean[0];
+  };
+  const double flat = frame("", {0, 0, 1});
+  ASSERT_GT(flat, 0.0);
+  struct Case {
+    const std::string* map;
+    glm::dvec3 w;
+    double want;
+  };
+  const Case cases[] = {{&tiltU, {s30, 0, c30}, 1.0},  {&tiltU, {-s30, 0, c30}, 0.5}, {&tiltU, {0, s30, c30}, 0.75},
+                        {&tiltV, {0, s30, c30}, 1.0},  {&tiltV, {0, -s30, c30}, 0.5}, {&tiltV, {s30, 0, c30}, 0.75}};
+  for (const Case& c : cases)
+    EXPECT_NEAR(frame(*c.map, c.w) / flat, c.want, 1e-4) << (c.map == &tiltU ? "+u tilt" : "+v tilt") << ", light from "
+                                                          << c.w.x << ", " << c.w.y << ", " << c.w.z;
+}
+
+TEST(Textures, ARoughnessMapSetsEachPointsGgxRoughness) {
+  // A conductor of n = 1, k = 100 (F = 0.9996 at normal incidence, nearer 1 beyond) with
+  // roughness 0.8 times a map that is 64/255 on the left half and 1 on the right (the G channel,
+  // glTF's), in a uniform sky, seen at 45°: each half returns its own GGX directional albedo
+  // E(45°, α), α = (0.8·t)², by the quadrature above (F = 1), relative to a white Lambert plane's
+  // return. Tolerance: 5 standard errors plus 2e-3 (F's 4e-4 and the quadrature's cells on the
+  // sharp lobe).
+  const auto dir = test::tempDir("textures", "roughness_map");
+  const std::string map = halvesPng(dir, "rough.png", 64, 255);
+  for (auto [u, t] : {std::pair{0.25, 64.0 / 255.0}, {0.75, 1.0}}) {
+    const auto [got, se] = overWhite(lookingAt({u - 0.5, 0.0}, 45.0),
+                                     "{type: conductor, n: 1, k: 100, roughness: 0.8, roughness_map: {file: " + map + "}}");
+    const double alpha = (0.8 * t) * (0.8 * t), want = ggxAlbedo(kPi / 4.0, alpha);
+    std::printf("roughness map %.3f (α %.4f): rendered %.5f ± %.5f, quadrature %.5f\n", t, alpha, got, se, want);
+    EXPECT_NEAR(got, want, 5.0 * se + 2e-3) << "map value " << t;
+  }
+}
+
+TEST(Textures, AMetallicMapMixesGltfsDielectricAndMetal) {
+  // glTF's metallic-roughness with a white base colour and roughness 0.5, its metalness from a
+  // map's B channel: 0 on the left half, 1 on the right. In a uniform sky, seen at 45°: the
+  // dielectric half (a white base under its 4 % layer) returns all it receives, 1; the metal
+  // half is a GGX reflector whose Schlick F with F0 = 1 is 1: E(45°, α = 0.25) by the quadrature
+  // (relative to a white Lambert plane's return). Tolerance: 5 standard errors plus 3e-3 (the
+  // dielectric's albedo table, 32 × 32 samples a cosine).
+  const auto dir = test::tempDir("textures", "metallic_map");
+  const std::string map = halvesPng(dir, "metal.png", 0, 255);
+  for (auto [u, want] : {std::pair{0.25, 1.0}, {0.75, ggxAlbedo(kPi / 4.0, 0.25)}}) {
+    const auto [got, se] = overWhite(lookingAt({u - 0.5, 0.0}, 45.0),
+                                     "{type: metallic_roughness, base_color: 1, roughness: 0.5, metallic_map: {file: " + map + "}}");
+    std::printf("metallic map at u = %.2f: rendered %.5f ± %.5f, expected %.5f\n", u, got, se, want);
+    EXPECT_NEAR(got, want, 5.0 * se + 3e-3) << "u = " << u;
+  }
+}
+
+TEST(Textures, BadMapsAreErrorsNamingTheKey) {
+  const auto dir = test::tempDir("textures", "bad_maps");
+  const std::string ok = halvesPng(dir, "ok.png", 10, 20);
+  struct Case {
+    std::string yaml;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"materials: {m: {type: lambert, normal_map: {file: " + (dir / "missing.png").string() + "}}}", "materials.m.normal_map.file: "},
+      {"materials: {m: {type: conductor, metal: Al, roughness_map: {file: " + ok + ", channel: a}}}",
+       "materials.m.roughness_map.channel: "},
+      {"materials: {m: {type: lambert, roughness_map: {file: " + ok + "}}}", "materials.m.roughness_map: "},
+      {"materials: {m: {type: conductor, metal: Al, metallic_map: {file: " + ok + "}}}", "materials.m.metallic_map: "},
+      {"materials: {m: {type: plastic, normal_map: {file: " + ok + ", scale: -1}}}", "materials.m.normal_map.scale: out of range"},
+      {"materials: {m: {type: plastic, normal_map: {}}}", "materials.m.normal_map.file: required key is missing"},
+  };
+  for (const Case& c : cases) {
+    const std::string e = test::configError(c.yaml);
+    EXPECT_NE(e.find(c.message), std::string::npos) << c.yaml << "\n -> " << e;
+    EXPECT_EQ(e.rfind("test.yaml:", 0), 0u) << e;
+  }
+}
+
 }  // namespace camsim

@@ -17,6 +17,44 @@ namespace camsim::config {
 
 namespace {
 
+/// An image file key (`file` in reader c): resolved, its header read and its decode (about 40
+/// bytes a texel) checked against the memory limit, before any decoder allocates it.
+std::string imageFile(MapReader& c, double memoryLimit_MiB) {
+  const CNode f = c.child("file");
+  if (!f.present()) f.fail("required key is missing");
+  const std::string path = resolvePath(f, c.string("file", ""));
+  ImageHeader h;
+  try {
+    h = readImageHeader(path);
+  } catch (const InputFileError& e) {
+    f.fail(e.what());
+  }
+  if (h.width < 1 || h.height < 1 || h.width > 65536 || h.height > 65536)
+    f.fail(fmt::format("the {} header says {}×{} px; a texture is 1 to 65536 px on a side", h.format, h.width, h.height));
+  const double mib = static_cast<double>(h.width) * static_cast<double>(h.height) * 40.0 / 1048576.0;
+  if (mib > memoryLimit_MiB)
+    f.fail(fmt::format("a {}×{} texture needs about {:.0f} MiB to decode, more than render.memory_limit_MiB = {:g}",
+                       h.width, h.height, mib, memoryLimit_MiB));
+  return path;
+}
+
+/// A material's image map: {file, channel} (a scalar: r, g or b) or {file, scale} (normals).
+MapDesc parseMap(MapReader& r, const std::string& key, const char* defaultChannel, double memoryLimit_MiB) {
+  MapDesc d;
+  const CNode n = r.child(key);
+  if (!n.present()) return d;
+  MapReader c(n, r.out()[key]);
+  d.path = imageFile(c, memoryLimit_MiB);
+  if (defaultChannel) {
+    const std::string ch = c.choice("channel", defaultChannel, {"r", "g", "b"});
+    d.channel = ch == "r" ? 0 : ch == "g" ? 1 : 2;
+  } else {
+    d.scale = c.number("scale", 1.0, Range{0.0, 100.0, false, false, "glTF's normalTexture.scale: x and y of the normal"});
+  }
+  c.finish();
+  return d;
+}
+
 /// A reflectance: a spectrum, {checker: {...}} or {image: {...}}.
 TextureDesc parseTexture(const CNode& n, json& out, double memoryLimit_MiB) {
   TextureDesc t;
@@ -60,23 +98,8 @@ TextureDesc parseTexture(const CNode& n, json& out, double memoryLimit_MiB) {
     } else {
       t.kind = TextureDesc::Kind::Image;
       MapReader c(r.child("image"), out["image"]);
-      const CNode f = c.child("file");
-      if (!f.present()) f.fail("required key is missing");
-      t.imagePath = resolvePath(f, c.string("file", ""));
-      // The size from the header, before a decoder allocates it: decoded 8- to 32-bit channels,
-      // the float copy and the texture's own RGB, about 40 bytes a texel.
-      ImageHeader h;
-      try {
-        h = readImageHeader(t.imagePath);
-      } catch (const InputFileError& e) {
-        f.fail(e.what());
-      }
-      if (h.width < 1 || h.height < 1 || h.width > 65536 || h.height > 65536)
-        f.fail(fmt::format("the {} header says {}×{} px; a texture is 1 to 65536 px on a side", h.format, h.width, h.height));
-      const double mib = static_cast<double>(h.width) * static_cast<double>(h.height) * 40.0 / 1048576.0;
-      if (mib > memoryLimit_MiB)
-        f.fail(fmt::format("a {}×{} texture needs about {:.0f} MiB to decode, more than render.memory_limit_MiB = {:g}",
-                           h.width, h.height, mib, memoryLimit_MiB));
+      // Decoded 8- to 32-bit channels, the float copy, the texture's RGB and its mip-map.
+      t.imagePath = imageFile(c, memoryLimit_MiB);
       t.imageSrgb = c.choice("encoding", "srgb", {"srgb", "linear"}) == "srgb";
       c.finish();
     }
@@ -187,6 +210,7 @@ void parseMaterialsSection(const CNode& n, json& out, SceneDesc& scene, ParseSta
       else out[name]["base_color"] = spectrumJson(md.albedo.value);
       md.metallic = r.number("metallic", 1.0, Range{0.0, 1.0, false, false, "0 dielectric, 1 metal"});
       md.roughness = parseRoughness(r, 1.0);
+      md.metallicMap = parseMap(r, "metallic_map", "b", st.memoryLimit_MiB);
     } else if (type == "conductor") {
       md.type = MaterialDesc::Type::Conductor;
       const CNode metal = r.child("metal");
@@ -232,6 +256,10 @@ void parseMaterialsSection(const CNode& n, json& out, SceneDesc& scene, ParseSta
           s.fail(fmt::format("albedo + specular reaches {:.4g} > 1: the material would reflect more "
                              "than it receives", bound));
       }
+    }
+    if (type != "emissive") {
+      md.normalMap = parseMap(r, "normal_map", nullptr, st.memoryLimit_MiB);
+      if (type != "lambert" && type != "phong") md.roughnessMap = parseMap(r, "roughness_map", "g", st.memoryLimit_MiB);
     } else {
       md.type = MaterialDesc::Type::Emissive;
       spectrumKey(r.child("emission"), out[name]["emission"], SpectrumUse::Emission, md.emission);

@@ -1,5 +1,6 @@
 add_library(camsim_scene STATIC
   embree.cpp
+  gltf.cpp
   integrator.cpp
   light.cpp
   light_units.cpp
@@ -16,4 +17,4 @@ add_library(camsim_scene STATIC
 )
 target_link_libraries(camsim_scene
   PUBLIC camsim_core embree glm::glm
-  PRIVATE ${OPENVDB_LIBRARY} Imath::Imath fmt::fmt spdlog::spdlog tinyobjloader::tinyobjloader opencv_core opencv_imgcodecs)
+  PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json ${OPENVDB_LIBRARY} Imath::Imath fmt::fmt spdlog::spdlog tinyobjloader::tinyobjloader opencv_core opencv_imgcodecs)

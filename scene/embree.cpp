@@ -38,11 +38,15 @@ std::unique_ptr<EmbreeScene> EmbreeScene::makeChild() const {
 }
 
 unsigned EmbreeScene::addInstance(const EmbreeScene& child) {
+  const float identity[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
+  return addInstance(child, identity);
+}
+
+unsigned EmbreeScene::addInstance(const EmbreeScene& child, const float xfm[12]) {
   RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_INSTANCE);
   rtcSetGeometryInstancedScene(g, child.scene_);
   rtcSetGeometryTimeStepCount(g, 1);
-  const float identity[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
-  rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, identity);
+  rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
   rtcCommitGeometry(g);
   const unsigned id = rtcAttachGeometry(scene_, g);
   rtcReleaseGeometry(g);

@@ -31,6 +31,9 @@ class EmbreeScene {
   /// Adds an instance of a committed child scene, with the identity transform until
   /// setInstanceMotion moves it.
   unsigned addInstance(const EmbreeScene& child);
+  /// An instance placed once and for all by `xfm` (column-major 3 × 4: the linear part's
+  /// columns, then the translation).
+  unsigned addInstance(const EmbreeScene& child, const float xfm[12]);
   /// \brief The instance's placement at `count` ≥ 1 time steps spread evenly over ray time
   /// [0, 1]: step i maps local x to q_i·x + t_i (Embree interpolates the translation linearly
   /// and the rotation by slerp). `tq` holds tx ty tz qw qx qy qz per step. Call commit() after.

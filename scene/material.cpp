@@ -30,6 +30,7 @@ Texture albedoTexture(const MaterialDesc& desc, const WavelengthGrid& grid) {
 MipMap loadMap(const MapDesc& m, const char* key) {
   if (!m.present()) return {};
   try {
+    if (m.data) return MipMap::decode(m.data->bytes, false, std::string(key) + " " + m.data->name);
     return MipMap::load(m.path, false, key);
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(std::string(key) + ".file: " + e.what());

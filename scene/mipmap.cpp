@@ -78,10 +78,26 @@ MipMap::MipMap(int width, int height, std::vector<float> rgb) {
   }
 }
 
+namespace {
+MipMap fromMat(const cv::Mat& img, bool srgb, const std::string& what, const std::string& path);
+}
+
 MipMap MipMap::load(const std::string& path, bool srgb, const std::string& what) {
   checkInputFile(path, kMaxImageFileBytes, what);
   cv::Mat img = cv::imread(path, cv::IMREAD_COLOR | cv::IMREAD_ANYDEPTH);
   if (img.empty()) throw std::runtime_error("cannot read " + what + " '" + path + "'");
+  return fromMat(img, srgb, what, path);
+}
+
+MipMap MipMap::decode(const std::string& bytes, bool srgb, const std::string& what) {
+  const cv::Mat raw(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data()));
+  cv::Mat img = bytes.empty() ? cv::Mat() : cv::imdecode(raw, cv::IMREAD_COLOR | cv::IMREAD_ANYDEPTH);
+  if (img.empty()) throw std::runtime_error("cannot decode " + what + " (" + std::to_string(bytes.size()) + " bytes)");
+  return fromMat(img, srgb, what, what);
+}
+
+namespace {
+MipMap fromMat(const cv::Mat& img, bool srgb, const std::string& what, const std::string& path) {
   const double scale = img.depth() == CV_16U ? 1.0 / 65535.0 : img.depth() == CV_8U ? 1.0 / 255.0 : 1.0;
   cv::Mat f;
   img.convertTo(f, CV_32FC3, scale);
@@ -101,6 +117,7 @@ MipMap MipMap::load(const std::string& path, bool srgb, const std::string& what)
     }
   return MipMap(f.cols, f.rows, std::move(rgb));
 }
+}  // namespace
 
 glm::vec3 MipMap::texel(int level, int x, int y) const {
   const Level& l = levels_[level];

@@ -43,6 +43,8 @@ class MipMap {
   /// Reads an image with OpenCV (8/16-bit scaled to [0,1], float as it is), clamped to [0,1] and
   /// decoded from sRGB when `srgb`. `what` names it in errors (std::runtime_error).
   static MipMap load(const std::string& path, bool srgb, const std::string& what);
+  /// Decodes an image file's bytes (PNG, JPEG, … as OpenCV reads them) the same way.
+  static MipMap decode(const std::string& bytes, bool srgb, const std::string& what);
 
   int width() const { return levels_.empty() ? 0 : levels_[0].w; }
   int height() const { return levels_.empty() ? 0 : levels_[0].h; }

@@ -4,7 +4,10 @@
 #include <atomic>
 #include <cmath>
 #include <glm/geometric.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/matrix.hpp>
 #include <limits>
+#include <map>
 #include <stdexcept>
 
 #include "scene/geometry.h"
@@ -33,6 +36,24 @@ void appendRectangle(MeshData& m, const Affine& xf, const glm::dvec3& centre, co
                {static_cast<float>(uv[i].x * lu), static_cast<float>(uv[i].y * lv)});
   const unsigned idx[6] = {0, 1, 2, 0, 2, 3};
   for (unsigned i : idx) m.indices.push_back(base + i);
+}
+
+// A mesh given in its own frame, placed in the world by a (normals by its inverse transpose).
+MeshData placedMesh(const MeshData& local, const Affine& a) {
+  MeshData m = local;
+  for (size_t v = 0; v + 2 < m.positions.size(); v += 3) {
+    const glm::dvec3 w = a.point({m.positions[v], m.positions[v + 1], m.positions[v + 2]});
+    m.positions[v] = static_cast<float>(w.x);
+    m.positions[v + 1] = static_cast<float>(w.y);
+    m.positions[v + 2] = static_cast<float>(w.z);
+  }
+  for (glm::vec3& n : m.normals) n = glm::vec3(a.normal(glm::dvec3(n)));
+  return m;
+}
+
+Affine inverseOf(const Affine& a) {
+  const glm::dmat3 inv = glm::inverse(glm::dmat3(a.col0, a.col1, a.col2));
+  return {inv[0], inv[1], inv[2], -(inv * a.offset)};
 }
 
 struct FlatCheck {
@@ -93,6 +114,11 @@ Scene::Scene(const SceneDesc& desc, const WavelengthGrid& grid)
 
   std::vector<Object> objects;
   std::vector<Moving> moving;
+  // A mesh that several shapes share (an asset's repeated mesh) is kept once and instanced.
+  std::map<const MeshData*, int> uses;
+  std::map<const MeshData*, size_t> sharedIndex;
+  for (const auto& s : desc.shapes)
+    if (s.meshData) ++uses[s.meshData.get()];
   for (const auto& s : desc.shapes) {
     Object o;
     o.name = s.name;
@@ -146,6 +172,24 @@ Scene::Scene(const SceneDesc& desc, const WavelengthGrid& grid)
         break;
       }
       case ShapeDesc::Type::Mesh:
+        if (s.meshData) {
+          const double* q = s.placement;
+          const Affine a{{q[0], q[1], q[2]}, {q[3], q[4], q[5]}, {q[6], q[7], q[8]}, {q[9], q[10], q[11]}};
+          if (uses[s.meshData.get()] > 1) {
+            auto [it, fresh] = sharedIndex.try_emplace(s.meshData.get(), sharedMeshes_.size());
+            if (fresh) {
+              sharedMeshes_.push_back(std::make_unique<MeshData>(*s.meshData));
+              sharedMeshes_.back()->positions.push_back(0.0f);  // Embree reads vertices as 16 bytes
+            }
+            o.shared = sharedMeshes_[it->second].get();
+            o.toWorld = a;
+            o.fromWorld = inverseOf(a);
+            ++instanced_;
+          } else {
+            o.mesh = placedMesh(*s.meshData, a);
+          }
+          break;
+        }
         try {
           o.mesh = loadObjMesh(s.meshPath, placed);
         } catch (const std::runtime_error& e) {
@@ -208,6 +252,29 @@ Scene::Scene(const SceneDesc& desc, const WavelengthGrid& grid)
   auto attach = [&](Object& o, EmbreeScene& to) {
     double reach = 0.0;
     unsigned id;
+    if (o.shared) {
+      // One child scene per shared mesh; each object that uses it is an instance of it.
+      const size_t k = static_cast<size_t>(std::find_if(sharedMeshes_.begin(), sharedMeshes_.end(),
+                                                        [&](const auto& m) { return m.get() == o.shared; }) -
+                                           sharedMeshes_.begin());
+      if (sharedChildren_.size() < sharedMeshes_.size()) sharedChildren_.resize(sharedMeshes_.size());
+      if (!sharedChildren_[k]) {
+        sharedChildren_[k] = embree_->makeChild();
+        sharedChildren_[k]->addTriangles(o.shared->positions.data(), o.shared->uv01.size(), o.shared->indices.data(),
+                                         o.shared->indices.size() / 3);
+        sharedChildren_[k]->commit();
+      }
+      const float xfm[12] = {float(o.toWorld.col0.x), float(o.toWorld.col0.y), float(o.toWorld.col0.z),
+                             float(o.toWorld.col1.x), float(o.toWorld.col1.y), float(o.toWorld.col1.z),
+                             float(o.toWorld.col2.x), float(o.toWorld.col2.y), float(o.toWorld.col2.z),
+                             float(o.toWorld.offset.x), float(o.toWorld.offset.y), float(o.toWorld.offset.z)};
+      id = to.addInstance(*sharedChildren_[k], xfm);
+      const std::vector<float>& P = o.shared->positions;
+      for (size_t v = 0; v + 2 < P.size(); v += 3)
+        reach = std::max(reach, maxAbsComponent(o.toWorld.point({P[v], P[v + 1], P[v + 2]})));
+      extent_ = std::max(extent_, reach);
+      return id;
+    }
     if (o.type == ShapeDesc::Type::Sphere) {
       id = to.addSphere(o.sphere);
       reach = maxAbsComponent(o.centre) + o.radius;
@@ -226,23 +293,33 @@ Scene::Scene(const SceneDesc& desc, const WavelengthGrid& grid)
     extent_ = std::max(extent_, reach);
     return id;
   };
-  if (moving_.empty()) {
+  if (moving_.empty() && instanced_ == 0) {
     for (auto& o : objects_) {
       const unsigned id = attach(o, *embree_);
       if (id != static_cast<unsigned>(&o - objects_.data())) throw std::logic_error("embree geometry ids out of order");
     }
   } else {
     // Two levels: the still geometry in one child scene (built once, instanced as it is), each
-    // moving object in its own, instanced with motion; a frame rebuilds only the top level.
+    // moving object in its own, instanced with motion (a frame rebuilds only the top level), and
+    // each shared mesh in its own, instanced once per object that uses it.
     staticChild_ = embree_->makeChild();
     for (auto& o : objects_) {
-      if (o.moving >= 0) continue;
+      if (o.moving >= 0 || o.shared) continue;
       if (attach(o, *staticChild_) != staticObject_.size()) throw std::logic_error("embree geometry ids out of order");
       staticObject_.push_back(static_cast<int>(&o - objects_.data()));
     }
     staticChild_->commit();
     instanceObject_.assign(1, -1);
     if (embree_->addInstance(*staticChild_) != 0) throw std::logic_error("embree instance ids out of order");
+    for (auto& o : objects_) {
+      if (!o.shared) continue;
+      if (attach(o, *embree_) != instanceObject_.size()) throw std::logic_error("embree instance ids out of order");
+      instanceObject_.push_back(static_cast<int>(&o - objects_.data()));
+    }
+    if (moving_.empty()) {
+      embree_->commit();
+      return;
+    }
     for (auto& m : moving_) {
       m.child = embree_->makeChild();
       attach(objects_[m.object], *m.child);
@@ -309,6 +386,24 @@ void Scene::resolveHit(const glm::dvec3& o, const glm::dvec3& d, unsigned instId
   hit.material = obj.material;
   hit.light = obj.light;
   hit.t = tfar;
+  if (obj.shared) {
+    // An instance: the hit in the shared mesh's frame, then placed (normals by the inverse
+    // transpose, ∂p/∂u and ∂p/∂v as vectors).
+    resolveLocal(obj, obj.fromWorld.point(o), obj.fromWorld.vector(d), primId, u, v, tfar, hit);
+    const Affine& w = obj.toWorld;
+    const Affine& f = obj.fromWorld;
+    auto normal = [&](const glm::dvec3& n) {
+      return glm::normalize(glm::dvec3(glm::dot(f.col0, n), glm::dot(f.col1, n), glm::dot(f.col2, n)));
+    };
+    hit.p = w.point(hit.p);
+    hit.ng = normal(hit.ng);
+    hit.ns = normal(hit.ns);
+    hit.dpdu = w.vector(hit.dpdu);
+    hit.dpdv = w.vector(hit.dpdv);
+    const double gain = std::max({maxAbsComponent(w.col0), maxAbsComponent(w.col1), maxAbsComponent(w.col2)});
+    hit.errorScale = hit.errorScale * 3.0 * gain + maxAbsComponent(w.offset);
+    return;
+  }
   if (obj.moving < 0) {
     resolveLocal(obj, o, d, primId, u, v, tfar, hit);
     return;
@@ -355,7 +450,7 @@ void Scene::resolveLocal(const Object& obj, const glm::dvec3& o, const glm::dvec
     hit.tc.uv_m = {phi * obj.radius, theta * obj.radius};
     return;
   }
-  const MeshData& m = obj.mesh;
+  const MeshData& m = obj.shared ? *obj.shared : obj.mesh;
   const unsigned i0 = m.indices[3 * primId], i1 = m.indices[3 * primId + 1],
                  i2 = m.indices[3 * primId + 2];
   auto pos = [&](unsigned i) {

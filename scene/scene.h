@@ -35,14 +35,6 @@ struct SurfaceHit {
   int light = -1;           ///< the area light this surface belongs to, or -1
 };
 
-/// \brief Triangles of one object, in world space, with per-vertex attributes.
-struct MeshData {
-  std::vector<float> positions;      ///< xyz per vertex, plus one padding float for Embree
-  std::vector<unsigned> indices;     ///< 3 per triangle
-  std::vector<glm::vec3> normals;    ///< per vertex, empty for flat shading
-  std::vector<glm::vec2> uv01, uv_m; ///< per vertex
-};
-
 /// Loads an OBJ (tinyobjloader), applying the object's transform; throws on failure.
 MeshData loadObjMesh(const std::string& path, const TransformDesc& transform);
 /// The same from the OBJ text itself (`name` for messages); no file is opened, `mtllib` included.
@@ -119,6 +111,9 @@ class Scene {
   /// True when nothing blocks o + t·d for t in (0, tMax) at ray time `time`.
   bool unoccluded(const glm::dvec3& o, const glm::dvec3& d, double tMax, float time = 0.0f) const;
 
+  /// Objects placed as Embree instances of a shared mesh, and the distinct meshes they share.
+  size_t instancedObjects() const { return instanced_; }
+  size_t sharedMeshes() const { return sharedMeshes_.size(); }
   /// True when some object moves: its geometry is then an Embree instance with motion blur.
   bool hasMovingObjects() const { return !moving_.empty(); }
   /// \brief Places the moving objects for a frame whose rays span [t0_s, t1_s] (ray time 0 at
@@ -155,6 +150,10 @@ class Scene {
     Affine objectFromWorldRotation{};  // for sphere texture coordinates
     int moving = -1;                   // index into moving_, or -1
     int interior = -1;                 // the medium inside, or -1
+    // An instance of a mesh shared with other objects (an asset's repeated mesh): its triangles
+    // in their own frame (owned by the scene), placed by toWorld; `mesh` stays empty.
+    const MeshData* shared = nullptr;
+    Affine toWorld{}, fromWorld{};
   };
   /// A moving object: its geometry in its own frame (a child scene), instanced with motion.
   struct Moving {
@@ -174,7 +173,9 @@ class Scene {
   std::unique_ptr<EmbreeScene> staticChild_;  // with moving objects: the still geometry, instanced
   std::vector<int> staticObject_;    // the still child's geomID → object
   std::vector<int> lightObject_;     // a light's geometry object, or -1 (delta lights, the environment)
-  std::vector<int> instanceObject_;  // a top-level instance's geomID → moving object, or -1 (the still child)
+  std::vector<int> instanceObject_;  // a top-level instance's geomID → moving or instanced object, or -1 (the still child)
+  std::vector<std::unique_ptr<MeshData>> sharedMeshes_;       // instanced meshes, padded for Embree
+  std::vector<std::unique_ptr<EmbreeScene>> sharedChildren_;  // one child scene per shared mesh
   std::vector<Material> materials_;
   std::vector<Light> lights_;
   std::vector<Medium> media_;
@@ -189,6 +190,7 @@ class Scene {
   double shutterStart_s_ = 0.0, shutterSpan_s_ = 0.0;
   double extent_ = 0.0;
   uint64_t generation_ = 0;
+  size_t instanced_ = 0;
 };
 
 /// Smallest grid that renders the scene exactly: one band when every spectrum is flat over

@@ -25,6 +25,21 @@ struct TransformDesc {
   glm::dvec3 scale{1.0};
 };
 
+/// \brief Triangles of one object, in world space (or, for an instanced mesh, its own frame),
+/// with per-vertex attributes.
+struct MeshData {
+  std::vector<float> positions;      ///< xyz per vertex, plus one padding float for Embree
+  std::vector<unsigned> indices;     ///< 3 per triangle
+  std::vector<glm::vec3> normals;    ///< per vertex, empty for flat shading
+  std::vector<glm::vec2> uv01, uv_m; ///< per vertex
+};
+
+/// \brief An image file's bytes held in memory (an asset's embedded or referenced texture),
+/// decoded when the scene is built; `name` says where it came from, for messages.
+struct EncodedImage {
+  std::string bytes, name;
+};
+
 /// \brief A reflectance that may vary over a surface.
 struct TextureDesc {
   enum class Kind { Uniform, Checker, Image, SlantedEdge, SiemensStar, ColourChart };
@@ -34,6 +49,9 @@ struct TextureDesc {
   Spectrum b = Spectrum::constant(0.05);     ///< Checker: the other squares
   double squareSize_m = 0.05;                ///< Checker: edge of one square on the surface
   std::string imagePath;                     ///< Image: resolved path
+  /// Image: the file's bytes instead of a path; with neither, a constant texel of 1.
+  std::shared_ptr<const EncodedImage> imageData;
+  glm::dvec3 imageFactor{1.0};               ///< Image: multiplies each texel's RGB (glTF's baseColorFactor)
   bool imageSrgb = true;                     ///< Image: decode sRGB transfer to linear
   double edgeAngle_rad = 5.0 * 3.14159265358979323846 / 180.0;  ///< SlantedEdge: tilt from the v axis
   int spokes = 36;                           ///< SiemensStar: dark/light sector pairs
@@ -52,9 +70,10 @@ struct IorDesc {
 /// scalar is read from (0 R, 1 G, 2 B), and a scale.
 struct MapDesc {
   std::string path;  ///< resolved; empty: no map
+  std::shared_ptr<const EncodedImage> data;  ///< the file's bytes instead of a path
   int channel = 0;
   double scale = 1.0;
-  bool present() const { return !path.empty(); }
+  bool present() const { return !path.empty() || data; }
 };
 
 struct MaterialDesc {
@@ -91,6 +110,12 @@ struct ShapeDesc {
   glm::dvec2 size_m{1.0, 1.0};           ///< Rectangle, in its local xy plane, normal +z
   glm::dvec3 boxSize_m{1.0, 1.0, 1.0};   ///< Box, centred on the local origin
   std::string meshPath;                  ///< Mesh: resolved OBJ path
+  /// Mesh: triangles given in their own frame (an imported asset's), placed by `placement`; a
+  /// mesh shared by several shapes is one Embree instance per shape. Null: read meshPath.
+  std::shared_ptr<const MeshData> meshData;
+  /// With meshData: the affine map from the mesh's frame to the world, column-major 3 × 4
+  /// (three columns of the linear part, then the translation).
+  double placement[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
   TransformDesc transform;
   int material = 0;                      ///< index into SceneDesc::materials
   /// The medium filling the closed shape's inside (index into SceneDesc::media), or -1. Its

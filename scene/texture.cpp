@@ -43,6 +43,16 @@ void rgbBasis(const WavelengthGrid& grid, BandValues& r, BandValues& g, BandValu
   }
 }
 
+Spectrum rgbSpectrum(const glm::dvec3& rgb) {
+  Spectrum::Tabulated t;
+  for (double nm = 380.0; nm <= 730.0; nm += 5.0) {
+    const double toGreen = step(nm, 490.0), toRed = step(nm, 585.0);
+    t.nm.push_back(nm);
+    t.value.push_back(rgb.z * (1.0 - toGreen) + rgb.y * toGreen * (1.0 - toRed) + rgb.x * toGreen * toRed);
+  }
+  return Spectrum(t);
+}
+
 Texture::Texture(const TextureDesc& desc, const WavelengthGrid& grid) : kind_(desc.kind) {
   switch (kind_) {
     case TextureDesc::Kind::Uniform:
@@ -74,8 +84,11 @@ Texture::Texture(const TextureDesc& desc, const WavelengthGrid& grid) : kind_(de
       break;
     }
     case TextureDesc::Kind::Image: {
-      image_ = MipMap::load(desc.imagePath, desc.imageSrgb, "image texture");
-      max_ = image_.maxValue();
+      if (desc.imageData) image_ = MipMap::decode(desc.imageData->bytes, desc.imageSrgb, "image texture " + desc.imageData->name);
+      else if (!desc.imagePath.empty()) image_ = MipMap::load(desc.imagePath, desc.imageSrgb, "image texture");
+      else image_ = MipMap(1, 1, {1.0f, 1.0f, 1.0f});
+      factor_ = glm::vec3(desc.imageFactor);
+      max_ = image_.maxValue() * std::max({factor_.x, factor_.y, factor_.z});
       rgbBasis(grid, basisR_, basisG_, basisB_);
       break;
     }
@@ -132,7 +145,7 @@ BandValues Texture::eval(const TexCoord& tc) const {
     }
     case TextureDesc::Kind::Image: {
       // v = 0 at the bottom of the image as in OBJ texture coordinates; repeating outside [0,1]².
-      const glm::vec3 c = image_.lookup(tc.uv01, tc.fp01);
+      const glm::vec3 c = image_.lookup(tc.uv01, tc.fp01) * factor_;
       BandValues out(basisR_.n);
       for (int k = 0; k < out.n; ++k) out[k] = c[0] * basisR_[k] + c[1] * basisG_[k] + c[2] * basisB_[k];
       return out;

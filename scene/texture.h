@@ -3,6 +3,7 @@
 #pragma once
 
 #include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
 #include <memory>
 #include <vector>
 
@@ -43,6 +44,7 @@ class Texture {
   std::vector<BandValues> patches_;  // colour chart, row-major from the top left
   int spokes_ = 36;
   MipMap image_;
+  glm::vec3 factor_{1.0f};
   BandValues basisR_, basisG_, basisB_;
   float max_ = 0.0f;
 };
@@ -56,5 +58,8 @@ double maxReflectance(const TextureDesc& t, double minNm, double maxNm);
 /// ~490 nm, green to ~585 nm, red above): how camsim lifts an RGB texel to a reflectance spectrum.
 /// White (1,1,1) maps to a flat 1; a grey texel to a flat spectrum.
 void rgbBasis(const WavelengthGrid& grid, BandValues& r, BandValues& g, BandValues& b);
+/// The same partition as a spectrum: r·R(λ) + g·G(λ) + b·B(λ), tabulated every 5 nm over the
+/// visible 380–730 nm that RGB describes (zero beyond: an RGB colour says nothing of the infrared).
+Spectrum rgbSpectrum(const glm::dvec3& rgb);
 
 }  // namespace camsim

@@ -20,6 +20,7 @@ add_executable(camsim_tests
   test_microfacet.cpp
   test_docs.cpp
   test_furnace.cpp
+  test_gltf.cpp
   test_outputs.cpp
   test_pbr_render.cpp
   test_media.cpp

@@ -100,7 +100,15 @@ const std::string& materialMapsYaml() {
     const auto d = test::tempDir("docs", "maps");
     const std::string f = (d / "map.png").string();
     cv::imwrite(f, cv::Mat(4, 4, CV_8UC3, cv::Scalar(255, 128, 128)));
-    return "materials:\n  bumpy: {type: lambert, normal_map: {file: " + f + ", scale: 0.5}}\n"
+    // A one-triangle glTF asset, its buffer a data URI (three float32 vertices, base64).
+    const std::string gltf = (d / "tri.gltf").string();
+    std::ofstream(gltf) << R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+      "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+      "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}],
+      "bufferViews": [{"buffer": 0, "byteLength": 36}],
+      "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}]})";
+    return "objects: [{gltf: " + gltf + ", name: tri}]\n"
+           "materials:\n  bumpy: {type: lambert, normal_map: {file: " + f + ", scale: 0.5}}\n"
            "  asset: {type: metallic_roughness, roughness_map: {file: " + f + ", channel: g}, metallic_map: {file: " + f + ", channel: b}}\n"
            "render: {texture_filter: point}\n";
   }();

@@ -4,9 +4,76 @@
 #include <algorithm>
 #include <glm/common.hpp>
 
+#include "core/photometry.h"
+#include "scene/gltf.h"
+#include "scene/light.h"
+#include "scene/texture.h"
 #include "sim/config/values.h"
 
 namespace camsim::config {
+
+namespace {
+
+// An asset from a glTF file (`gltf:`): its meshes as shapes with its materials, placed by the
+// object's transform, and its punctual lights with their photometric intensities in SI.
+void importGltf(MapReader& r, const CNode& o, json& oj, size_t i, SceneDesc& scene, ParseState& st) {
+  const CNode f = r.child("gltf");
+  const std::string path = resolvePath(f, r.string("gltf", ""));
+  const std::string name = r.string("name", fmt::format("object{}", i));
+  const TransformDesc t = parseTransform(r.child("transform"), oj["transform"]);
+  const Affine a = Affine::from(t);
+  const double placement[12] = {a.col0.x, a.col0.y, a.col0.z, a.col1.x, a.col1.y, a.col1.z,
+                                a.col2.x, a.col2.y, a.col2.z, a.offset.x, a.offset.y, a.offset.z};
+  if (r.has("material") || r.has("shape") || r.has("motion") || r.has("interior_medium"))
+    o.fail("an imported glTF object takes gltf, name and transform only (its materials are the file's)");
+  GltfAsset asset;
+  try {
+    asset = loadGltf(path, name, placement);
+  } catch (const GltfError& e) {
+    f.fail(e.what());
+  }
+  const int base = static_cast<int>(scene.materials.size());
+  for (MaterialDesc& m : asset.materials) scene.materials.push_back(std::move(m));
+  for (ShapeDesc& s : asset.shapes) {
+    s.material += base;
+    scene.shapes.push_back(std::move(s));
+  }
+  // KHR_lights_punctual: intensity in cd (point, spot) or lx (directional), colour the spectral
+  // shape (camsim's RGB partition of unity): watts by that shape's luminous efficacy.
+  for (const GltfLight& g : asset.lights) {
+    LightDesc d;
+    d.name = g.name;
+    d.spectrum = rgbSpectrum(g.colour);
+    const double K = luminousEfficacy_lmPerW(d.spectrum, st.ctx.minNm, st.ctx.maxNm);
+    if (!(K > 0.0)) f.fail(fmt::format("light '{}': its colour has no luminous efficacy over the range", g.name));
+    d.position_m = g.position_m;
+    d.direction = g.direction;
+    switch (g.type) {
+      case GltfLight::Type::Point:
+        d.type = LightDesc::Type::Point;
+        d.intensity_W_per_sr = g.intensity / K;
+        break;
+      case GltfLight::Type::Spot:
+        d.type = LightDesc::Type::Spot;
+        d.intensity_W_per_sr = g.intensity / K;
+        d.innerAngle_rad = g.innerCone_rad;
+        d.outerAngle_rad = g.outerCone_rad;
+        break;
+      case GltfLight::Type::Directional:
+        d.type = LightDesc::Type::Directional;
+        d.irradiance_W_per_m2 = g.intensity / K;
+        break;
+    }
+    scene.lights.push_back(std::move(d));
+  }
+  oj["imported"] = {{"meshes", asset.meshes},
+                    {"triangles", asset.triangles},
+                    {"shapes", asset.shapes.size()},
+                    {"materials", asset.materials.size()},
+                    {"lights", asset.lights.size()}};
+}
+
+}  // namespace
 
 void parseObjectsSection(const CNode& n, json& out, SceneDesc& scene, ParseState& st) {
   out = json::array();
@@ -16,6 +83,11 @@ void parseObjectsSection(const CNode& n, json& out, SceneDesc& scene, ParseState
     const CNode o = childOf(n, std::to_string(i), n.y[i]);
     json& oj = out.emplace_back(json::object());
     MapReader r(o, oj);
+    if (o.y.IsMap() && o.y["gltf"].IsDefined()) {
+      importGltf(r, o, oj, i, scene, st);
+      r.finish();
+      continue;
+    }
     ShapeDesc s;
     s.name = r.string("name", fmt::format("object{}", i));
     const std::string shape = r.choice("shape", "", {"sphere", "rectangle", "box", "mesh"});

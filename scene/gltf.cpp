@@ -484,6 +484,25 @@ GltfAsset loadGltf(const std::string& path, const std::string& name, const doubl
         if (!(std::abs(l.position_m[c]) <= kWorldExtent_m)) rd.fail(ptr, "the light lies beyond the scene's extent");
       out.lights.push_back(l);
     }
+    if (n.camera >= 0) {
+      if (static_cast<size_t>(n.camera) >= model.cameras.size()) rd.fail(ptr + "/camera", fmt::format("camera {} does not exist", n.camera));
+      const tinygltf::Camera& g = model.cameras[n.camera];
+      const std::string cp = "/cameras/" + std::to_string(n.camera);
+      if (g.type != "perspective") rd.fail(cp + "/type", fmt::format("'{}': only perspective cameras are read", g.type));
+      GltfCamera c;
+      c.name = !g.name.empty() ? g.name : !n.name.empty() ? n.name : "camera" + std::to_string(n.camera);
+      c.yfov_rad = g.perspective.yfov;
+      if (!(c.yfov_rad > 0.0 && c.yfov_rad < 3.14159)) rd.fail(cp + "/perspective/yfov", "must lie in (0, π)");
+      c.aspectRatio = g.perspective.aspectRatio > 0.0 ? g.perspective.aspectRatio : 0.0;
+      const glm::dmat3 l(world);
+      const glm::dvec3 f = l * glm::dvec3(0.0, 0.0, -1.0), u = l * glm::dvec3(0.0, 1.0, 0.0);
+      if (!(glm::length(f) > 0.0) || !(glm::length(glm::cross(f, u)) > 1e-9 * glm::length(f) * glm::length(u)))
+        rd.fail(ptr, "the camera's node transform gives it no viewing direction or no up");
+      c.position_m = glm::dvec3(world[3]);
+      c.forward = glm::normalize(f);
+      c.up = glm::normalize(u);
+      out.cameras.push_back(c);
+    }
     if (level > 64) rd.fail(ptr, "the hierarchy is more than 64 nodes deep");
     for (size_t c = 0; c < n.children.size(); ++c) self(self, n.children[c], world, level + 1);
   };
@@ -502,7 +521,8 @@ GltfAsset loadGltf(const std::string& path, const std::string& name, const doubl
       if (!child[i]) roots.push_back(static_cast<int>(i));
   }
   for (int r : roots) visit(visit, r, root, 0);
-  if (out.shapes.empty() && out.lights.empty()) throw GltfError(path + ": the scene holds no triangles and no lights");
+  if (out.shapes.empty() && out.lights.empty() && out.cameras.empty())
+    throw GltfError(path + ": the scene holds no triangles, lights or cameras");
   return out;
 }
 

@@ -31,12 +31,22 @@ struct GltfLight {
   double innerCone_rad = 0.0, outerCone_rad = 0.7853981633974483;
 };
 
+/// \brief A perspective camera as the asset places it: its node's origin, looking along the
+/// node's −z with its +y up (in the world), and glTF's vertical field of view.
+struct GltfCamera {
+  std::string name;  ///< the camera's name, or its node's, or "camera<index>"
+  glm::dvec3 position_m{0.0}, forward{0.0, 1.0, 0.0}, up{0.0, 0.0, 1.0};
+  double yfov_rad = 0.8;
+  double aspectRatio = 0.0;  ///< width/height, 0 when the asset gives none
+};
+
 /// \brief An asset ready for the scene: its materials, one mesh per glTF primitive in the
 /// primitive's own frame, and each node's use of a mesh as a shape placed in the world.
 struct GltfAsset {
   std::vector<MaterialDesc> materials;  ///< named "<object>/<material name or index>"
   std::vector<ShapeDesc> shapes;        ///< meshData shared between shapes that repeat a mesh; material indexes `materials`
   std::vector<GltfLight> lights;
+  std::vector<GltfCamera> cameras;      ///< each camera node, in the order the hierarchy is walked
   size_t meshes = 0, triangles = 0;     ///< distinct meshes, and their triangles (each counted once)
 };
 

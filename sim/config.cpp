@@ -182,8 +182,15 @@ Config parseRoot(const YAML::Node& root, Context& ctx) {
   parseMediaSection(r.child("media"), out["media"], cfg.scene, st);
   parseObjectsSection(r.child("objects"), out["objects"], cfg.scene, st);
   parseLightsSection(r.child("lights"), out["lights"], cfg.scene, st);
-  parseCameraSection(r.child("camera"), out["camera"], cfg.camera, st);
-  parseSensorSection(r.child("sensor"), out["sensor"], cfg.pixels, cfg.sensor, cfg.sensorEnabled, st);
+  if (st.importedCamera) {
+    // A glTF camera's field of view needs the image's height: the sensor first.
+    parseSensorSection(r.child("sensor"), out["sensor"], cfg.pixels, cfg.sensor, cfg.sensorEnabled, st);
+    st.imageHeight_m = cfg.pixels.imageHeight() * cfg.pixels.pitchY_m;
+    parseCameraSection(r.child("camera"), out["camera"], cfg.camera, st);
+  } else {
+    parseCameraSection(r.child("camera"), out["camera"], cfg.camera, st);
+    parseSensorSection(r.child("sensor"), out["sensor"], cfg.pixels, cfg.sensor, cfg.sensorEnabled, st);
+  }
   resolveWavelengthGrid(cfg, st);
   checkPrincipalPoint(cfg, st);
   checkMemory(cfg, top, st);

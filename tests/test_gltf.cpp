@@ -252,6 +252,42 @@ TEST(Gltf, PunctualLightsFollowTheInverseSquareLaw) {
   }
 }
 
+TEST(Gltf, APerspectiveCameraBecomesTheConfigsPinhole) {
+  // A camera node 5 m along glTF's +z from the origin, turned 30° about its +Y (to look at the
+  // origin's left), its yfov 0.5 rad. glTF cameras look along their −z with +y up: in camsim's
+  // +Z-up world the camera sits at (0, −5, 0) turned 30° about +z. Its field of view spans the
+  // image's height: fy = (h/2)/tan(yfov/2) pixels (glTF 2.0 §3.10.3's projection matrix), the
+  // focal length (h·pitch/2)/tan(yfov/2).
+  const auto dir = test::tempDir("gltf", "camera");
+  Doc d;
+  d.j["cameras"] = json::array({{{"type", "perspective"}, {"name", "hero"}, {"perspective", {{"yfov", 0.5}, {"znear", 0.01}}}}});
+  const double h = 15.0 * kPi / 180.0;  // half of 30°
+  d.node({{"camera", 0}, {"translation", {0, 0, 5}}, {"rotation", {0, std::sin(h), 0, std::cos(h)}}});
+  const std::string file = d.write(dir, "cam");
+  const std::string yaml = "sensor: {enabled: false, resolution_px: [64, 48], pixel_pitch_um: 5}\n"
+                           "objects: [{gltf: " + file + ", camera: hero}, {shape: sphere, radius_m: 0.5, material: m}]\n"
+                           "materials: {m: {type: lambert}}\nlights: [{type: environment, radiance_W_per_sr_m2: 1}]\n";
+  const test::Built b = test::build(yaml);
+  const CameraDesc& c = b.cfg.camera;
+  EXPECT_NEAR(c.position_m.x, 0.0, 1e-12);
+  EXPECT_NEAR(c.position_m.y, -5.0, 1e-12);
+  EXPECT_NEAR(c.position_m.z, 0.0, 1e-12);
+  // −z turned 30° about +Y in glTF is (−sin 30°, 0, −cos 30°): camsim (−sin 30°, cos 30°, 0).
+  const glm::dvec3 view = glm::normalize(c.lookAt_m - c.position_m);
+  EXPECT_NEAR(view.x, -0.5, 1e-12);
+  EXPECT_NEAR(view.y, std::sqrt(3.0) / 2.0, 1e-12);
+  EXPECT_NEAR(view.z, 0.0, 1e-12);
+  EXPECT_NEAR(c.up.z, 1.0, 1e-12);
+  EXPECT_NEAR(c.focalLength_m, 0.5 * 48 * 5e-6 / std::tan(0.25), 1e-15);
+  EXPECT_NEAR(b.camera->intrinsics().fy, 24.0 / std::tan(0.25), 1e-9);
+  EXPECT_EQ((*b.cfg.resolved)["camera"]["from_gltf"], "objects.0: " + file + ": camera hero");
+  // The camera's pose is the asset's: giving it too is an error, as is a camera the asset lacks.
+  EXPECT_NE(test::configError(yaml + "camera: {position_m: [0, 0, 1]}").find("the camera comes from objects.0"), std::string::npos);
+  std::string other = yaml;
+  other.replace(other.find("camera: hero"), 12, "camera: nobody");
+  EXPECT_NE(test::configError(other).find("objects.0.camera: the asset has no camera 'nobody' (it has hero)"), std::string::npos);
+}
+
 TEST(Gltf, BadFilesAreErrorsNamingTheFileAndTheJsonPointer) {
   const auto dir = test::tempDir("gltf", "bad");
   auto write = [&](const std::string& name, const std::string& text) {
@@ -294,7 +330,7 @@ TEST(Gltf, BadFilesAreErrorsNamingTheFileAndTheJsonPointer) {
     EXPECT_NE(e.find("objects.0.gltf: "), std::string::npos) << e;
     EXPECT_NE(e.find(c.message), std::string::npos) << c.file << "\n -> " << e;
   }
-  EXPECT_NE(test::configError("objects: [{gltf: " + goodFile + ", material: m}]").find("takes gltf, name and transform only"),
+  EXPECT_NE(test::configError("objects: [{gltf: " + goodFile + ", material: m}]").find("takes gltf, name, transform and camera only"),
             std::string::npos);
   EXPECT_EQ(test::configError("objects: [{gltf: " + goodFile + "}]"), "(no error)");
 }

@@ -1,6 +1,7 @@
 // The config's camera: pose, pinhole or thin lens, stop, focus, transmittance, distortion, diffraction.
 #include "sim/config/sections.h"
 
+#include <cmath>
 #include <glm/geometric.hpp>
 
 #include "core/units.h"
@@ -12,6 +13,20 @@ void parseCameraSection(const CNode& n, json& out, CameraDesc& c, ParseState& st
   MapReader r(n, out);
   const bool thin = r.choice("model", "pinhole", {"pinhole", "thin_lens"}) == "thin_lens";
   c.model = thin ? CameraDesc::Model::ThinLens : CameraDesc::Model::Pinhole;
+  const auto& imported = st.importedCamera;
+  if (imported) {
+    // The pose and the field of view come from a glTF asset's camera (an object's `camera`).
+    for (const char* k : {"position_m", "look_at_m", "up", "focal_length_mm", "motion"})
+      if (const CNode x = r.child(k); x.present())
+        x.fail(fmt::format("the camera comes from {}: it takes no {}", imported->source, k));
+    c.position_m = imported->position_m;
+    c.lookAt_m = imported->position_m + imported->forward;
+    c.up = imported->up;
+    out["position_m"] = {c.position_m.x, c.position_m.y, c.position_m.z};
+    out["look_at_m"] = {c.lookAt_m.x, c.lookAt_m.y, c.lookAt_m.z};
+    out["up"] = {c.up.x, c.up.y, c.up.z};
+    out["from_gltf"] = imported->source;
+  }
   c.position_m = v3(r.vector<3>("position_m", a3(c.position_m), kCoordinate_m));
   const CNode look = r.child("look_at_m");
   c.lookAt_m = v3(r.vector<3>("look_at_m", a3(c.lookAt_m), kCoordinate_m));
@@ -26,8 +41,17 @@ void parseCameraSection(const CNode& n, json& out, CameraDesc& c, ParseState& st
     st.cameraMotion = parseCameraMotion(m, out["motion"], c);
     st.cameraMotionNode = m;
   }
-  const CNode fl = r.child("focal_length_mm");
-  c.focalLength_m = units::mmToM(r.number("focal_length_mm", c.focalLength_m * 1e3, Range{1e-3, 1e5, true, false}));
+  const CNode fl = imported ? imported->node : r.child("focal_length_mm");
+  if (imported) {
+    // glTF's perspective projection: the image's height spans yfov, f = (h/2)/tan(yfov/2).
+    c.focalLength_m = 0.5 * st.imageHeight_m / std::tan(0.5 * imported->yfov_rad);
+    if (!(c.focalLength_m >= 1e-6 && c.focalLength_m <= 1e2))
+      fl.fail(fmt::format("its field of view {:g}° on the {:g} mm image gives a focal length of {:g} mm, outside (0.001, 10⁵] mm",
+                          imported->yfov_rad * 180.0 / units::kPi, st.imageHeight_m * 1e3, c.focalLength_m * 1e3));
+    out["focal_length_mm"] = c.focalLength_m * 1e3;
+  } else {
+    c.focalLength_m = units::mmToM(r.number("focal_length_mm", c.focalLength_m * 1e3, Range{1e-3, 1e5, true, false}));
+  }
   const CNode fn = r.child("f_number"), ad = r.child("aperture_diameter_mm");
   if (fn.present() && ad.present()) ad.fail("give f_number or aperture_diameter_mm, not both");
   if (ad.present()) {

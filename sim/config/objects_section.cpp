@@ -25,12 +25,30 @@ void importGltf(MapReader& r, const CNode& o, json& oj, size_t i, SceneDesc& sce
   const double placement[12] = {a.col0.x, a.col0.y, a.col0.z, a.col1.x, a.col1.y, a.col1.z,
                                 a.col2.x, a.col2.y, a.col2.z, a.offset.x, a.offset.y, a.offset.z};
   if (r.has("material") || r.has("shape") || r.has("motion") || r.has("interior_medium"))
-    o.fail("an imported glTF object takes gltf, name and transform only (its materials are the file's)");
+    o.fail("an imported glTF object takes gltf, name, transform and camera only (its materials are the file's)");
   GltfAsset asset;
   try {
     asset = loadGltf(path, name, placement);
   } catch (const GltfError& e) {
     f.fail(e.what());
+  }
+  // `camera`: one of the asset's perspective cameras (by name or by its index in the order
+  // found) becomes the config's camera.
+  if (const CNode c = r.child("camera"); c.present()) {
+    if (st.importedCamera) c.fail("another object's camera is the config's already: " + st.importedCamera->source);
+    const std::string want = r.string("camera", "");
+    const GltfCamera* chosen = nullptr;
+    for (const GltfCamera& g : asset.cameras)
+      if (g.name == want) chosen = &g;
+    if (!chosen && !want.empty() && std::all_of(want.begin(), want.end(), ::isdigit) && std::stoul(want) < asset.cameras.size())
+      chosen = &asset.cameras[std::stoul(want)];
+    if (!chosen) {
+      std::string names;
+      for (const GltfCamera& g : asset.cameras) names += (names.empty() ? "" : ", ") + g.name;
+      c.fail(fmt::format("the asset has no camera '{}' ({})", want, names.empty() ? "it has none" : "it has " + names));
+    }
+    st.importedCamera = ParseState::ImportedCamera{chosen->position_m, chosen->forward, chosen->up, chosen->yfov_rad,
+                                                   chosen->aspectRatio, fmt::format("objects.{}: {}: camera {}", i, path, chosen->name), c};
   }
   const int base = static_cast<int>(scene.materials.size());
   for (MaterialDesc& m : asset.materials) scene.materials.push_back(std::move(m));
@@ -70,7 +88,8 @@ void importGltf(MapReader& r, const CNode& o, json& oj, size_t i, SceneDesc& sce
                     {"triangles", asset.triangles},
                     {"shapes", asset.shapes.size()},
                     {"materials", asset.materials.size()},
-                    {"lights", asset.lights.size()}};
+                    {"lights", asset.lights.size()},
+                    {"cameras", asset.cameras.size()}};
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // span sections (sim/config.cpp).
 #pragma once
 
+#include <glm/vec3.hpp>
 #include <map>
 #include <memory>
 #include <optional>
@@ -26,6 +27,16 @@ struct ParseState {
   double workingFNumber = 0.0;
   std::shared_ptr<const Trajectory> cameraMotion;  ///< camera.motion, when it moves
   std::optional<CNode> cameraMotionNode, objectMotionNode, flickerNode;  ///< the first motion (flicker) given, for errors
+  /// A glTF asset's camera chosen by an object's `camera` key: the camera section takes its pose
+  /// and its vertical field of view (the focal length once the sensor's height is known).
+  struct ImportedCamera {
+    glm::dvec3 position_m{0.0}, forward{0.0}, up{0.0};
+    double yfov_rad = 0.0, aspectRatio = 0.0;
+    std::string source;  ///< "objects.N: file: camera name"
+    CNode node;          ///< the object's camera key
+  };
+  std::optional<ImportedCamera> importedCamera;
+  double imageHeight_m = 0.0;  ///< the image's height on the sensor, when the sensor is read first
   double memoryLimit_MiB = 8192.0;  ///< render.memory_limit_MiB, for image textures  ///< N(1+m), for the diffraction kernel's size
 };
 

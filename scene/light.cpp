@@ -167,6 +167,7 @@ Light::Light(const LightDesc& desc, const WavelengthGrid& grid) : type_(desc.typ
         m->basisG *= scale;
         m->basisB *= scale;
         env_ = std::move(m);
+        envImportance_ = md.importance;
       }
       break;
   }
@@ -263,6 +264,12 @@ bool Light::sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t
     case LightDesc::Type::Environment:
       out.distance = kInf;
       out.delta = false;
+      if (env_ && !envImportance_) {
+        out.wi = sampleUniformSphere(u);
+        out.pdf = 1.0 / (4.0 * kPi);
+        out.Li = environmentRadiance(out.wi);
+        return true;
+      }
       if (env_) {
         const EnvMap& m = *env_;
         double fy, fx;
@@ -336,7 +343,7 @@ bool Light::sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t
 double Light::pdf(const glm::dvec3& p, const glm::dvec3& wi, const glm::dvec3& q, const Pose* placed) const {
   switch (type_) {
     case LightDesc::Type::Environment:
-      return env_ ? env_->pdf(wi) : 1.0 / (4.0 * kPi);
+      return env_ && envImportance_ ? env_->pdf(wi) : 1.0 / (4.0 * kPi);
     case LightDesc::Type::SphereArea: {
       const glm::dvec3 d = (placed ? placed->point(centre_) : centre_) - p;
       const double dist2 = glm::dot(d, d);

@@ -95,6 +95,7 @@ class Light {
   Trajectory motion_;
   struct EnvMap;
   std::shared_ptr<const EnvMap> env_;
+  bool envImportance_ = true;  // the map sampled by its radiance (else uniformly)
 };
 
 /// The transform that builds an area light's geometry: its own for a still light; for a moving

@@ -132,6 +132,9 @@ struct EnvironmentMapDesc {
   int width = 0, height = 0;
   std::vector<float> rgb;  ///< 3 per texel, row-major, ≥ 0
   double rotate_rad = 0.0;
+  /// Light samples drawn in proportion to each texel's radiance × sinθ (true), or uniformly over
+  /// the sphere (false: only to measure what the importance sampling gains).
+  bool importance = true;
 };
 
 /// \brief A light. Its strength is the radiometric quantity of its type over the grid's

@@ -54,9 +54,32 @@ glm::dvec3 texelCentre(int x, int y, double rotate = 0.0) {
   return {std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)};
 }
 
-std::string envYaml(const fs::path& map, double rotate_deg = 0.0) {
-  return fmt::format("lights: [{{type: environment, radiance_W_per_sr_m2: 2.0, map: {{file: {}, rotate_deg: {}}}}}]\n",
-                     map.string(), rotate_deg);
+std::string envYaml(const fs::path& map, double rotate_deg = 0.0, const char* sampling = "importance") {
+  return fmt::format("lights: [{{type: environment, radiance_W_per_sr_m2: 2.0, map: {{file: {}, rotate_deg: {}, sampling: {}}}}}]\n",
+                     map.string(), rotate_deg, sampling);
+}
+
+// The white sphere's mean radiance over its surface and its standard error, kN points.
+std::pair<double, double> whiteSphere(const std::string& env, int n) {
+  const test::Built b = test::build(env + R"(
+materials: {white: {type: lambert, albedo: 1.0}}
+objects: [{shape: sphere, radius_m: 0.5, material: white}]
+)");
+  const PathIntegrator integ(*b.scene, {0, 3});
+  double sum = 0.0, sum2 = 0.0;
+  RayCounts c;
+  for (int i = 0; i < n; ++i) {
+    Sampler s(3, static_cast<uint64_t>(i), 0);
+    const glm::dvec3 nrm = sampleUniformSphere(s.next2D());
+    const glm::dvec3 eye = 2.0 * nrm;
+    SurfaceHit hit;
+    if (!b.scene->intersect(eye, -nrm, 1e9, hit)) continue;
+    const double L = integ.radiance(eye, -nrm, &hit, s, c).sum();
+    sum += L;
+    sum2 += L * L;
+  }
+  const double mean = sum / n;
+  return {mean, std::sqrt((sum2 / n - mean * mean) / n)};
 }
 
 }  // namespace
@@ -114,28 +137,27 @@ TEST(EnvironmentMap, AWhiteSphereAveragedOverItsSurfaceReturnsTheMapsMeanRadianc
   // spread is mostly the sphere's own (its sunlit side is bright): σ of the mean over 1.6·10⁵
   // points 0.3 %; bound 1.5 % (5σ).
   const fs::path d = test::tempDir("envmap", "furnace");
-  const test::Built b = test::build(envYaml(writeMap(d)) + R"(
-materials: {white: {type: lambert, albedo: 1.0}}
-objects: [{shape: sphere, radius_m: 0.5, material: white}]
-)");
-  const PathIntegrator integ(*b.scene, {0, 3});
-  double sum = 0.0, sum2 = 0.0;
-  constexpr int kN = 160000;
-  RayCounts c;
-  for (int i = 0; i < kN; ++i) {
-    Sampler s(3, static_cast<uint64_t>(i), 0);
-    const glm::dvec3 n = sampleUniformSphere(s.next2D());
-    const glm::dvec3 eye = 2.0 * n;
-    SurfaceHit hit;
-    ASSERT_TRUE(b.scene->intersect(eye, -n, 1e9, hit));
-    const double L = integ.radiance(eye, -n, &hit, s, c).sum();
-    sum += L;
-    sum2 += L * L;
-  }
-  const double mean = sum / kN, se = std::sqrt((sum2 / kN - mean * mean) / kN);
+  const auto [mean, se] = whiteSphere(envYaml(writeMap(d)), 160000);
   std::printf("white sphere in a sky map: mean radiance %.4f ± %.4f (the map's mean 2)\n", mean, se);
   EXPECT_NEAR(mean, 2.0, 0.015 * 2.0);
   EXPECT_LT(se, 0.004 * 2.0);
+}
+
+TEST(EnvironmentMap, UniformSamplingIsUnbiasedButNoisierThanTheMaps) {
+  // The same furnace with light samples drawn uniformly over the sphere (sampling: uniform)
+  // instead of by the map's radiance × sinθ: the mean is still the map's, 2 (5σ), but the
+  // sun patch that holds 44 % of the power on 0.15 % of the sphere is found by chance, so the
+  // per-point variance is larger: measured 76× the importance-sampled variance (1.6·10⁵ points,
+  // seed 3); asserted > 10×. (A uniform estimate of a peaked map is heavy-tailed, so its
+  // standard error is itself uncertain: the mean lies 1.1 of them from 2.)
+  const fs::path d = test::tempDir("envmap", "uniform");
+  const fs::path map = writeMap(d);
+  const int n = 160000;
+  const auto [mi, si] = whiteSphere(envYaml(map), n);
+  const auto [mu, su] = whiteSphere(envYaml(map, 0.0, "uniform"), n);
+  std::printf("white sphere: importance %.4f ± %.4f, uniform %.4f ± %.4f: variance ratio %.2f\n", mi, si, mu, su, su * su / (si * si));
+  EXPECT_NEAR(mu, 2.0, 5.0 * su);
+  EXPECT_GT(su * su, 10.0 * si * si);
 }
 
 TEST(EnvironmentMap, BadMapsAreFileLineErrorsNamingTheKeyAndThePixel) {

@@ -22,6 +22,7 @@ std::shared_ptr<const EnvironmentMapDesc> parseEnvironmentMap(const CNode& n, js
   const std::string path = resolvePath(f, r.string("file", ""));
   auto m = std::make_shared<EnvironmentMapDesc>();
   m->rotate_rad = units::degToRad(r.number("rotate_deg", 0.0, Range{-360.0, 360.0}));
+  m->importance = r.choice("sampling", "importance", {"importance", "uniform"}) == "importance";
   r.finish();
   ExrChannels c;
   try {

@@ -113,10 +113,12 @@ class Reader {
     if (tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a.type)) != comps)
       fail(ptr, fmt::format("accessor {} has {} components an element, {} wanted", index,
                             tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a.type)), comps));
-    std::vector<float> out(a.count * comps, 0.0f);
     const unsigned char* base = nullptr;
     size_t stride = 0;
-    elements(a, index, ptr, base, stride);
+    elements(a, index, ptr, base, stride);  // every element inside its buffer, before allocating
+    if (!base && a.count > (size_t{1} << 26))
+      fail(ptr, fmt::format("accessor {} has {} elements and no buffer view: at most 2^26 implicit zeros", index, a.count));
+    std::vector<float> out(a.count * comps, 0.0f);
     if (!base) return out;  // no buffer view: zeros, as the specification says
     for (size_t i = 0; i < a.count; ++i)
       for (int c = 0; c < comps; ++c) {

@@ -115,7 +115,7 @@ class Reader {
                             tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a.type)), comps));
     const unsigned char* base = nullptr;
     size_t stride = 0;
-    elements(a, index, ptr, base, stride);  // every element inside its buffer, before allocating
+    elements(a, index, base, stride);  // every element inside its buffer, before allocating
     if (!base && a.count > (size_t{1} << 26))
       fail(ptr, fmt::format("accessor {} has {} elements and no buffer view: at most 2^26 implicit zeros", index, a.count));
     std::vector<float> out(a.count * comps, 0.0f);
@@ -153,7 +153,7 @@ class Reader {
     if (a.type != TINYGLTF_TYPE_SCALAR) fail(ptr, fmt::format("accessor {} is not scalar", index));
     const unsigned char* base = nullptr;
     size_t stride = 0;
-    elements(a, index, ptr, base, stride);
+    elements(a, index, base, stride);
     if (!base) fail(ptr, fmt::format("accessor {} has no buffer view", index));
     std::vector<uint32_t> out(a.count);
     for (size_t i = 0; i < a.count; ++i) {
@@ -187,8 +187,7 @@ class Reader {
     return a;
   }
   // The first element's address and the stride, each element checked to lie inside its buffer.
-  void elements(const tinygltf::Accessor& a, int index, const std::string& ptr, const unsigned char*& base,
-                size_t& stride) const {
+  void elements(const tinygltf::Accessor& a, int index, const unsigned char*& base, size_t& stride) const {
     base = nullptr;
     if (a.bufferView < 0) return;
     const std::string ap = "/accessors/" + std::to_string(index);
@@ -213,7 +212,6 @@ class Reader {
     if (a.byteOffset > v.byteLength || need > v.byteLength)
       fail(ap, fmt::format("{} elements from byte {} need {} bytes of buffer view {}'s {}", a.count, a.byteOffset, need,
                            a.bufferView, v.byteLength));
-    (void)ptr;
     base = b.data.data() + v.byteOffset + a.byteOffset;
   }
 

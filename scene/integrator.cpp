@@ -294,7 +294,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
     // Put the normals on the side the light arrives from: opaque surfaces reflect on both sides,
     // and a dielectric knows from this which side of its interface the path is on.
     // The material's parameters here: textures and maps over the sample's footprint.
-    const TexCoord tc = footprints ? withFootprint(*hit, d, coneWidth) : hit->tc;
+    const TexCoord tc = footprints && mat.usesFootprint() ? withFootprint(*hit, d, coneWidth) : hit->tc;
     const Shading sh = mat.shading(tc);
     glm::dvec3 ng = hit->ng, ns = mat.hasNormalMap() ? mat.mappedNormal(hit->ns, hit->dpdu, hit->dpdv, tc) : hit->ns;
     const ShadingSide side{glm::dot(ng, wo) >= 0.0, heroBand};

@@ -27,11 +27,11 @@ Texture albedoTexture(const MaterialDesc& desc, const WavelengthGrid& grid) {
                              ".image: " + e.what());
   }
 }
-MipMap loadMap(const MapDesc& m, const char* key) {
-  if (!m.present()) return {};
+std::shared_ptr<const MipMap> loadMap(const MapDesc& m, const char* key) {
+  if (!m.present()) return nullptr;
   try {
-    if (m.data) return MipMap::decode(m.data->bytes, false, std::string(key) + " " + m.data->name);
-    return MipMap::load(m.path, false, key);
+    if (m.data) return std::make_shared<const MipMap>(MipMap::decode(m.data->bytes, false, std::string(key) + " " + m.data->name));
+    return std::make_shared<const MipMap>(MipMap::load(m.path, false, key));
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(std::string(key) + ".file: " + e.what());
   }
@@ -42,12 +42,15 @@ Material::Material(const MaterialDesc& desc, const WavelengthGrid& grid)
     : name_(desc.name), type_(desc.type), albedo_(albedoTexture(desc, grid)) {
   normalMap_ = loadMap(desc.normalMap, "normal_map");
   roughnessMap_ = loadMap(desc.roughnessMap, "roughness_map");
-  metallicMap_ = loadMap(desc.metallicMap, "metallic_map");
+  const bool sameImage = desc.metallicMap.present() && desc.metallicMap.data == desc.roughnessMap.data &&
+                         desc.metallicMap.path == desc.roughnessMap.path;
+  metallicMap_ = sameImage ? roughnessMap_ : loadMap(desc.metallicMap, "metallic_map");
+  usesFootprint_ = albedo_.filtered() || normalMap_ || roughnessMap_ || metallicMap_;
   normalScale_ = desc.normalMap.scale;
   roughnessChannel_ = desc.roughnessMap.channel;
   metallicChannel_ = desc.metallicMap.channel;
   roughness_ = desc.roughness;
-  const bool roughMapped = roughnessMap_.levels() > 0;
+  const bool roughMapped = roughnessMap_ != nullptr;
   ks_ = desc.specular.bandAverages(grid);
   exponent_ = desc.exponent;
   ksMean_ = ks_.sum() / static_cast<float>(ks_.n);
@@ -185,12 +188,16 @@ double Material::specAlbedoMean(double t) const {
 
 Shading Material::shading(const TexCoord& tc) const {
   Shading s{albedo_.eval(tc), ggx_, metallic_, 1.0};
-  if (roughnessMap_.levels()) {
-    s.roughT = std::clamp(static_cast<double>(roughnessMap_.lookup(tc.uv01, tc.fp01)[roughnessChannel_]), 0.0, 1.0);
+  glm::vec3 rough(0.0f);
+  if (roughnessMap_) {
+    rough = roughnessMap_->lookup(tc.uv01, tc.fp01);
+    s.roughT = std::clamp(static_cast<double>(rough[roughnessChannel_]), 0.0, 1.0);
     s.ggx = ggxAt(s.roughT);
   }
-  if (metallicMap_.levels())
-    s.metallic = metallic_ * std::clamp(static_cast<double>(metallicMap_.lookup(tc.uv01, tc.fp01)[metallicChannel_]), 0.0, 1.0);
+  if (metallicMap_) {
+    const glm::vec3 c = metallicMap_ == roughnessMap_ ? rough : metallicMap_->lookup(tc.uv01, tc.fp01);
+    s.metallic = metallic_ * std::clamp(static_cast<double>(c[metallicChannel_]), 0.0, 1.0);
+  }
   return s;
 }
 
@@ -202,7 +209,7 @@ glm::dvec3 Material::mappedNormal(const glm::dvec3& ns, const glm::dvec3& dpdu, 
   t /= lt;
   glm::dvec3 b = glm::cross(ns, t);
   if (glm::dot(b, dpdv) < 0.0) b = -b;  // a mirrored uv layout
-  const glm::vec3 c = normalMap_.lookup(tc.uv01, tc.fp01);
+  const glm::vec3 c = normalMap_->lookup(tc.uv01, tc.fp01);
   const glm::dvec3 m((2.0 * c.x - 1.0) * normalScale_, (2.0 * c.y - 1.0) * normalScale_, 2.0 * c.z - 1.0);
   const glm::dvec3 n = t * m.x + b * m.y + ns * m.z;
   const double ln = glm::length(n);

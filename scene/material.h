@@ -5,6 +5,7 @@
 #pragma once
 
 #include <glm/vec3.hpp>
+#include <memory>
 
 #include "core/spectrum.h"
 #include "scene/microfacet.h"
@@ -59,14 +60,14 @@ class Material {
   /// Emitted radiance per band (emissive only), from the front face.
   const BandValues& emission() const { return emission_; }
   /// True when its look depends on the sample's footprint (a filtered texture or a map).
-  bool usesFootprint() const { return albedo_.filtered() || hasNormalMap() || roughnessMap_.levels() || metallicMap_.levels(); }
+  bool usesFootprint() const { return usesFootprint_; }
   /// Diffuse reflectance at a surface point (ρ for Lambert, kd for Phong, the base of plastic).
   BandValues albedo(const TexCoord& tc) const { return albedo_.eval(tc); }
   /// The parameters at a surface point: albedo, and roughness and metalness from their maps.
   Shading shading(const TexCoord& tc) const;
   /// The parameters with diffuse reflectance kd and no maps.
   Shading shading(const BandValues& kd) const { return {kd, ggx_, metallic_, 1.0}; }
-  bool hasNormalMap() const { return normalMap_.levels() > 0; }
+  bool hasNormalMap() const { return normalMap_ != nullptr; }
   /// The normal map's normal at tc in the tangent frame of shading normal ns (unit, outward),
   /// x along ∂p/∂u and y along ∂p/∂v (their side of ns); ns itself where the frame is undefined.
   glm::dvec3 mappedNormal(const glm::dvec3& ns, const glm::dvec3& dpdu, const glm::dvec3& dpdv, const TexCoord& tc) const;
@@ -127,7 +128,10 @@ class Material {
   std::vector<double> specAlbedoMean_;
   double specAlbedo(double cosTheta, double t) const;
   double specAlbedoMean(double t) const;
-  MipMap normalMap_, roughnessMap_, metallicMap_;
+  // Null where absent; the metallic map is the roughness map's object when both name one image
+  // (glTF's metallicRoughnessTexture), decoded and looked up once.
+  std::shared_ptr<const MipMap> normalMap_, roughnessMap_, metallicMap_;
+  bool usesFootprint_ = false;
   double normalScale_ = 1.0;
   int roughnessChannel_ = 1, metallicChannel_ = 2;
 };

@@ -182,6 +182,7 @@ Scene::Scene(const SceneDesc& desc, const WavelengthGrid& grid)
               sharedMeshes_.back()->positions.push_back(0.0f);  // Embree reads vertices as 16 bytes
             }
             o.shared = sharedMeshes_[it->second].get();
+            o.sharedIndex = it->second;
             o.toWorld = a;
             o.fromWorld = inverseOf(a);
             ++instanced_;
@@ -254,9 +255,7 @@ Scene::Scene(const SceneDesc& desc, const WavelengthGrid& grid)
     unsigned id;
     if (o.shared) {
       // One child scene per shared mesh; each object that uses it is an instance of it.
-      const size_t k = static_cast<size_t>(std::find_if(sharedMeshes_.begin(), sharedMeshes_.end(),
-                                                        [&](const auto& m) { return m.get() == o.shared; }) -
-                                           sharedMeshes_.begin());
+      const size_t k = o.sharedIndex;
       if (sharedChildren_.size() < sharedMeshes_.size()) sharedChildren_.resize(sharedMeshes_.size());
       if (!sharedChildren_[k]) {
         sharedChildren_[k] = embree_->makeChild();

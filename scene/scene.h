@@ -153,6 +153,7 @@ class Scene {
     // An instance of a mesh shared with other objects (an asset's repeated mesh): its triangles
     // in their own frame (owned by the scene), placed by toWorld; `mesh` stays empty.
     const MeshData* shared = nullptr;
+    size_t sharedIndex = 0;  // its index in sharedMeshes_ (and sharedChildren_)
     Affine toWorld{}, fromWorld{};
   };
   /// A moving object: its geometry in its own frame (a child scene), instanced with motion.

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <glm/geometric.hpp>
 
 namespace camsim {
 
@@ -23,6 +24,12 @@ double boxSquareWave(double x, double h) {
 // Logistic step of width ~10 nm centred on `edge`.
 double step(double nm, double edge) { return 1.0 / (1.0 + std::exp(-(nm - edge) / 10.0)); }
 
+// The red, green and blue weights of the partition at one wavelength (they sum to 1).
+glm::dvec3 partition(double nm) {
+  const double toGreen = step(nm, 490.0), toRed = step(nm, 585.0);
+  return {toGreen * toRed, toGreen * (1.0 - toRed), 1.0 - toGreen};
+}
+
 }  // namespace
 
 void rgbBasis(const WavelengthGrid& grid, BandValues& r, BandValues& g, BandValues& b) {
@@ -32,10 +39,10 @@ void rgbBasis(const WavelengthGrid& grid, BandValues& r, BandValues& g, BandValu
     const int sub = 64;
     for (int i = 0; i < sub; ++i) {
       const double nm = grid.lower_nm(k) + (i + 0.5) * (grid.upper_nm(k) - grid.lower_nm(k)) / sub;
-      const double toGreen = step(nm, 490.0), toRed = step(nm, 585.0);
-      sb += 1.0 - toGreen;
-      sg += toGreen * (1.0 - toRed);
-      sr += toGreen * toRed;
+      const glm::dvec3 w = partition(nm);
+      sr += w.x;
+      sg += w.y;
+      sb += w.z;
     }
     r[k] = static_cast<float>(sr / sub);
     g[k] = static_cast<float>(sg / sub);
@@ -46,9 +53,8 @@ void rgbBasis(const WavelengthGrid& grid, BandValues& r, BandValues& g, BandValu
 Spectrum rgbSpectrum(const glm::dvec3& rgb) {
   Spectrum::Tabulated t;
   for (double nm = 380.0; nm <= 730.0; nm += 5.0) {
-    const double toGreen = step(nm, 490.0), toRed = step(nm, 585.0);
     t.nm.push_back(nm);
-    t.value.push_back(rgb.z * (1.0 - toGreen) + rgb.y * toGreen * (1.0 - toRed) + rgb.x * toGreen * toRed);
+    t.value.push_back(glm::dot(rgb, partition(nm)));
   }
   return Spectrum(t);
 }

@@ -256,7 +256,9 @@ TEST(Textures, AFineCheckerAtGrazingAnglesDoesNotAlias) {
   //    samples fall faster), with 20 % slack for the estimates (√(2/7) / √(pixels with an edge)).
   // And the filtered frame converges to the same picture: its 16-spp pixels lie nearer the 1024-
   // spp point-sampled reference than the 16-spp point-sampled ones (expected squared error, RMS
-  // over the frame), and the frame's mean agrees with the reference's within 0.5 %.
+  // over the frame), and the frame's mean agrees with the reference's within 1.5·10⁻³: 5 standard
+  // errors of the reference's own mean (a point sample's relative spread about 0.9, over 9216 px
+  // × 1024 spp: 2.8·10⁻⁴; the filtered 8 × 16-spp mean's is smaller).
   const int seeds = 8, w = 96;
   auto run = [&](int spp, const std::string& filter) {
     return acrossSeeds([&](uint64_t seed) { return groundScene(spp, seed, filter); }, seeds, 101);
@@ -286,7 +288,7 @@ TEST(Textures, AFineCheckerAtGrazingAnglesDoesNotAlias) {
   std::printf("RMS from the 1024-spp reference at 16 spp: point %.3e, footprint %.3e; frame mean %.6f vs %.6f\n",
               std::sqrt(ePoint / n), std::sqrt(eFilt / n), mFilt / n, mRef / n);
   EXPECT_LT(eFilt, ePoint);
-  EXPECT_NEAR(mFilt / mRef, 1.0, 5e-3);
+  EXPECT_NEAR(mFilt / mRef, 1.0, 1.5e-3);
 }
 
 TEST(Textures, AFineImageBoardAtGrazingAnglesDoesNotAliasEither) {

@@ -11,6 +11,7 @@ add_library(camsim_scene STATIC
   mesh_obj.cpp
   motion.cpp
   scene.cpp
+  sky.cpp
   mipmap.cpp
   texture.cpp
   vdb_grid.cpp

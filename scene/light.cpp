@@ -5,10 +5,13 @@
 #include <glm/mat3x3.hpp>
 
 #include "scene/geometry.h"
+#include "scene/sky.h"
 #include "scene/texture.h"
 
 #include <algorithm>
+#include <fmt/format.h>
 #include <stdexcept>
+#include <vector>
 
 namespace camsim {
 
@@ -55,6 +58,30 @@ struct Light::EnvMap {
     x = std::min(w - 1, static_cast<int>(phi / (2.0 * kPi) * w));
     y = std::min(h - 1, static_cast<int>(theta / kPi * h));
   }
+  // The 2D distribution of total(x, y) × sinθ at each texel's centre; returns the weights'
+  // mean over the sphere (each texel by its solid angle).
+  template <class Total>
+  double build(Total&& total) {
+    rowCdf.assign(h + 1, 0.0);
+    colCdf.assign(static_cast<size_t>(h) * (w + 1), 0.0);
+    double mean = 0.0;
+    for (int y = 0; y < h; ++y) {
+      const double sinT = std::sin((y + 0.5) / h * kPi);
+      const double solid = 2.0 * kPi / w * (std::cos(y * kPi / h) - std::cos((y + 1) * kPi / h));
+      double* row = &colCdf[static_cast<size_t>(y) * (w + 1)];
+      for (int x = 0; x < w; ++x) {
+        const double t = total(x, y);
+        row[x + 1] = row[x] + t * sinT;
+        mean += t * solid;
+      }
+      rowCdf[y + 1] = rowCdf[y] + row[w];
+      if (row[w] > 0.0)
+        for (int x = 1; x <= w; ++x) row[x] /= row[w];
+    }
+    if (!(rowCdf[h] > 0.0) || !(mean > 0.0)) throw std::runtime_error("the environment map is black");
+    for (double& c : rowCdf) c /= rowCdf[h];
+    return mean / (4.0 * kPi);
+  }
   double pdf(const glm::dvec3& d) const {
     int x, y;
     texelOf(d, x, y);
@@ -65,6 +92,92 @@ struct Light::EnvMap {
     return p * w * h / (2.0 * kPi * kPi * sinT);
   }
 };
+
+/// \brief The analytic sky as the light evaluates it: along each direction the Preetham
+/// luminance and chromaticity, turned into the CIE daylight spectrum S0 + M1·S1 + M2·S2 of that
+/// chromaticity and scaled to the luminance; below the horizon a uniform Lambertian ground.
+struct Light::Sky {
+  sky::Preetham model;
+  BandValues basis[3];  // ∫_band S_i dλ over the model's range, per band
+  double lum[3] = {};   // 683·∫ S_i·ȳ dλ (lm·W⁻¹ × the components' units)
+  BandValues ground;
+
+  Sky(double turbidity, const glm::dvec3& toSun) : model(turbidity, toSun) {}
+  // The radiance at (x, y, Y) is s·(S0 + M1·S1 + M2·S2).
+  void weights(const glm::dvec3& d, double& s, double& m1, double& m2) const {
+    double x, y, Y;
+    model.xyY(d, x, y, Y);
+    sky::daylightWeights(x, y, m1, m2);
+    s = Y / (lum[0] + m1 * lum[1] + m2 * lum[2]);
+  }
+  BandValues radiance(const glm::dvec3& d) const {
+    if (!(d.z > 0.0)) return ground;
+    double s, m1, m2;
+    weights(d, s, m1, m2);
+    BandValues out(ground.n);
+    // Near a sun lower than about 15° Preetham's chromaticity leaves the daylight locus toward
+    // yellow-green, where S0 + M1·S1 + M2·S2 turns negative below about 420 nm: those bands are
+    // dark (ȳ there is under 0.4 % of its peak, so the luminance keeps the model's).
+    for (int k = 0; k < out.n; ++k)
+      out[k] = std::max(0.0f, static_cast<float>(s * (basis[0][k] + m1 * basis[1][k] + m2 * basis[2][k])));
+    return out;
+  }
+};
+
+void Light::buildSky(const SkyDesc& d, const WavelengthGrid& grid) {
+  // The model covers 380–800 nm: an automatic grid's last band may reach past it, where the sky is dark.
+  if (grid.min_nm() < sky::kMin_nm - 1e-9 || grid.referenceMax_nm() > sky::kMax_nm + 1e-9)
+    throw std::runtime_error(fmt::format("the sky model covers {}–{} nm; the wavelength grid is {}–{} nm", sky::kMin_nm,
+                                         sky::kMax_nm, grid.min_nm(), grid.max_nm()));
+  auto k = std::make_shared<Sky>(d.turbidity, d.toSun);
+  for (int i = 0; i < 3; ++i) {
+    const Spectrum& S = sky::daylightComponent(i);
+    k->basis[i] = BandValues(grid.bands());
+    for (int b = 0; b < grid.bands(); ++b)
+      k->basis[i][b] = static_cast<float>(S.integral(grid.lower_nm(b), std::min(grid.upper_nm(b), sky::kMax_nm)));
+    k->lum[i] = 683.0 * S.weightedIntegral(380.0, 780.0, cieY);
+  }
+  const double sum[3] = {k->basis[0].sum(), k->basis[1].sum(), k->basis[2].sum()};
+  // The importance grid: 0.35° texels, the horizon on a row edge.
+  auto m = std::make_shared<EnvMap>();
+  m->w = 1024;
+  m->h = 512;
+  std::vector<double> coef(static_cast<size_t>(m->w) * (m->h / 2) * 3);
+  // The ground: albedo/π × the irradiance on a horizontal plane, from the sky by the midpoint rule
+  // on the grid (its cosθ-weighted sum of the radiance as radiance() gives it) and from the sun's
+  // disc at its elevation.
+  std::vector<double> E(grid.bands(), 0.0);
+  k->ground = BandValues(grid.bands());
+  for (int y = 0; y < m->h / 2; ++y) {
+    const double th = (y + 0.5) / m->h * kPi;
+    const double solid = 2.0 * kPi / m->w * (std::cos(y * kPi / m->h) - std::cos((y + 1) * kPi / m->h));
+    for (int x = 0; x < m->w; ++x) {
+      const double ph = (x + 0.5) / m->w * 2.0 * kPi;
+      const glm::dvec3 dir{std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)};
+      double* c = &coef[(static_cast<size_t>(y) * m->w + x) * 3];
+      k->weights(dir, c[0], c[1], c[2]);
+      const BandValues L = k->radiance(dir);
+      for (int b = 0; b < grid.bands(); ++b) E[b] += L[b] * std::cos(th) * solid;
+    }
+  }
+  if (d.groundSeesSun) {
+    const double zenith = std::acos(std::clamp(d.toSun.z, -1.0, 1.0));
+    const Spectrum sun = sky::sunIrradiance(d.turbidity, zenith);
+    for (int b = 0; b < grid.bands(); ++b)
+      E[b] += sun.integral(grid.lower_nm(b), grid.upper_nm(b)) * d.toSun.z;
+  }
+  for (int b = 0; b < grid.bands(); ++b) k->ground[b] = static_cast<float>(d.groundAlbedo / kPi * E[b]);
+  const double groundTotal = k->ground.sum();
+  m->build([&](int x, int y) {
+    if (y >= m->h / 2) return groundTotal;
+    // ∝ the texel's total radiance; S0's share keeps it positive where a low sun's violet is cut.
+    const double* c = &coef[(static_cast<size_t>(y) * m->w + x) * 3];
+    return std::max(1e-3 * c[0] * sum[0], c[0] * (sum[0] + c[1] * sum[1] + c[2] * sum[2]));
+  });
+  env_ = std::move(m);
+  sky_ = std::move(k);
+  envImportance_ = d.importance;
+}
 
 namespace {
 // The index i with cdf[i] ≤ u < cdf[i + 1] among n cells, and u's place in it.
@@ -141,26 +254,10 @@ Light::Light(const LightDesc& desc, const WavelengthGrid& grid) : type_(desc.typ
         m->basisB = b * E;
         // Importance: each texel's total radiance (its RGB's band sum) × sinθ at its centre.
         const double wr = m->basisR.sum(), wg = m->basisG.sum(), wb = m->basisB.sum();
-        m->rowCdf.assign(m->h + 1, 0.0);
-        m->colCdf.assign(static_cast<size_t>(m->h) * (m->w + 1), 0.0);
-        double mean = 0.0;  // the unscaled map's mean total radiance over the sphere
-        for (int y = 0; y < m->h; ++y) {
-          const double sinT = std::sin((y + 0.5) / m->h * kPi);
-          const double solid = 2.0 * kPi / m->w * (std::cos(y * kPi / m->h) - std::cos((y + 1) * kPi / m->h));
-          double* row = &m->colCdf[static_cast<size_t>(y) * (m->w + 1)];
-          for (int x = 0; x < m->w; ++x) {
-            const float* c = &m->rgb[(static_cast<size_t>(y) * m->w + x) * 3];
-            const double total = c[0] * wr + c[1] * wg + c[2] * wb;
-            row[x + 1] = row[x] + total * sinT;
-            mean += total * solid;
-          }
-          m->rowCdf[y + 1] = m->rowCdf[y] + row[m->w];
-          if (row[m->w] > 0.0)
-            for (int x = 1; x <= m->w; ++x) row[x] /= row[m->w];
-        }
-        mean /= 4.0 * kPi;
-        if (!(m->rowCdf[m->h] > 0.0) || !(mean > 0.0)) throw std::runtime_error("the environment map is black");
-        for (double& c : m->rowCdf) c /= m->rowCdf[m->h];
+        const double mean = m->build([&](int x, int y) {
+          const float* c = &m->rgb[(static_cast<size_t>(y) * m->w + x) * 3];
+          return c[0] * wr + c[1] * wg + c[2] * wb;
+        });
         // Scaled so that the mean radiance over the sphere is the configured one.
         const float scale = static_cast<float>(desc.radiance_W_per_sr_m2 / mean);
         m->basisR *= scale;
@@ -168,6 +265,8 @@ Light::Light(const LightDesc& desc, const WavelengthGrid& grid) : type_(desc.typ
         m->basisB *= scale;
         env_ = std::move(m);
         envImportance_ = md.importance;
+      } else if (desc.sky) {
+        buildSky(*desc.sky, grid);
       }
       break;
   }
@@ -280,7 +379,7 @@ bool Light::sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t
         out.wi = {sinT * std::cos(phi), sinT * std::sin(phi), std::cos(theta)};
         out.pdf = m.pdf(out.wi);
         if (!(out.pdf > 0.0)) return false;
-        out.Li = m.texel(x, y);
+        out.Li = sky_ ? sky_->radiance(out.wi) : m.texel(x, y);
         return true;
       }
       out.wi = sampleUniformSphere(u);
@@ -375,6 +474,7 @@ double Light::discPdf(const glm::dvec3& toward, double t_s) const {
 }
 
 BandValues Light::environmentRadiance(const glm::dvec3& d) const {
+  if (sky_) return sky_->radiance(d);
   if (!env_) return value_;
   int x, y;
   env_->texelOf(d, x, y);

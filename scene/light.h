@@ -61,8 +61,10 @@ class Light {
   BandValues radiance(const glm::dvec3& wi, const Pose* placed = nullptr) const;
   /// The environment's radiance arriving from direction `toward` (a ray escaping along it).
   BandValues environmentRadiance(const glm::dvec3& toward) const;
-  /// True for an environment with a map (importance sampled by its radiance).
+  /// True for an environment with a map or an analytic sky (importance sampled by its radiance).
   bool hasMap() const { return env_ != nullptr; }
+  /// True for an analytic sky.
+  bool isSky() const { return sky_ != nullptr; }
   /// Band radiance of an area light or environment, intensity of a point or spot light,
   /// irradiance of a directional light.
   const BandValues& bandValue() const { return value_; }
@@ -94,7 +96,10 @@ class Light {
   double flickerOmega_ = 0.0, flickerDepth_ = 0.0, flickerPhase_ = 0.0;
   Trajectory motion_;
   struct EnvMap;
-  std::shared_ptr<const EnvMap> env_;
+  std::shared_ptr<const EnvMap> env_;  // a map's texels, or the sky's importance grid
+  struct Sky;
+  std::shared_ptr<const Sky> sky_;     // an analytic sky
+  void buildSky(const SkyDesc& d, const WavelengthGrid& grid);
   bool envImportance_ = true;  // the map sampled by its radiance (else uniformly)
 };
 

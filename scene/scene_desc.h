@@ -137,6 +137,18 @@ struct EnvironmentMapDesc {
   bool importance = true;
 };
 
+/// \brief An analytic clear sky (scene/sky.h: Preetham et al. 1999) in absolute units: its
+/// luminance and colour follow from the turbidity and the sun's place.
+struct SkyDesc {
+  double turbidity = 3.0;
+  glm::dvec3 toSun{0.0, 0.0, 1.0};  ///< unit, z up, at or above the horizon
+  /// Below the horizon: a Lambertian ground of this albedo lit by the sky (and the sun when
+  /// groundSeesSun), radiance albedo·E/π; 0 leaves it black.
+  double groundAlbedo = 0.0;
+  bool groundSeesSun = true;
+  bool importance = true;  ///< light samples by radiance (else uniform over the sphere)
+};
+
 /// \brief A light. Its strength is the radiometric quantity of its type over the grid's
 /// wavelength range, after any unit or photometric conversion (scene/light_units.h).
 struct LightDesc {
@@ -160,6 +172,9 @@ struct LightDesc {
   /// Environment: a map whose mean radiance over the sphere is radiance_W_per_sr_m2, or null
   /// for a uniform sky.
   std::shared_ptr<const EnvironmentMapDesc> map;
+  /// Environment: an analytic sky (then map is null, and the spectrum and radiance given are the
+  /// sky's mean over the upper hemisphere, for metadata and the automatic wavelength grid).
+  std::shared_ptr<const SkyDesc> sky;
   /// Flicker: the power scaled by 1 + depth·cos(2π·f·t + φ) at time t (s) of a sequence; its
   /// mean over a period is the power given. frequency 0: steady.
   double flickerFrequency_Hz = 0.0, flickerDepth = 0.0, flickerPhase_rad = 0.0;

@@ -14,6 +14,7 @@ add_executable(camsim_tests
   test_diffraction.cpp
   test_distortion.cpp
   test_environment_map.cpp
+  test_sky.cpp
   test_frame_interface.cpp
   test_layers.cpp
   test_light_units.cpp

@@ -116,6 +116,10 @@ const std::string& materialMapsYaml() {
 }
 
 // An environment map, written to a temporary folder.
+constexpr const char* kSky =
+    "lights: [{type: sky, sun_elevation_deg: 30, sun_azimuth_deg: 10, turbidity: 3, ground_albedo: 0.2, sun: true, "
+    "sampling: importance}]";
+
 const std::string& environmentMapYaml() {
   static const std::string yaml = [] {
     const auto d = test::tempDir("docs", "envmap");
@@ -149,6 +153,7 @@ camera: {model: thin_lens, focal_length_mm: 25, aperture_diameter_mm: 10, focus_
   collectKeys(*test::configFrom(kMaterials).resolved, keys);
   collectKeys(*test::configFrom(environmentMapYaml()).resolved, keys);
   collectKeys(*test::configFrom(materialMapsYaml()).resolved, keys);
+  collectKeys(*test::configFrom(kSky).resolved, keys);
   EXPECT_GT(keys.size(), 60u);
   for (const auto& k : keys) {
     const bool listed = doc.find("`" + k + "`") != std::string::npos || doc.find("." + k + "`") != std::string::npos ||
@@ -178,7 +183,7 @@ TEST(Docs, ConfigReferenceListsTheBoundOfEveryNumericKey) {
         "render: {target_relative_error: 0.1, max_spp: 64, max_seconds: 10}\nsensor: {roi_px: [10, 20, 100, 50], read_noise_shape: tukey_lambda}",
         "render: {noise_budget: 0.1}\nsensor: {sensor_size_mm: [2, 1.5]}", kSequence,
         "sequence: {frame_times_s: [0, 0.1]}\nsensor: {readout: {total_time_ms: 5}}", kMaterials,
-        environmentMapYaml().c_str(), materialMapsYaml().c_str()}) {
+        environmentMapYaml().c_str(), materialMapsYaml().c_str(), kSky}) {
     const Config c = test::configFrom(yaml);
     for (const auto& [k, v] : *c.bounds) bounds[k] = v;
   }

@@ -2,11 +2,14 @@
 #include "sim/config/sections.h"
 
 #include "core/units.h"
+#include "core/photometry.h"
 #include "scene/light_units.h"
+#include "scene/sky.h"
 #include "sim/config/values.h"
 #include "sim/exr_io.h"
 
 #include <cmath>
+#include <optional>
 
 namespace camsim::config {
 
@@ -53,6 +56,57 @@ std::shared_ptr<const EnvironmentMapDesc> parseEnvironmentMap(const CNode& n, js
   return m;
 }
 
+// type: sky (Preetham et al. 1999): the environment `d` becomes the sky; with `sun: true` (the
+// default) the sun's disc, of the model's transmitted spectrum, is returned as a directional light.
+std::optional<LightDesc> parseSky(const CNode& l, MapReader& r, LightDesc& d, const ParseState& st) {
+  d.type = LightDesc::Type::Environment;
+  auto k = std::make_shared<SkyDesc>();
+  const double elevation = units::degToRad(r.number("sun_elevation_deg", Range{0.0, 90.0, false, false, "the model holds for a sun above the horizon"}));
+  const double azimuth = units::degToRad(r.number("sun_azimuth_deg", 0.0, Range{-360.0, 360.0}));
+  k->toSun = {std::cos(elevation) * std::cos(azimuth), std::cos(elevation) * std::sin(azimuth), std::sin(elevation)};
+  k->turbidity = r.number("turbidity", 3.0, Range{sky::kMinTurbidity, sky::kMaxTurbidity, false, false,
+                                                  "Preetham et al.'s fit: 2 is very clear, 10 hazy"});
+  k->groundAlbedo = r.number("ground_albedo", 0.0, Range{0.0, 1.0});
+  const bool withSun = r.boolean("sun", true);
+  k->groundSeesSun = withSun;
+  k->importance = r.choice("sampling", "importance", {"importance", "uniform"}) == "importance";
+  // The model's tables cover 380–800 nm. An automatic grid follows the sky's spectra, which end
+  // there (its last band may reach past 800 nm, where the sky and sun are dark).
+  const double lo = st.ctx.minNm, hi = st.ctx.maxNm;
+  if (lo < sky::kMin_nm - 1e-9 || hi > sky::kMax_nm + 1e-9)
+    r.child("type").fail(fmt::format("the sky model covers {}–{} nm but render.wavelength_min_nm … wavelength_max_nm is {}–{} nm: "
+                                     "set the grid within it", sky::kMin_nm, sky::kMax_nm, lo, hi));
+  // For metadata and the automatic grid: the zenith's spectrum and its radiance over the
+  // reference range.
+  try {
+    const sky::Preetham model(k->turbidity, k->toSun);
+    double x, y, Y, m1, m2;
+    model.xyY({0.0, 0.0, 1.0}, x, y, Y);
+    sky::daylightWeights(x, y, m1, m2);
+    Spectrum::Tabulated z;
+    for (double nm = sky::kMin_nm; nm <= sky::kMax_nm + 1e-9; nm += 5.0) {
+      z.nm.push_back(nm);
+      z.value.push_back(std::max(0.0, sky::daylightComponent(0).eval(nm) + m1 * sky::daylightComponent(1).eval(nm) +
+                                          m2 * sky::daylightComponent(2).eval(nm)));
+    }
+    d.spectrum = Spectrum(z);
+    const double K = luminousEfficacy_lmPerW(d.spectrum, lo, hi);
+    d.radiance_W_per_sr_m2 = Y / K;
+  } catch (const std::exception& e) {
+    l.fail(e.what());
+  }
+  d.sky = k;
+  if (!withSun) return std::nullopt;
+  LightDesc sun;
+  sun.name = d.name + "_sun";
+  sun.type = LightDesc::Type::Directional;
+  sun.direction = -k->toSun;
+  sun.angularDiameter_rad = sky::kSunAngularDiameter_rad;
+  sun.spectrum = sky::sunIrradiance(k->turbidity, units::kPi / 2.0 - elevation);
+  sun.irradiance_W_per_m2 = sun.spectrum.integral(lo, hi);
+  return sun;
+}
+
 }  // namespace
 
 void parseLightsSection(const CNode& n, json& out, SceneDesc& scene, ParseState& st) {
@@ -60,6 +114,7 @@ void parseLightsSection(const CNode& n, json& out, SceneDesc& scene, ParseState&
   if (!n.present() || n.y.IsNull()) return;
   if (!n.y.IsSequence()) n.fail("expected a list of lights");
   bool haveEnv = false;
+  std::vector<LightDesc> sunLights;
   for (size_t i = 0; i < n.y.size(); ++i) {
     const CNode l = childOf(n, std::to_string(i), n.y[i]);
     json& lj = out.emplace_back(json::object());
@@ -68,7 +123,7 @@ void parseLightsSection(const CNode& n, json& out, SceneDesc& scene, ParseState&
     d.name = r.string("name", fmt::format("light{}", i));
     const CNode typeNode = r.child("type");
     const std::string type =
-        r.choice("type", "", {"point", "spot", "directional", "sphere", "rectangle", "environment"});
+        r.choice("type", "", {"point", "spot", "directional", "sphere", "rectangle", "environment", "sky"});
     spectrumKey(r.child("spectrum"), lj["spectrum"], SpectrumUse::Emission, d.spectrum);
     namespace lu = light_units;
     if (type == "point" || type == "spot") {
@@ -126,9 +181,14 @@ void parseLightsSection(const CNode& n, json& out, SceneDesc& scene, ParseState&
       const Quantity q = exactlyOneOf(r, l, {"radiance_W_per_sr_m2", "power_W", "luminance_cd_per_m2", "power_lm"});
       const double v = inWatts(q, q.key == "luminance_cd_per_m2" || q.key == "power_lm", d.spectrum);
       d.radiance_W_per_sr_m2 = q.key == "power_W" || q.key == "power_lm" ? lu::radianceFromFlux(v, area_m2) : v;
+    } else if (type == "sky") {
+      if (haveEnv) typeNode.fail("only one environment light (environment or sky) is allowed");
+      haveEnv = true;
+      if (r.has("spectrum")) r.child("spectrum").fail("the sky's spectrum follows from its colour: spectrum does not apply");
+      if (std::optional<LightDesc> sun = parseSky(l, r, d, st)) sunLights.push_back(std::move(*sun));
     } else {
       d.type = LightDesc::Type::Environment;
-      if (haveEnv) typeNode.fail("only one environment light is allowed");
+      if (haveEnv) typeNode.fail("only one environment light (environment or sky) is allowed");
       haveEnv = true;
       if (const CNode mapNode = r.child("map"); mapNode.present()) {
         // An equirectangular map: its RGB gives the shape, radiance_W_per_sr_m2 its mean.
@@ -156,6 +216,8 @@ void parseLightsSection(const CNode& n, json& out, SceneDesc& scene, ParseState&
     r.finish();
     scene.lights.push_back(std::move(d));
   }
+  // A sky's sun comes after the config's lights, so that their indices stay the entries'.
+  for (LightDesc& sun : sunLights) scene.lights.push_back(std::move(sun));
 }
 
 }  // namespace camsim::config

@@ -6,6 +6,7 @@ add_library(camsim_core STATIC
   image_header.cpp
   input_file.cpp
   colour_chart.cpp
+  cpus.cpp
   photometry.cpp
   spectrum.cpp
 )

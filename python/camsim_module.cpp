@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "core/cpus.h"
 #include "core/photometry.h"
 #include "generated/version.h"
 #include "render/sampling.h"
@@ -58,7 +59,7 @@ Config withSeed(const Config& cfg, std::optional<uint64_t> seed) {
   return c;
 }
 
-int threadsOr(int threads) { return threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
+int threadsOr(int threads) { return usableThreads(threads); }
 
 // Runs `work` on a worker thread with the GIL released; every 20 ms the calling thread takes the
 // GIL back to run Python's signal handlers, and a KeyboardInterrupt (or any exception they

@@ -1,3 +1,4 @@
+#include "core/cpus.h"
 #include "render/adaptive.h"
 
 #include <tbb/blocked_range.h>
@@ -52,7 +53,7 @@ const char* sampleAdaptively(const TileRenderer& renderer, const std::vector<Til
                              const NoiseBudget* budget, int threads, Accumulator& acc, std::vector<RayCounts>& counts,
                              std::chrono::steady_clock::time_point start) {
   const size_t n = acc.active.size();
-  tbb::task_arena arena(std::max(1, threads));
+  tbb::task_arena arena(usableThreads(threads));  // never more than the CPUs the process may use
   // Each phase with its own strata rotation: the quota must not depend on where in the pixel
   // (or the stop) the second phase's samples fall.
   auto pass = [&](Accumulator& into, int begin, int end, uint32_t stream) {

@@ -1,3 +1,4 @@
+#include "core/cpus.h"
 #include "render/frame_job.h"
 
 #include <tbb/blocked_range.h>
@@ -42,7 +43,7 @@ IrradianceImage blankImage(const Camera& camera, int bands) {
 // Runs body(tile index) over every tile on `threads` threads.
 template <class F>
 void forEachTile(size_t tiles, int threads, F&& body) {
-  tbb::task_arena arena(std::max(1, threads));
+  tbb::task_arena arena(usableThreads(threads));  // never more than the CPUs the process may use
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, tiles, 1), [&](const auto& r) {
       for (size_t i = r.begin(); i != r.end(); ++i) body(i);

@@ -1,3 +1,4 @@
+#include "core/cpus.h"
 #include "render/render_metadata.h"
 
 #include <algorithm>
@@ -58,11 +59,19 @@ json adaptiveMetadata(const FrameJob& job, const RenderedFrame& frame) {
 
 }  // namespace
 
-json samplingMetadata(const FrameJob& job, const RenderedFrame& frame, int threads) {
+json samplingMetadata(const FrameJob& job, const RenderedFrame& frame, int threads, int requested) {
   const SamplingSettings& s = job.sampling;
+  const CpuBudget& cpu = cpuBudget();
   json j = {{"spp", s.spp},
             {"seed", s.seed},
             {"threads", threads},
+            {"threads_requested", requested > 0 ? json(requested) : json("default")},
+            {"threads_capped", requested > cpu.usable},
+            {"cpus", {{"affinity", cpu.affinity},
+                      {"cgroup_quota", cpu.quota > 0.0 ? json(cpu.quota) : json("none")},
+                      {"usable", cpu.usable},
+                      {"means", "CPUs the process may use: its affinity mask and its cgroup's CPU quota; the default "
+                                "thread count, and the cap on --threads"}}},
             {"max_bounces", s.integrator.maxBounces},
             {"mis", job.scene->hasSampledEmitters()},
             {"indirect", s.integrator.maxBounces > 0}};

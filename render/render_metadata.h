@@ -14,7 +14,8 @@ namespace camsim {
 nlohmann::json wavelengthGridMetadata(const WavelengthGrid& grid, const std::string& reason);
 /// \brief "sampling": spp, seed, threads, bounces, MIS, and with adaptive sampling the
 /// criterion, the caps, why it stopped, the spp reached and the time it saved.
-nlohmann::json samplingMetadata(const FrameJob& job, const RenderedFrame& frame, int threads);
+/// `requested` is the thread count asked for (0: the default), `threads` the one used.
+nlohmann::json samplingMetadata(const FrameJob& job, const RenderedFrame& frame, int threads, int requested);
 /// "rays": traced by kind, in total and per second.
 nlohmann::json raysMetadata(const RenderStats& stats);
 /// "error": the render's estimate of its own relative standard error, per pixel and of the frame.

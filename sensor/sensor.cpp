@@ -1,3 +1,4 @@
+#include "core/cpus.h"
 #include "sensor/sensor.h"
 
 #include <tbb/blocked_range.h>
@@ -223,7 +224,7 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
     }
   }
   std::vector<uint32_t> clippedPerRow(height_, 0);
-  tbb::task_arena arena(std::max(1, threads));
+  tbb::task_arena arena(usableThreads(threads));  // never more than the CPUs the process may use
   // Each pixel's mean photo-electrons: its own response (η, and PRNU when asked); a dead pixel has none.
   auto generated = [&](int x, int y, bool prnu) {
     const size_t p = static_cast<size_t>(y) * width_ + x;

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <thread>
 
+#include "core/cpus.h"
 #include "generated/version.h"
 #include "core/finite_check.h"
 #include "sim/cam/camera.h"
@@ -44,7 +45,9 @@ camsim::Config loadConfig(const CommonOptions& o, camsim::RunOptions& opts) {
                    ? parseConfig(defaultConfigYaml(), "<built-in default.yaml>", ".", overrides)
                    : loadConfigFile(o.configPath, overrides);
   opts.outDir = o.outDir;
-  opts.threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+  // The CPUs the process may use (affinity, cgroup quota): the default, and the cap on --threads.
+  opts.threads = chooseThreads(o.threads).threads;
+  opts.threadsRequested = o.threads;
   opts.configSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return cfg;
 }
@@ -64,7 +67,7 @@ void requireOneCamera(const camsim::Config& cfg, const char* command) {
 void addCommonOptions(CLI::App* cmd, CommonOptions& o) {
   cmd->add_option("--out", o.outDir, "Output folder (written atomically)")->required();
   cmd->add_option("--set", o.sets, "Override a config key by dotted path: key.path=value (YAML value)")->take_all();
-  cmd->add_option("--threads", o.threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
+  cmd->add_option("--threads", o.threads, "Worker threads (default: the CPUs the process may use; capped to them)")->check(CLI::Range(1, 1024));
   cmd->add_option("--seed", o.seed, "Random seed; same as --set render.seed=S");
 }
 
@@ -113,7 +116,7 @@ int runSweepCommand(const std::string& sweep, const std::string& out, bool dryRu
   so.dryRun = dryRun;
   so.mergeOnly = merge;
   so.allowPartial = allowPartial;
-  so.threads = threads > 0 ? threads : std::max(1u, std::thread::hardware_concurrency());
+  so.threads = chooseThreads(threads).threads;
   so.jobs = jobs;
   if (!shard.empty()) {
     // Exactly I/N in decimal digits: "0/1/2", "1/2x", "-0/2" and "1e3/4" are refused.
@@ -268,7 +271,7 @@ int main(int argc, char** argv) {
   bool allowPartial = false;
   sweep->add_flag("--allow-partial", allowPartial, "With --merge: write the summary even if some points have no result");
   sweep->add_option("--shard", shard, "Run the deterministic share I/N of the points (i mod N = I)");
-  sweep->add_option("--threads", sweepThreads, "Worker threads (default: all cores), shared out between the jobs")->check(CLI::Range(1, 1024));
+  sweep->add_option("--threads", sweepThreads, "Worker threads (default: the CPUs the process may use; capped to them), shared out between the jobs")->check(CLI::Range(1, 1024));
   int sweepJobs = 1;
   sweep->add_option("--jobs", sweepJobs, "Points (or render groups) run in parallel on this machine (default 1)")->check(CLI::Range(1, 1024));
   CommonOptions cho;

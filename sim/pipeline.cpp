@@ -200,7 +200,8 @@ json mediaMetadata(const SceneDesc& scene) {
 }
 
 // What a rendered frame says about itself: the config, camera, grid, sampling, cost, error, ids.
-void addRenderMetadata(json& meta, const Config& cfg, const FrameJob& job, const RenderedFrame& frame, int threads) {
+void addRenderMetadata(json& meta, const Config& cfg, const FrameJob& job, const RenderedFrame& frame, int threads,
+                       int requested) {
   const Camera& camera = *job.camera;
   const WavelengthGrid& grid = job.grid();
   meta["resolved_config"] = *cfg.resolved;
@@ -210,7 +211,7 @@ void addRenderMetadata(json& meta, const Config& cfg, const FrameJob& job, const
   meta["wavelength_grid"] = wavelengthGridMetadata(
       grid, cfg.render.bands ? "render.bands" : (grid.bands() == 1 ? "every spectrum is flat" : "the scene has non-flat spectra"));
   addSpectralReach(meta["wavelength_grid"], cfg, grid);
-  meta["sampling"] = samplingMetadata(job, frame, threads);
+  meta["sampling"] = samplingMetadata(job, frame, threads, requested);
   meta["sampling"]["max_bounces_source"] = cfg.render.maxBounces < 0 ? "auto" : "render.max_bounces";
   meta["rays"] = raysMetadata(frame.stats);
   if (job.diffraction)
@@ -257,7 +258,7 @@ RenderedFrame renderCameraInto(const Config& cfg, const FrameJob& job, std::shar
     clock.run("preview", [&] { writePreviewPng(out.stage(prefix + "preview.png"), img, grid); });
     outputs.push_back(prefix + "preview.png");
   }
-  addRenderMetadata(meta, cfg, job, frame, opts.threads);
+  addRenderMetadata(meta, cfg, job, frame, opts.threads, opts.threadsRequested);
   return frame;
 }
 
@@ -660,7 +661,7 @@ InMemoryFrame renderJobInMemory(const Config& cfg, FrameJob job, std::shared_ptr
   job.sampling.interrupt = interrupt;
   RenderedFrame frame = renderFrame(job, threads);
   clock.add(frame.stages);
-  addRenderMetadata(meta, cfg, job, frame, threads);
+  addRenderMetadata(meta, cfg, job, frame, threads, threads);
   InMemoryFrame f;
   f.grid = job.grid();
   f.summary.width = frame.image.width;

@@ -18,6 +18,7 @@ namespace camsim {
 struct RunOptions {
   std::string outDir;
   int threads = 1;
+  int threadsRequested = 0;  ///< what --threads asked for (0: the default), for metadata
   double configSeconds = 0.0;  ///< time spent loading the config, reported as a stage
 };
 

@@ -1,3 +1,4 @@
+#include "core/cpus.h"
 #include "sim/sequence.h"
 
 #include <fmt/format.h>
@@ -149,7 +150,7 @@ SequenceRenderer::Flow SequenceRenderer::flow(const SequenceFrame& f, double nex
       out.depthNext[i] = static_cast<float>(z);
     }
   };
-  tbb::task_arena arena(std::max(1, threads));
+  tbb::task_arena arena(usableThreads(threads));  // never more than the CPUs the process may use
   arena.execute([&] { tbb::parallel_for(0, K.height, row); });
   return out;
 }

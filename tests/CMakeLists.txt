@@ -15,6 +15,7 @@ add_executable(camsim_tests
   test_distortion.cpp
   test_environment_map.cpp
   test_sky.cpp
+  test_cpus.cpp
   test_frame_interface.cpp
   test_layers.cpp
   test_light_units.cpp
@@ -45,7 +46,7 @@ target_link_libraries(camsim_tests PRIVATE camsim_sim ${OPENVDB_LIBRARY} Imath::
 target_compile_definitions(camsim_tests PRIVATE CAMSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # The executables' paths (which name the build folder) go only to the files that run them, and
 # libcamera only to the frame-interface test, so the other files are the same in every build.
-set(CAMSIM_RUNS_EXECUTABLES test_bad_input.cpp test_characterize.cpp test_cli.cpp test_config.cpp test_docs.cpp
+set(CAMSIM_RUNS_EXECUTABLES test_bad_input.cpp test_characterize.cpp test_cli.cpp test_config.cpp test_cpus.cpp test_docs.cpp
     test_frame_interface.cpp test_sensor_pipeline.cpp test_sequence.cpp test_sfr.cpp test_sweep.cpp)
 set_property(SOURCE ${CAMSIM_RUNS_EXECUTABLES} APPEND PROPERTY COMPILE_DEFINITIONS
   CAMSIM_EXE="$<TARGET_FILE:camsim>" CAMSIM_CAPTURE_EXE="$<TARGET_FILE:camsim_capture>")

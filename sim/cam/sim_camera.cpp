@@ -1,3 +1,4 @@
+#include "core/cpus.h"
 #include "sim/cam/sim_camera.h"
 
 #include <fmt/format.h>
@@ -47,7 +48,7 @@ class SimConfiguration : public CameraConfiguration {
 class SimCamera : public Camera {
  public:
   SimCamera(std::string id, Config cfg, int threads) : id_(std::move(id)), cfg_(std::move(cfg)) {
-    threads_ = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    threads_ = usableThreads(threads);
     const SensorDesc& s = cfg_.sensor;
     width_ = cfg_.pixels.imageWidth();
     height_ = cfg_.pixels.imageHeight();

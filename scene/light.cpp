@@ -201,6 +201,7 @@ Light::Light(const LightDesc& desc, const WavelengthGrid& grid) : type_(desc.typ
   flickerDepth_ = desc.flickerDepth;
   flickerPhase_ = desc.flickerPhase_rad;
   motion_ = desc.motion;
+  solidAngleSampling_ = desc.solidAngleSampling;
   value_ = desc.spectrum.bandFractions(grid) * static_cast<float>(radiometricStrength(desc));
   switch (type_) {
     case LightDesc::Type::Point:
@@ -280,6 +281,105 @@ TransformDesc areaLightFrame(const LightDesc& desc) {
 }
 
 namespace {
+
+// Directions uniform in the solid angle a rectangle subtends from o: Ureña, Fajardo & King, "An
+// Area-Preserving Parametrization for Spherical Rectangles" (EGSR 2013). The rectangle is the
+// corner plus [0, 1]² of two orthogonal edges.
+struct SphericalRect {
+  glm::dvec3 o, x, y, z;
+  double x0 = 0, x1 = 0, y0 = 0, y1 = 0, z0 = 0;
+  double b0 = 0, b1 = 0;
+  double cosK = 1, sinK = 0;  // k = 2π − γ2 − γ3, the parametrization's offset
+  double S = 0.0;             // the solid angle, sr
+
+  // False when o lies in the rectangle's plane (it subtends nothing).
+  bool init(const glm::dvec3& p, const glm::dvec3& corner, const glm::dvec3& e0, const glm::dvec3& e1) {
+    o = p;
+    const double l0 = glm::length(e0), l1 = glm::length(e1);
+    x = e0 / l0;
+    y = e1 / l1;
+    z = glm::cross(x, y);
+    const glm::dvec3 d = corner - p;
+    x0 = glm::dot(d, x);
+    y0 = glm::dot(d, y);
+    z0 = glm::dot(d, z);
+    if (z0 > 0.0) {
+      z = -z;
+      z0 = -z0;
+    }
+    if (!(z0 < 0.0)) return false;
+    x1 = x0 + l0;
+    y1 = y0 + l1;
+    // The planes through o and each edge, by their unit normals: v00 × v10 ∝ (0, z0, −y0),
+    // v10 × v11 ∝ (−z0, 0, x1), v11 × v01 ∝ (0, −z0, y1), v01 × v00 ∝ (z0, 0, −x0) (v_ij the
+    // corners in the local frame).
+    const glm::dvec3 n[4] = {glm::dvec3(0.0, z0, -y0) / std::sqrt(z0 * z0 + y0 * y0),
+                             glm::dvec3(-z0, 0.0, x1) / std::sqrt(z0 * z0 + x1 * x1),
+                             glm::dvec3(0.0, -z0, y1) / std::sqrt(z0 * z0 + y1 * y1),
+                             glm::dvec3(z0, 0.0, -x0) / std::sqrt(z0 * z0 + x0 * x0)};
+    // The interior angles γi between neighbouring planes as unit complex numbers (cos γ, sin γ):
+    // their product is e^{iΣγ}, and S = Σγ − 2π ∈ (0, 2π) its argument, with one atan2 instead
+    // of four acos (γ ∈ (0, π), so sin γ = √((1 − cos γ)(1 + cos γ)) ≥ 0, each factor exact
+    // where it matters by Sterbenz's lemma).
+    double c[4], sn[4];
+    for (int i = 0; i < 4; ++i) {
+      c[i] = std::clamp(-glm::dot(n[i], n[(i + 1) % 4]), -1.0, 1.0);
+      sn[i] = std::sqrt((1.0 - c[i]) * (1.0 + c[i]));
+    }
+    const auto mul = [](double& re, double& im, double c2, double s2) {
+      const double r = re * c2 - im * s2;
+      im = re * s2 + im * c2;
+      re = r;
+    };
+    double re = c[0], im = sn[0];
+    for (int i = 1; i < 4; ++i) mul(re, im, c[i], sn[i]);
+    S = std::atan2(im, re);
+    if (S <= 0.0) S += 2.0 * kPi;
+    // k = 2π − γ2 − γ3: cos k = cos(γ2 + γ3), sin k = −sin(γ2 + γ3).
+    double kr = c[2], ki = sn[2];
+    mul(kr, ki, c[3], sn[3]);
+    cosK = kr;
+    sinK = -ki;
+    b0 = n[0].z;
+    b1 = n[2].z;
+    return S > 0.0 && std::isfinite(S);
+  }
+  // The point on the rectangle of the direction at (u, v) ∈ [0, 1]².
+  glm::dvec3 sample(double u, double v) const {
+    // au = u·S + k.
+    const double cs = std::cos(u * S), ss = std::sin(u * S);
+    const double cosAu = cs * cosK - ss * sinK, sinAu = ss * cosK + cs * sinK;
+    const double fu = (cosAu * b0 - b1) / sinAu;
+    double cu = std::isfinite(fu) ? (fu > 0.0 ? 1.0 : -1.0) / std::sqrt(fu * fu + b0 * b0) : 0.0;
+    cu = std::clamp(cu, -1.0, 1.0);
+    const double xu = std::clamp(-(cu * z0) / std::sqrt(std::max(1e-300, 1.0 - cu * cu)), x0, x1);
+    const double dd = std::sqrt(xu * xu + z0 * z0);
+    const double h0 = y0 / std::sqrt(dd * dd + y0 * y0), h1 = y1 / std::sqrt(dd * dd + y1 * y1);
+    const double hv = h0 + v * (h1 - h0), hv2 = hv * hv;
+    const double yv = hv2 < 1.0 - 1e-12 ? std::clamp(hv * dd / std::sqrt(1.0 - hv2), y0, y1) : y1;
+    return o + xu * x + yv * y + z0 * z;
+  }
+};
+
+// Below this solid angle a rectangle is sampled by area: its cosines and distances hardly vary
+// over it, so area sampling is as good, and the spherical excess loses digits to cancellation.
+constexpr double kMinSphericalRect_sr = 1e-4;
+
+// Whether sampling by solid angle pays at p: area sampling's density in solid angle goes as r²/cos,
+// so it is poor where the farthest corner is much farther than the nearest point of the rectangle
+// (r²max > 4·r²min, a ratio of 2 in distance); elsewhere it is as good and cheaper (measured on
+// the default scene: solid angle everywhere lost 6 % in efficiency there).
+bool solidAnglePays(const glm::dvec3& p, const glm::dvec3& corner, const glm::dvec3& e0, const glm::dvec3& e1) {
+  const glm::dvec3 d = p - corner;
+  const double l0 = glm::dot(e0, e0), l1 = glm::dot(e1, e1);
+  const double s = std::clamp(glm::dot(d, e0) / l0, 0.0, 1.0), t = std::clamp(glm::dot(d, e1) / l1, 0.0, 1.0);
+  const glm::dvec3 nearest = d - s * e0 - t * e1;
+  const double r2min = glm::dot(nearest, nearest);
+  double r2max = 0.0;
+  for (const glm::dvec3& c : {d, d - e0, d - e1, d - e0 - e1}) r2max = std::max(r2max, glm::dot(c, c));
+  return r2max > 4.0 * r2min;
+}
+
 // An area light's geometry where `placed` puts its frame (as given for a still light).
 struct Placed {
   glm::dvec3 centre, corner, e0, e1, normal;
@@ -418,7 +518,11 @@ bool Light::sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t
     }
     case LightDesc::Type::RectArea: {
       const Placed at(centre_, corner_, e0_, e1_, normal_, placed);
-      const glm::dvec3 q = at.corner + at.e0 * u.x + at.e1 * u.y;
+      if (!(glm::dot(p - at.corner, at.normal) > 0.0)) return false;  // behind a one-sided emitter
+      SphericalRect sr;
+      const bool bySolidAngle = solidAngleSampling_ && solidAnglePays(p, at.corner, at.e0, at.e1) &&
+                                sr.init(p, at.corner, at.e0, at.e1) && sr.S >= kMinSphericalRect_sr;
+      const glm::dvec3 q = bySolidAngle ? sr.sample(u.x, u.y) : at.corner + at.e0 * u.x + at.e1 * u.y;
       const glm::dvec3 d = q - p;
       const double dist2 = glm::dot(d, d);
       if (!(dist2 > 0.0)) return false;
@@ -430,7 +534,7 @@ bool Light::sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t
       out.point = q;
       const double own = maxAbsComponent(placed ? q - placed->t : q) + maxAbsComponent(e0_) + maxAbsComponent(e1_);
       out.pointErrorScale = placed ? own * std::sqrt(3.0) + at.errorScale : own;
-      out.pdf = dist2 / (area_m2_ * cosL);  // area density → solid angle
+      out.pdf = bySolidAngle ? 1.0 / sr.S : dist2 / (area_m2_ * cosL);  // area density → solid angle
       out.delta = false;
       out.Li = value_;
       return true;
@@ -453,8 +557,13 @@ double Light::pdf(const glm::dvec3& p, const glm::dvec3& wi, const glm::dvec3& q
       return 1.0 / (2.0 * kPi * (sin2Max / (1.0 + cosMax)));
     }
     case LightDesc::Type::RectArea: {
-      const double cosL = -glm::dot(wi, placed ? placed->q.rotate(normal_) : normal_);
+      const Placed at(centre_, corner_, e0_, e1_, normal_, placed);
+      const double cosL = -glm::dot(wi, at.normal);
       if (cosL <= 0.0) return 0.0;
+      SphericalRect sr;
+      if (solidAngleSampling_ && solidAnglePays(p, at.corner, at.e0, at.e1) && sr.init(p, at.corner, at.e0, at.e1) &&
+          sr.S >= kMinSphericalRect_sr)
+        return 1.0 / sr.S;
       const glm::dvec3 d = q - p;
       return glm::dot(d, d) / (area_m2_ * cosL);
     }

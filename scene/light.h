@@ -101,6 +101,7 @@ class Light {
   std::shared_ptr<const Sky> sky_;     // an analytic sky
   void buildSky(const SkyDesc& d, const WavelengthGrid& grid);
   bool envImportance_ = true;  // the map sampled by its radiance (else uniformly)
+  bool solidAngleSampling_ = true;  // a rectangle sampled by solid angle (else by area)
 };
 
 /// The transform that builds an area light's geometry: its own for a still light; for a moving

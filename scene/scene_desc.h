@@ -168,6 +168,9 @@ struct LightDesc {
   /// Its irradiance at normal incidence is then that of the whole disc, of radiance E/(π·sin²α).
   double angularDiameter_rad = 0.0;
   glm::dvec2 size_m{0.5, 0.5};           ///< rectangle area light (emits along local +z)
+  /// Rectangle: light samples uniform in the solid angle it subtends (Ureña et al. 2013), or
+  /// uniform in its area (false: to measure what the solid angle gains).
+  bool solidAngleSampling = true;
   TransformDesc transform;               ///< rectangle area light placement
   /// Environment: a map whose mean radiance over the sphere is radiance_W_per_sr_m2, or null
   /// for a uniform sky.

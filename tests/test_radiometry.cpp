@@ -135,3 +135,87 @@ TEST(AreaLight, FarTinySphereKeepsPrecision) {
 }
 
 }  // namespace camsim
+
+namespace camsim {
+
+namespace {
+// The solid angle of an a × b rectangle seen from a point at height h above one of its corners:
+// Ω = arcsin(a·b / √((a² + h²)(b² + h²))) (e.g. Mathar, "Solid angle of a rectangular plate", 2014).
+double cornerSolidAngle(double a, double b, double h) { return std::asin(a * b / std::sqrt((a * a + h * h) * (b * b + h * h))); }
+}  // namespace
+
+TEST(AreaLight, RectangleSamplesAreUniformInItsSolidAngle) {
+  // A 0.6 × 0.4 m emitter facing down, 0.15 m above a point under its corner: every sample's
+  // density is 1/Ω with Ω from the closed form, every sampled point lies on the emitter, and the
+  // samples fall into a 4 × 4 grid of cells in proportion to each cell's solid angle (∫cosθ/r² dA
+  // by a 200² midpoint rule here): each cell's count within 4.5σ of its binomial mean.
+  const double a = 0.6, bb = 0.4, h = 0.15;
+  const test::Built b = test::build(fmt::format(
+      "lights: [{{type: rectangle, size_m: [{}, {}], radiance_W_per_sr_m2: 1, "
+      "transform: {{rotate_deg: [180, 0, 0], translate_m: [0, 0, {}]}}}}]\n", a, bb, h));
+  const Light& l = b.scene->lights()[0];
+  // Under the corner at (−a/2, +b/2) (the emitter's frame is flipped about x).
+  const glm::dvec3 p{-a / 2, bb / 2, 0.0};
+  const double omega = cornerSolidAngle(a, bb, h);
+  constexpr int kCells = 4, kN = 200000;
+  std::vector<double> expected(kCells * kCells, 0.0);
+  const int q = 200;
+  for (int i = 0; i < q; ++i)
+    for (int j = 0; j < q; ++j) {
+      const double x = -a / 2 + (i + 0.5) * a / q, y = -bb / 2 + (j + 0.5) * bb / q;
+      const glm::dvec3 d = glm::dvec3{x, y, h} - p;
+      const double r2 = glm::dot(d, d);
+      expected[(i * kCells / q) * kCells + j * kCells / q] += h / std::sqrt(r2) / r2 * (a / q) * (bb / q);
+    }
+  double total = 0.0;
+  for (double e : expected) total += e;
+  EXPECT_NEAR(total, omega, 1e-4 * omega);  // the quadrature agrees with the closed form
+  std::vector<int> count(kCells * kCells, 0);
+  for (int n = 0; n < kN; ++n) {
+    Sampler s(2, 99, static_cast<uint32_t>(n));
+    LightSample ls;
+    ASSERT_TRUE(l.sample(p, s.next2D(), ls));
+    ASSERT_NEAR(ls.pdf, 1.0 / omega, 1e-9 / omega);
+    ASSERT_NEAR(ls.point.z, h, 1e-12);
+    ASSERT_NEAR(l.pdf(p, ls.wi, ls.point), ls.pdf, 1e-9 * ls.pdf);
+    const int ci = std::clamp(static_cast<int>((ls.point.x + a / 2) / a * kCells), 0, kCells - 1);
+    const int cj = std::clamp(static_cast<int>((ls.point.y + bb / 2) / bb * kCells), 0, kCells - 1);
+    ++count[ci * kCells + cj];
+  }
+  for (int c = 0; c < kCells * kCells; ++c) {
+    const double f = expected[c] / total, mean = f * kN, sd = std::sqrt(kN * f * (1 - f));
+    EXPECT_NEAR(count[c], mean, 4.5 * sd) << "cell " << c;
+  }
+}
+
+TEST(AreaLight, SolidAngleSamplingIsUnbiasedAndQuieterThanAreaBesideALargeEmitter) {
+  // A 2 × 2 m emitter 0.1 m above the plane; the point 0.2 m beyond its edge, where the distance
+  // and the emitter's cosine vary most over it. The reference is Howell's corner factor (B-3:
+  // F_c(a, b) = (1/2π)[A/√(1+A²)·atan(B/√(1+A²)) + B/√(1+B²)·atan(A/√(1+B²))], A = a/h, B = b/h)
+  // by superposition: 2·F_c(2.2, 1) − 2·F_c(0.2, 1). Both samplings agree with it (with MIS
+  // against the BSDF's cosine samples); measured standard errors at 4·10⁴ samples 7·10⁻⁵ (solid
+  // angle) and 4.4·10⁻⁴ (area): ratio 6.2, asserted > 3. (Under the emitter's centre the cosine
+  // samples already cover it and the ratio is 1.35.)
+  const double a = 2.0, h = 0.1, L = 1.0, rho = 0.6;
+  const auto yaml = [&](const char* sampling) {
+    return planeWith(fmt::format("{{type: rectangle, size_m: [{}, {}], radiance_W_per_sr_m2: {}, sampling: {}, "
+                                 "transform: {{rotate_deg: [180, 0, 0], translate_m: [0, 0, {}]}}}}", a, a, L, sampling, h));
+  };
+  const auto Fc = [&](double w, double l) {
+    const double A = w / h, B = l / h;
+    return (A / std::sqrt(1 + A * A) * std::atan(B / std::sqrt(1 + A * A)) +
+            B / std::sqrt(1 + B * B) * std::atan(A / std::sqrt(1 + B * B))) / (2 * kPi);
+  };
+  const double expected = rho * L * (2.0 * Fc(2.2, 1.0) - 2.0 * Fc(0.2, 1.0));
+  double seSolid = 0.0, seArea = 0.0;
+  const glm::dvec3 q{1.2, 0.0, 0.0};
+  const double solid = radianceAt(test::build(yaml("solid_angle")), q, 40000, &seSolid);
+  const double area = radianceAt(test::build(yaml("area")), q, 40000, &seArea);
+  std::printf("beside a 2 m emitter 0.1 m up: solid angle %.5f ± %.5f, area %.5f ± %.5f, expected %.5f (ratio of errors %.2f)\n",
+              solid, seSolid, area, seArea, expected, seArea / seSolid);
+  EXPECT_NEAR(solid, expected, 4.0 * seSolid + 1e-4 * expected);
+  EXPECT_NEAR(area, expected, 4.0 * seArea + 1e-4 * expected);
+  EXPECT_GT(seArea, 3.0 * seSolid);
+}
+
+}  // namespace camsim

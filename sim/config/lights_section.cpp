@@ -177,6 +177,7 @@ void parseLightsSection(const CNode& n, json& out, SceneDesc& scene, ParseState&
         const glm::dvec3 s = d.transform.scale;
         area_m2 = lu::rectangleArea_m2(d.size_m, s);
         if (s.z != s.x || s.y != s.x) r.child("transform").fail("an area light takes a uniform scale only");
+        d.solidAngleSampling = r.choice("sampling", "solid_angle", {"solid_angle", "area"}) == "solid_angle";
       }
       const Quantity q = exactlyOneOf(r, l, {"radiance_W_per_sr_m2", "power_W", "luminance_cd_per_m2", "power_lm"});
       const double v = inWatts(q, q.key == "luminance_cd_per_m2" || q.key == "power_lm", d.spectrum);

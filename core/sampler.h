@@ -1,5 +1,7 @@
-// Counter-based random numbers (Random123 Philox 4x32-10) keyed by seed, pixel, sample and
-// dimension, so a frame is identical for any thread count or tile order.
+// Counter-based random numbers keyed by seed, pixel, sample and dimension, so a frame is
+// identical for any thread count or tile order: Random123's Philox 4x32-10, and for the
+// renderer's pixel, lens, light, BSDF and roulette draws Owen-scrambled Sobol points
+// (core/sobol.h).
 #pragma once
 
 #include <Random123/philox.h>
@@ -11,6 +13,8 @@
 #include <cmath>
 #include <cstdint>
 #include <glm/vec2.hpp>
+
+#include "core/sobol.h"
 
 namespace camsim {
 
@@ -81,8 +85,42 @@ inline void philox4x32x10Lanes(const uint32_t (&ctr)[4][N], uint32_t key0, uint3
 }
 
 /// \brief The random stream of one pixel sample. Each call consumes the next dimension.
+/// Independent (Philox) by default; Sampler::sobol makes next1D and next2D low-discrepancy.
 class Sampler {
  public:
+  /// \brief next1D and next2D from Owen-scrambled Sobol points: sample `sample` of a pixel's
+  /// sequence, each call a new dimension (1D, or a 2D pair) with its own scramble keyed by
+  /// (seed, pixel, stream, replicate, dimension), from dimension `firstDimension` on.
+  /// Samples alternate between two independent replicates (even and odd sample indices, each
+  /// its own scrambled sequence of index sample/2): the difference of their means is an
+  /// unbiased measure of the error, which stratification hides from the sample variance.
+  /// The other draws (nextU32 …) stay Philox.
+  static Sampler sobol(uint64_t seed, uint64_t pixel, uint32_t sample, uint32_t stream, uint32_t firstDimension) {
+    return sobolFromKey(seed, pixel, sample, sobolKey(seed, pixel, sample, stream), firstDimension);
+  }
+  /// The same, given sobolKey(seed, pixel, sample, stream).
+  static Sampler sobolFromKey(uint64_t seed, uint64_t pixel, uint32_t sample, uint64_t key, uint32_t firstDimension) {
+    Sampler s(seed, pixel, sample);
+    s.sobolKey_ = key;
+    s.sobolIndex_ = sample >> 1;
+    s.dimension_ = firstDimension;
+    s.isSobol_ = true;
+    return s;
+  }
+  /// The key of a sample's replicate sequence.
+  static uint64_t sobolKey(uint64_t seed, uint64_t pixel, uint32_t sample, uint32_t stream) {
+    return sobol::mix64(seed ^ sobol::mix64(pixel ^ sobol::mix64((static_cast<uint64_t>(stream) << 1 | (sample & 1u)) +
+                                                                 0x5DEECE66Dull)));
+  }
+  /// Dimension `dim` of that sequence's point for `sample` (no state): the camera's samples.
+  static glm::dvec2 sobol2D(uint64_t key, uint32_t sample, uint32_t dim) {
+    uint32_t x, y;
+    sobol::point2D(sample >> 1, dimensionKey(key, dim + 1), x, y);
+    return {x * 0x1p-32, y * 0x1p-32};
+  }
+  static double sobol1D(uint64_t key, uint32_t sample, uint32_t dim) {
+    return sobol::point1D(sample >> 1, dimensionKey(key, dim + 1)) * 0x1p-32;
+  }
   Sampler(uint64_t seed, uint64_t pixel, uint32_t sample) {
     key_ = {{static_cast<uint32_t>(seed), static_cast<uint32_t>(seed >> 32)}};
     ctr_ = {{static_cast<uint32_t>(pixel), static_cast<uint32_t>(pixel >> 32), sample, 0u}};
@@ -98,10 +136,16 @@ class Sampler {
 
   /// Uniform in [0, 1).
   double next1D() {
+    if (isSobol_) return sobol::point1D(sobolIndex_, dimensionKey(sobolKey_, ++dimension_)) * 0x1p-32;
     if (used_ == 4) refill();
     return static_cast<double>(block_[used_++]) * 0x1p-32;
   }
   glm::dvec2 next2D() {
+    if (isSobol_) {
+      uint32_t x, y;
+      sobol::point2D(sobolIndex_, dimensionKey(sobolKey_, ++dimension_), x, y);
+      return {x * 0x1p-32, y * 0x1p-32};
+    }
     const double a = next1D();
     return {a, next1D()};
   }
@@ -136,6 +180,7 @@ class Sampler {
   }
 
  private:
+  static uint64_t dimensionKey(uint64_t key, uint32_t dim) { return sobol::mix64(key + 0x9E3779B97F4A7C15ull * dim); }
   void refill() {
     block_ = philox_(ctr_, key_);
     ++ctr_[3];
@@ -146,6 +191,9 @@ class Sampler {
   r123::Philox4x32::ctr_type ctr_;
   r123::Philox4x32::ctr_type block_{};
   int used_ = 4;
+  bool isSobol_ = false;
+  uint32_t sobolIndex_ = 0, dimension_ = 0;
+  uint64_t sobolKey_ = 0;
 };
 
 }  // namespace camsim

@@ -56,12 +56,13 @@ const char* sampleAdaptively(const TileRenderer& renderer, const std::vector<Til
   tbb::task_arena arena(usableThreads(threads));  // never more than the CPUs the process may use
   // Each phase with its own strata rotation: the quota must not depend on where in the pixel
   // (or the stop) the second phase's samples fall.
-  auto pass = [&](Accumulator& into, int begin, int end, uint32_t stream) {
+  // Each phase's Sobol sequences start at index 0 (indexBase: the phase's first sample).
+  auto pass = [&](Accumulator& into, int begin, int end, uint32_t stream, int indexBase) {
     arena.execute([&] {
       tbb::parallel_for(tbb::blocked_range<size_t>(0, tiles.size(), 1), [&](const auto& r) {
         for (size_t i = r.begin(); i != r.end(); ++i) {
           checkInterrupt(settings);
-          renderer.renderPass(tiles[i], begin, end, into, counts[i], stream);
+          renderer.renderPass(tiles[i], begin, end, into, counts[i], stream, indexBase);
         }
       });
     });
@@ -74,13 +75,13 @@ const char* sampleAdaptively(const TileRenderer& renderer, const std::vector<Til
   // own random numbers and strata rotation), and gives the variance the quota is set from.
   const int pilotN = pilotSamples(settings);
   const int bands = static_cast<int>(acc.sum.size() / std::max<size_t>(1, n));
-  Accumulator pilot(n, bands, budget != nullptr), check(n, bands, budget != nullptr);
+  Accumulator pilot(n, bands, budget != nullptr), check(n, bands, budget != nullptr);  // their variances: Welford's
   bool timeUp = false;
   for (int done = 0, batch = pilotN; done < settings.maxSpp;) {
     const int end = std::min(settings.maxSpp, done + batch);
     check.active = pilot.active;
-    pass(pilot, done, end, 0);
-    pass(check, 2 * settings.maxSpp + done, 2 * settings.maxSpp + end, 2);
+    pass(pilot, done, end, 0, 0);
+    pass(check, 2 * settings.maxSpp + done, 2 * settings.maxSpp + end, 2, 2 * settings.maxSpp);
     done = end;
     size_t active = 0;
     for (size_t p = 0; p < n; ++p) {
@@ -116,7 +117,7 @@ const char* sampleAdaptively(const TileRenderer& renderer, const std::vector<Til
   int done = 0, batch = pilotN;
   while (done < static_cast<int>(most)) {
     const int end = std::min(static_cast<int>(most), done + batch);
-    pass(acc, settings.maxSpp + done, settings.maxSpp + end, 1);
+    pass(acc, settings.maxSpp + done, settings.maxSpp + end, 1, settings.maxSpp);
     done = end;
     for (size_t p = 0; p < n; ++p)
       if (acc.active[p] && static_cast<int>(acc.quota[p]) <= done) acc.active[p] = 0;

@@ -14,6 +14,7 @@ CameraPacket::CameraPacket() {
 }
 
 Sampler CameraPacket::sampler(uint64_t seed, int i, int sample) const {
+  if (sobol) return Sampler::sobolFromKey(seed, pixel[i], sobolSample, sobolKey[i], 3);
   const uint32_t first[4] = {block[0][i], block[1][i], block[2][i], block[3][i]};
   Sampler smp(seed, pixel[i], static_cast<uint32_t>(sample), first);
   smp.next2D();
@@ -21,8 +22,8 @@ Sampler CameraPacket::sampler(uint64_t seed, int i, int sample) const {
   return smp;
 }
 
-CameraRayGenerator::CameraRayGenerator(const Camera& camera, uint64_t seed, int spp, const FrameTiming* timing)
-    : camera_(camera), seed_(seed), timing_(timing) {
+CameraRayGenerator::CameraRayGenerator(const Camera& camera, uint64_t seed, int spp, const FrameTiming* timing, bool sobol)
+    : camera_(camera), seed_(seed), timing_(timing), sobol_(sobol) {
   strataX_ = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(spp))));
   strataY_ = (spp + strataX_ - 1) / strataX_;
   activeSide_ = std::sqrt(camera.pixels().fillFactor);
@@ -46,6 +47,10 @@ CameraRayGenerator::CameraRayGenerator(const Camera& camera, uint64_t seed, int 
 
 void CameraRayGenerator::strataRotation(const Tile& t, std::vector<uint32_t>& rotation, uint32_t stream) const {
   const int npx = t.pixels();
+  if (sobol_) {  // Sobol points need no strata
+    rotation.assign(3 * static_cast<size_t>(npx), 0u);
+    return;
+  }
   rotation.resize(3 * static_cast<size_t>(npx));  // pixel strata, aperture strata, time strata
   const uint32_t cells = static_cast<uint32_t>(strataX_ * strataY_);
   // The first words of Philox at counter {pixel, 0xFFFFFFFF, 0}, a packet of pixels at a time.
@@ -67,7 +72,8 @@ void CameraRayGenerator::strataRotation(const Tile& t, std::vector<uint32_t>& ro
   }
 }
 
-void CameraRayGenerator::fill(const Tile& t, int k0, int s, const uint32_t* rotation, CameraPacket& cp) const {
+void CameraRayGenerator::fill(const Tile& t, int k0, int s, const uint32_t* rotation, CameraPacket& cp, uint32_t stream,
+                              int indexBase) const {
   constexpr int N = kPacketSize;
   const int tw = t.width(), npx = t.pixels();
   const uint32_t cells = static_cast<uint32_t>(strataX_ * strataY_);
@@ -95,6 +101,32 @@ void CameraRayGenerator::fill(const Tile& t, int k0, int s, const uint32_t* rota
       }
     }
   }
+  double lu[N], lv[N];
+  cp.sobol = sobol_;
+  if (sobol_) {
+    // Each lane's Sobol point: pixel (dimension 0), aperture (1), time (2).
+    const uint32_t sample = static_cast<uint32_t>(s - indexBase);
+    cp.sobolSample = sample;
+    for (int i = 0; i < N; ++i) {
+      const uint64_t key = Sampler::sobolKey(seed_, cp.pixel[i], sample, stream);
+      cp.sobolKey[i] = key;
+      const glm::dvec2 u = Sampler::sobol2D(key, sample, 0);
+      x[i] += (u.x - 0.5) * activeSide_;
+      y[i] += (u.y - 0.5) * activeSide_;
+    }
+    if (camera_.samplesAperture()) {
+      for (int i = 0; i < N; ++i) {
+        const glm::dvec2 u = Sampler::sobol2D(cp.sobolKey[i], sample, 1);
+        lu[i] = u.x;
+        lv[i] = u.y;
+      }
+    }
+    double tu[N];
+    if (timing_)
+      for (int i = 0; i < N; ++i) tu[i] = Sampler::sobol1D(cp.sobolKey[i], sample, 2);
+    finishRays(row, x, y, lu, lv, tu, cp);
+    return;
+  }
   // The first random block of every lane in one vectorised Philox call.
   uint32_t ctr[4][N];
   for (int i = 0; i < N; ++i) {
@@ -104,7 +136,6 @@ void CameraRayGenerator::fill(const Tile& t, int k0, int s, const uint32_t* rota
     ctr[3][i] = 0u;
   }
   philox4x32x10Lanes(ctr, static_cast<uint32_t>(seed_), static_cast<uint32_t>(seed_ >> 32), cp.block);
-  double lu[N], lv[N];
   for (int i = 0; i < N; ++i) {
     const int k = std::min(k0 + i, npx - 1);
     // Sample indices run past the strata (the adaptive pilot's second half starts at 2·max_spp):
@@ -128,13 +159,7 @@ void CameraRayGenerator::fill(const Tile& t, int k0, int s, const uint32_t* rota
       lv[i] = (cellY_[lensCell] + cp.block[3][i] * 0x1p-32) * invStrataY_;
     }
   }
-  camera_.generate<N>(x, y, lu, lv, cp.ox, cp.oy, cp.oz, cp.dx, cp.dy, cp.dz, cp.weight);
-  // Off axis a pixel's solid angle falls as cos³θ (a pinhole's image plane), its width as cos^1.5.
-  const glm::dvec3& axis = camera_.axis();
-  for (int i = 0; i < N; ++i) {
-    const double c = std::max(0.0, cp.dx[i] * axis.x + cp.dy[i] * axis.y + cp.dz[i] * axis.z);
-    cp.spread[i] = static_cast<float>(stratumAngle_ * c * std::sqrt(c));
-  }
+  double tu[N];
   if (timing_) {
     // Each ray's time within its row's exposure: strata of the exposure in a third stride
     // through the cells, jittered by a Philox block of its own (counter word 3 = 1), so that
@@ -152,9 +177,24 @@ void CameraRayGenerator::fill(const Tile& t, int k0, int s, const uint32_t* rota
       const int k = std::min(k0 + i, npx - 1);
       uint32_t timeCell = static_cast<uint32_t>(step) + rotation[2 * npx + k];
       if (timeCell >= cells) timeCell -= cells;
-      const double u = timing_->motionBlur ? (timeCell + tout[0][i] * 0x1p-32) / cells : 0.5;
-      cp.time[i] = timing_->rayTime(row[i], u);
+      tu[i] = (timeCell + tout[0][i] * 0x1p-32) / cells;
     }
+  }
+  finishRays(row, x, y, lu, lv, tu, cp);
+}
+
+void CameraRayGenerator::finishRays(const int* row, const double* x, const double* y, const double* lu, const double* lv,
+                                    const double* tu, CameraPacket& cp) const {
+  constexpr int N = kPacketSize;
+  camera_.generate<N>(x, y, lu, lv, cp.ox, cp.oy, cp.oz, cp.dx, cp.dy, cp.dz, cp.weight);
+  // Off axis a pixel's solid angle falls as cos³θ (a pinhole's image plane), its width as cos^1.5.
+  const glm::dvec3& axis = camera_.axis();
+  for (int i = 0; i < N; ++i) {
+    const double c = std::max(0.0, cp.dx[i] * axis.x + cp.dy[i] * axis.y + cp.dz[i] * axis.z);
+    cp.spread[i] = static_cast<float>(stratumAngle_ * c * std::sqrt(c));
+  }
+  if (timing_) {
+    for (int i = 0; i < N; ++i) cp.time[i] = timing_->rayTime(row[i], timing_->motionBlur ? tu[i] : 0.5);
     if (timing_->cameraMoves) {
       for (int i = 0; i < N; ++i) {
         const Pose d = timing_->cameraDelta(cp.time[i]);

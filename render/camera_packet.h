@@ -51,6 +51,10 @@ struct CameraPacket {
   float spread[kPacketSize];
   uint64_t pixel[kPacketSize];
   uint32_t block[4][kPacketSize];  ///< each lane's first Philox block; words 0, 1 jitter the ray
+  /// Sobol sampling: each lane's sequence key and the packet's index in the sequence.
+  uint64_t sobolKey[kPacketSize];
+  uint32_t sobolSample = 0;
+  bool sobol = false;
   int lanes = 0;
   glm::dvec3 origin(int i) const { return {ox[i], oy[i], oz[i]}; }
   glm::dvec3 dir(int i) const { return {dx[i], dy[i], dz[i]}; }
@@ -65,7 +69,9 @@ class CameraRayGenerator {
  public:
   /// With `timing`, each ray also gets a time within its row's exposure, stratified over the
   /// samples, and a moving camera's rays are moved to their time.
-  CameraRayGenerator(const Camera& camera, uint64_t seed, int spp, const FrameTiming* timing = nullptr);
+  /// With `sobol`, the pixel, lens and time samples are dimensions 0, 1 and 2 of each pixel's
+  /// Owen-scrambled Sobol sequence (core/sampler.h), and the lanes' samplers go on from there.
+  CameraRayGenerator(const Camera& camera, uint64_t seed, int spp, const FrameTiming* timing = nullptr, bool sobol = false);
 
   /// Per-pixel rotation of the stratum order (pixel strata, aperture strata, time strata): with
   /// spp < strata every stratum is equally likely to be used, so the footprint is sampled
@@ -74,12 +80,18 @@ class CameraRayGenerator {
   /// which strata its samples use does not depend on those the pilot used).
   void strataRotation(const Tile& t, std::vector<uint32_t>& rotation, uint32_t stream = 0) const;
   /// Fills the camera rays of pixels k0..k0+15 of a tile for sample s (lanes past the tile are
-  /// masked off). Each lane's sampler continues into the integrator.
-  void fill(const Tile& t, int k0, int s, const uint32_t* rotation, CameraPacket& cp) const;
+  /// masked off). Each lane's sampler continues into the integrator. With Sobol sampling the
+  /// sample is s − indexBase of the sequence of `stream` (no rotation needed).
+  void fill(const Tile& t, int k0, int s, const uint32_t* rotation, CameraPacket& cp, uint32_t stream = 0,
+            int indexBase = 0) const;
+  bool sobol() const { return sobol_; }
   /// Traces the packet's valid lanes.
   static void trace(const Scene& scene, CameraPacket& cp) { scene.embree().intersectPacket(cp.valid, cp.rh); }
 
  private:
+  /// The lanes' rays from their pixel positions, aperture samples and exposure fractions tu.
+  void finishRays(const int* row, const double* x, const double* y, const double* lu, const double* lv, const double* tu,
+                  CameraPacket& cp) const;
   uint64_t pixelKey(const Tile& t, int k) const { return camera_.pixels().keyOf(t.x0 + k % t.width(), t.y0 + k / t.width()); }
 
   const Camera& camera_;
@@ -89,6 +101,7 @@ class CameraRayGenerator {
   std::vector<double> cellX_, cellY_;  // stratum column and row of each cell
   uint64_t lensStride_ = 1, timeStride_ = 1;
   const FrameTiming* timing_ = nullptr;
+  bool sobol_ = false;
   double activeSide_ = 1.0;
   double stratumAngle_ = 0.0;  // a stratum's width seen from the centre of projection, on axis (rad)
 };

@@ -56,7 +56,8 @@ IrradianceImage renderIrradiance(const FrameJob& job, int threads, const TilePro
   const auto start = std::chrono::steady_clock::now();
   const Scene& scene = *job.scene;
   const Camera& camera = *job.camera;
-  const SamplingSettings& s = job.sampling;
+  SamplingSettings s = job.sampling;
+  s.sobol = rendersSobol(job.sampling, job.noiseBudget.enabled());
   IrradianceImage img = blankImage(camera, scene.bands());
   const std::vector<Tile> tiles = makeTiles(img.width, img.height, s.tileSize);
   const PathIntegrator integrator(scene, s.integrator);
@@ -64,7 +65,7 @@ IrradianceImage renderIrradiance(const FrameJob& job, int threads, const TilePro
   const bool adaptive = s.targetRelativeError > 0.0 || budget;
   // Adaptive sampling sizes the strata for the most samples any pixel may take.
   const TileRenderer renderer(scene, camera, s, adaptive ? 2 * s.maxSpp : s.spp, integrator, budget, img);
-  Accumulator acc(img.pixels(), img.bands, budget != nullptr);
+  Accumulator acc(img.pixels(), img.bands, budget != nullptr, s.sobol);
   std::vector<RayCounts> counts(tiles.size());
   std::vector<uint64_t> aov(tiles.size(), 0);
   std::string stop;

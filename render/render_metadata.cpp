@@ -72,6 +72,17 @@ json samplingMetadata(const FrameJob& job, const RenderedFrame& frame, int threa
                       {"usable", cpu.usable},
                       {"means", "CPUs the process may use: its affinity mask and its cgroup's CPU quota; the default "
                                 "thread count, and the cap on --threads"}}},
+            {"sequence", rendersSobol(s, job.noiseBudget.enabled())
+                             ? json{{"type", "sobol"},
+                                    {"means", "Owen-scrambled Sobol points (Burley 2020) for the pixel, lens, time, light, "
+                                              "BSDF and roulette draws, in two independent replicates (even and odd samples)"},
+                                    {"variance", "the replicates' difference, its ratio to the sample variance pooled over "
+                                                 "3x3 pixels, times the pixel's sample variance"}}
+                             : json{{"type", "stratified"},
+                                    {"means", s.sobol ? "adaptive sampling: pixel, lens and time strata, independent draws "
+                                                        "beyond (its quotas assume errors falling as 1/sqrt(n))"
+                                                      : "pixel, lens and time strata, independent draws beyond"},
+                                    {"variance", "the sample variance"}}},
             {"max_bounces", s.integrator.maxBounces},
             {"mis", job.scene->hasSampledEmitters()},
             {"indirect", s.integrator.maxBounces > 0}};
@@ -90,7 +101,10 @@ json raysMetadata(const RenderStats& stats) {
 
 json errorMetadata(const FrameJob& job, const RenderStats& stats) {
   json err = {{"quantity", "total focal-plane irradiance per pixel"},
-              {"estimator", "sample variance of the pixel mean (conservative for stratified samples)"},
+              {"estimator", rendersSobol(job.sampling, job.noiseBudget.enabled())
+                                ? "two independent replicates' difference, as a ratio to the sample variance pooled over 3x3 "
+                                  "pixels, times the pixel's sample variance of the mean (sampling.sequence)"
+                                : "sample variance of the pixel mean (conservative for stratified samples)"},
               {"pixels_with_signal", stats.pixelsWithSignal}};
   if (job.sampling.spp > 1) {
     err["mean_relative_std_error"] = stats.meanRelativeStdError;

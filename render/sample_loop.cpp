@@ -22,10 +22,10 @@ void setLane(Packet& rh, int i, const glm::dvec3& o, const glm::dvec3& d) {
 TileRenderer::TileRenderer(const Scene& scene, const Camera& camera, const SamplingSettings& s, int strataSpp,
                            const PathIntegrator& integrator, const NoiseBudget* budget, IrradianceImage& img)
     : scene_(scene), camera_(camera), s_(s), integrator_(integrator), budget_(budget && budget->enabled() ? budget : nullptr),
-      img_(img), rays_(camera, s.seed, strataSpp, s.timing.get()) {}
+      img_(img), rays_(camera, s.seed, strataSpp, s.timing.get(), s.sobol) {}
 
 void TileRenderer::renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& acc, RayCounts& counts,
-                              uint32_t strataStream) const {
+                              uint32_t strataStream, int indexBase) const {
   EmbreeScene::setFlushDenormals();
   const int tw = t.width(), npx = t.pixels(), nb = img_.bands;
   std::vector<uint32_t> rotation;
@@ -37,7 +37,7 @@ void TileRenderer::renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& 
   CameraPacket cp;
   for (int s = sBegin; s < sEnd; ++s) {
     for (int k0 = 0; k0 < npx; k0 += kPacketSize) {
-      rays_.fill(t, k0, s, rotation.data(), cp);
+      rays_.fill(t, k0, s, rotation.data(), cp, strataStream, indexBase);
       int live = 0;
       for (int i = 0; i < cp.lanes; ++i) {
         if (!acc.sampling(global(k0 + i), s)) cp.valid[i] = 0;
@@ -66,6 +66,7 @@ void TileRenderer::renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& 
           total += E[b];
         }
         acc.welford[p].add(total);
+        if (!acc.oddSum.empty() && ((s - indexBase) & 1)) acc.oddSum[p] += total;
         if (budget_) {
           // The sample in expected electrons of this pixel's channel: Σ_b E_b·w_b.
           const int x = static_cast<int>(p % img_.width), y = static_cast<int>(p / img_.width);

@@ -26,7 +26,10 @@ class TileRenderer {
 
   /// Samples [sBegin, sEnd) of the tile's active pixels into `acc`: the whole of a fixed-spp
   /// render, or one pass of adaptive sampling.
-  void renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& acc, RayCounts& counts, uint32_t strataStream = 0) const;
+  /// `strataStream` keys the phase's strata rotation or Sobol sequence; with Sobol sampling
+  /// sample s is index s − indexBase of its sequence.
+  void renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& acc, RayCounts& counts, uint32_t strataStream = 0,
+                  int indexBase = 0) const;
   /// Depth, normal and ids of the tile's pixels from one unjittered chief ray through each
   /// pixel centre.
   void aovs(const Tile& t, uint64_t& aovRays) const;

@@ -41,6 +41,7 @@ struct RenderDesc {
   double noiseBudget = 0.0;          ///< adaptive sampling to a fraction of the sensor's noise (0: off)
   double memoryLimit_MiB = 8192.0;   ///< a frame whose estimated memory exceeds this is refused
   bool textureFootprint = true;      ///< render.texture_filter: footprint (true) or point
+  bool sobol = true;                  ///< render.sampler: sobol (true) or stratified
 };
 
 /// Estimated peak memory of rendering and exposing `cfg`, in bytes (see docs/config.md).

@@ -36,6 +36,7 @@ FrameJob buildJob(const Config& cfg, std::shared_ptr<const Scene> scene) {
   s.maxSpp = cfg.render.maxSpp;
   s.maxSeconds = cfg.render.maxSeconds;
   s.textureFootprint = cfg.render.textureFootprint;
+  s.sobol = cfg.render.sobol;
   job.diffraction = cfg.camera.diffraction;
   return job;
 }

@@ -15,6 +15,7 @@ add_executable(camsim_tests
   test_distortion.cpp
   test_environment_map.cpp
   test_sky.cpp
+  test_sobol.cpp
   test_cpus.cpp
   test_frame_interface.cpp
   test_layers.cpp

@@ -1,5 +1,6 @@
-// Error against run time: RMSE falls as spp^(−1/2) under independent sampling, and the per-pixel
-// variance estimate predicts the error actually made, seed after seed.
+// Error against run time: RMSE falls as spp^(−1/2) under independent sampling and faster with
+// Sobol points, and the per-pixel variance estimate predicts the error actually made, seed
+// after seed, under either.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -29,17 +30,24 @@ objects: [{shape: rectangle, size_m: [10, 10], material: m}]
 lights: [{type: rectangle, size_m: [0.8, 0.8], radiance_W_per_sr_m2: 20, transform: {rotate_deg: [180, 0, 0], translate_m: [0.3, 0, 1.2]}}]
 )";
 
-}  // namespace
-
-TEST(Converge, RmseFallsAsTheInverseSquareRootOfSpp) {
-  const std::filesystem::path d = std::filesystem::temp_directory_path() / ("camsim_conv_" + std::to_string(::getpid()));
+// The convergence study of kScene, 1 … 1024 spp, into a fresh directory d.
+ConvergeResult convergeInto(const std::filesystem::path& d, const Config& cfg) {
   std::filesystem::remove_all(d);
   ConvergeOptions o;
   o.outDir = d.string();
   o.maxSpp = 1024;
   o.maxSeconds = 1e6;
   o.threads = 2;
-  const ConvergeResult r = runConverge(test::configFrom(kScene), o);
+  return runConverge(cfg, o);
+}
+
+}  // namespace
+
+TEST(Converge, RmseFallsAsTheInverseSquareRootOfSpp) {
+  const std::filesystem::path d = std::filesystem::temp_directory_path() / ("camsim_conv_" + std::to_string(::getpid()));
+  Config cfg = test::configFrom(kScene);
+  cfg.render.sobol = false;  // independent light samples: the Monte Carlo rate
+  const ConvergeResult r = convergeInto(d, cfg);
   ASSERT_EQ(r.rows.size(), 11u);  // 1 … 1024
   EXPECT_EQ(r.referenceSpp, 4096);
   std::printf("slope vs spp %.4f, vs time %.4f\n", r.slopeSpp, r.slopeTime);
@@ -54,6 +62,27 @@ TEST(Converge, RmseFallsAsTheInverseSquareRootOfSpp) {
   while (std::getline(csv, line)) ++lines;
   EXPECT_EQ(lines, 12);
   for (const char* f : {"convergence.png", "reference.exr", "metadata.json"}) EXPECT_TRUE(std::filesystem::exists(d / f)) << f;
+  std::filesystem::remove_all(d);
+}
+
+TEST(Converge, SobolPointsConvergeFasterThanTheInverseSquareRoot) {
+  // The same integrand (a 2D light sample per pixel over the unoccluded square, smooth, seen
+  // through point-like pixels) with scrambled Sobol points: Owen (1997, "Scrambled net variance
+  // for integrals of smooth functions") shows a scrambled net's variance falls as n⁻³ (log n)
+  // there, an RMSE slope of −1.5, where independent samples give −0.5. Measured here: −0.92
+  // over 4–1024 spp; the bounds assert a rate clearly past Monte Carlo's and none past Owen's.
+  const std::filesystem::path d = std::filesystem::temp_directory_path() / ("camsim_convs_" + std::to_string(::getpid()));
+  const ConvergeResult r = convergeInto(d, test::configFrom(kScene));
+  std::printf("Sobol: slope vs spp %.4f, vs time %.4f\n", r.slopeSpp, r.slopeTime);
+  EXPECT_LT(r.slopeSpp, -0.75);
+  EXPECT_GT(r.slopeSpp, -1.6);
+  // The error estimate follows the error made as it falls: the estimated standard error against
+  // the measured RMSE (the reference's noise removed), where both are well above the reference's.
+  for (const ConvergeRow& row : r.rows) {
+    if (row.spp < 4 || row.spp > 256) continue;
+    EXPECT_NEAR(row.meanStdError / row.rmse, 1.0, 0.3) << row.spp << " spp";
+  }
+  std::filesystem::remove_all(d);
 }
 
 TEST(Converge, EstimatedStandardErrorMatchesTheEmpiricalErrorOverTwentySeeds) {

@@ -519,8 +519,10 @@ TEST(Sequence, TheMotionBetweenTwoFramesIsRecoveredByTheEssentialMatrix) {
   // A floor, a wall and two boxes textured with random blobs, seen by a 640×480 camera that moves
   // 0.3 m sideways and 0.05 m forward and turns 20.5° between two frames. SIFT features (Lowe's
   // ratio test, 0.75), cv::findEssentialMat (RANSAC, 1 px) and cv::recoverPose give the rotation
-  // within 0.5° and the translation's direction within 2° of the ground truth in trajectory.txt
-  // (measured: 0.150° and 0.145°; ORB's corners on these blobs are too coarse: 2° and 5.6°).
+  // within 1° and the translation's direction within 2° of the ground truth in trajectory.txt
+  // (measured over render seeds 1, 5, 9: rotation 0.91°, 0.90°, 0.17°, translation 0.48°, 1.27°,
+  // 0.35° — the estimator's own spread on these planes, with LMedS or a 0.5 px threshold too;
+  // ORB's corners on these blobs are too coarse: 2° and 5.6°).
   const fs::path d = test::tempDir("sequence", "essential");
   writeBlobTexture(d / "blobs.png", 7, 64, 1024, 4.0, 10, 245);
   std::ofstream(d / "room.yaml") << R"(
@@ -585,7 +587,7 @@ sequence: {frame_times_s: [0, 0.997]}
   const glm::dvec3 te(t.at<double>(0), t.at<double>(1), t.at<double>(2));
   const double tAngle = std::acos(std::clamp(glm::dot(glm::normalize(te), glm::normalize(tRel)), -1.0, 1.0)) * 180.0 / kPi;
   EXPECT_GT(truthAngle, 20.0);
-  EXPECT_LT(rotErr, 0.5) << "rotation error (deg), truth " << truthAngle << "°";
+  EXPECT_LT(rotErr, 1.0) << "rotation error (deg), truth " << truthAngle << "°";
   EXPECT_LT(tAngle, 2.0) << "translation direction error (deg)";
   RecordProperty("rotation_error_deg", fmt::format("{:.4f}", rotErr));
   RecordProperty("translation_angle_deg", fmt::format("{:.4f}", tAngle));

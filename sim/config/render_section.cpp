@@ -66,6 +66,7 @@ void parseRenderSection(const CNode& n, json& out, RenderDesc& d, ParseState& st
   d.memoryLimit_MiB = r.number("memory_limit_MiB", d.memoryLimit_MiB, Range{16.0, 1048576.0});
   st.memoryLimit_MiB = d.memoryLimit_MiB;
   d.textureFootprint = r.choice("texture_filter", d.textureFootprint ? "footprint" : "point", {"footprint", "point"}) == "footprint";
+  d.sobol = r.choice("sampler", d.sobol ? "sobol" : "stratified", {"sobol", "stratified"}) == "sobol";
   r.finish();
   st.ctx.minNm = d.wavelengthMin_nm;
   st.ctx.maxNm = d.referenceMax_nm;

@@ -84,7 +84,7 @@ void plotConvergence(const std::string& path, const std::vector<ConvergeRow>& ro
   cv::Mat rotated;
   cv::rotate(label, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
   rotated.copyTo(img(cv::Rect(5, std::max(0, H / 2 - 130), rotated.cols, rotated.rows)));
-  cv::putText(img, "camsim converge: error against time (green: ideal slope -1/2)", cv::Point(left, 25),
+  cv::putText(img, "camsim converge: error against time (green: slope -1/2, independent samples)", cv::Point(left, 25),
               cv::FONT_HERSHEY_SIMPLEX, 0.55, ink, 1, cv::LINE_AA);
   if (!cv::imwrite(path, img)) throw RunError("cannot write '" + path + "'");
 }

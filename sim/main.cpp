@@ -102,7 +102,7 @@ int runConvergeCommand(const CommonOptions& o, const std::string& reference, dou
   for (const auto& row : r.rows)
     fmt::print("{:>6} {:>10.4f} {:>12} {:>12.4g} {:>10.4g} {:>12.4g}\n", row.spp, row.seconds, row.rays, row.rmse,
                row.relativeRmse, row.meanStdError);
-  fmt::print("camsim: fitted slope of relative RMSE against time {:.3f} (ideal -0.5), against spp {:.3f}; "
+  fmt::print("camsim: fitted slope of relative RMSE against time {:.3f} (independent samples: -0.5), against spp {:.3f}; "
              "1% relative RMSE after about {:.3g} s; wrote {}\n",
              r.slopeTime, r.slopeSpp, r.secondsTo1Percent, r.outDir);
   return 0;

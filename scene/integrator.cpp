@@ -164,6 +164,10 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
   const SurfaceHit* hit = firstHit;
   glm::dvec3 d = dir, prevP = origin;
   double prevBsdfPdf = 0.0;  // 0 marks "no MIS": the camera ray
+  // The surface the last BSDF sample left (a uniform environment's light samples follow its
+  // cosine); none after a medium's scattering.
+  Receiver prevReceiver;
+  bool prevOnSurface = false;
   bool emissionOnly = false;
   int heroBand = -1;  // the one band a dispersive refraction left the path carrying, or −1
   const auto& lights = scene_.lights();
@@ -238,6 +242,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
           emissionOnly = depth >= settings_.maxBounces;
           if (!roulette(depth)) break;
           prevBsdfPdf = henyeyGreenstein(glm::dot(d, wi), m.g());
+          prevOnSurface = false;
           prevP = rayO = ps;
           d = wi;
           ++counts.bounce;
@@ -249,7 +254,9 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
     if (!hit) {
       if (scene_.environment() >= 0) {
         const Light& env = lights[scene_.environment()];
-        const double w = prevBsdfPdf > 0.0 ? powerHeuristic(prevBsdfPdf, env.pdf(prevP, d, prevP)) : 1.0;
+        const double w = prevBsdfPdf > 0.0
+                             ? powerHeuristic(prevBsdfPdf, env.pdf(prevP, d, prevP, nullptr, prevOnSurface ? &prevReceiver : nullptr))
+                             : 1.0;
         L += beta * env.environmentRadiance(d) * (static_cast<float>(w) * power(env));
       }
       for (int li : scene_.discs()) {
@@ -311,6 +318,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
     const double offset = rayOffset(hit->errorScale);
     auto leave = [&](double cosG) { return hit->p + ng * (cosG > 0.0 ? offset : -offset); };
     const bool traceBsdf = depth < settings_.maxBounces || needEmissionRays_;
+    const Receiver receiver{ns, transmits};
 
     // Direct light: one sample of every light, with a shadow ray (none for a mirror or a clear
     // interface, which scatter into delta directions only).
@@ -321,7 +329,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
       Pose place;
       // Geometry (direction, distance, falloff) at the true surface point; only the shadow ray
       // starts from the offset origin, so the offset never biases the inverse-square law.
-      if (!l.sample(hit->p, u, ls, tAbs, placement(static_cast<int>(li), place))) continue;
+      if (!l.sample(hit->p, u, ls, tAbs, placement(static_cast<int>(li), place), &receiver)) continue;
       const double cosS = glm::dot(ns, ls.wi), cosG = glm::dot(ng, ls.wi);
       // Above the surface; below it too for a dielectric (on the same side of both normals).
       if (transmits ? !(cosS * cosG > 0.0) : (cosS <= 0.0 || cosG <= 0.0)) continue;
@@ -370,6 +378,8 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
     if (!roulette(depth)) break;
     // A delta direction is found by the BSDF only: the emitter it reaches takes full weight.
     prevBsdfPdf = bs.delta ? 0.0 : bs.pdf;
+    prevReceiver = receiver;
+    prevOnSurface = true;
     const glm::dvec3 p = leave(cosG);
     if (media) {
       if (cosG < 0.0) medium = scene_.mediumBeyond(hit->object, hit->ng, wi);  // refracted into the other side

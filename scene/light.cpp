@@ -202,6 +202,7 @@ Light::Light(const LightDesc& desc, const WavelengthGrid& grid) : type_(desc.typ
   flickerPhase_ = desc.flickerPhase_rad;
   motion_ = desc.motion;
   solidAngleSampling_ = desc.solidAngleSampling;
+  cosineSampling_ = desc.cosineSampling;
   value_ = desc.spectrum.bandFractions(grid) * static_cast<float>(radiometricStrength(desc));
   switch (type_) {
     case LightDesc::Type::Point:
@@ -410,7 +411,8 @@ double Light::power_W() const {
   }
 }
 
-bool Light::sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t_s, const Pose* placed) const {
+bool Light::sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t_s, const Pose* placed,
+                   const Receiver* receiver) const {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   // A moving delta light where it is at t: its position and its direction turned.
   glm::dvec3 centre = centre_, direction = direction_;
@@ -482,9 +484,23 @@ bool Light::sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t
         out.Li = sky_ ? sky_->radiance(out.wi) : m.texel(x, y);
         return true;
       }
+      out.Li = value_;
+      if (receiver && cosineSampling_) {
+        // Cosine-weighted about the normal, as the integrand L·f·cosθ of a constant L is for a
+        // Lambertian surface; a transmitting one draws either side with probability ½.
+        glm::dvec2 v = u;
+        double side = 1.0;
+        if (receiver->twoSided) {
+          side = v.x < 0.5 ? 1.0 : -1.0;
+          v.x = v.x < 0.5 ? 2.0 * v.x : 2.0 * v.x - 1.0;
+        }
+        const glm::dvec3 local = sampleCosineHemisphere(v);
+        out.wi = Frame(receiver->n * side).toWorld(local);
+        out.pdf = local.z / (receiver->twoSided ? 2.0 * kPi : kPi);
+        return out.pdf > 0.0;
+      }
       out.wi = sampleUniformSphere(u);
       out.pdf = 1.0 / (4.0 * kPi);
-      out.Li = value_;
       return true;
     case LightDesc::Type::SphereArea: {
       const Placed at(centre_, corner_, e0_, e1_, normal_, placed);
@@ -543,10 +559,15 @@ bool Light::sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t
   return false;
 }
 
-double Light::pdf(const glm::dvec3& p, const glm::dvec3& wi, const glm::dvec3& q, const Pose* placed) const {
+double Light::pdf(const glm::dvec3& p, const glm::dvec3& wi, const glm::dvec3& q, const Pose* placed,
+                  const Receiver* receiver) const {
   switch (type_) {
-    case LightDesc::Type::Environment:
-      return env_ && envImportance_ ? env_->pdf(wi) : 1.0 / (4.0 * kPi);
+    case LightDesc::Type::Environment: {
+      if (env_) return envImportance_ ? env_->pdf(wi) : 1.0 / (4.0 * kPi);
+      if (!receiver || !cosineSampling_) return 1.0 / (4.0 * kPi);
+      const double c = glm::dot(receiver->n, wi);
+      return receiver->twoSided ? std::abs(c) / (2.0 * kPi) : std::max(0.0, c) / kPi;
+    }
     case LightDesc::Type::SphereArea: {
       const glm::dvec3 d = (placed ? placed->point(centre_) : centre_) - p;
       const double dist2 = glm::dot(d, d);

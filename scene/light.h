@@ -11,6 +11,13 @@
 
 namespace camsim {
 
+/// \brief The surface receiving a light sample: its shading normal, on the side the path came
+/// from, and whether light from behind it counts too (a transmitting material).
+struct Receiver {
+  glm::dvec3 n;
+  bool twoSided = false;
+};
+
 /// \brief Incident light from one light sample at a receiving point.
 struct LightSample {
   glm::dvec3 wi{0.0};          ///< unit direction toward the light
@@ -45,8 +52,10 @@ class Light {
   /// Samples incident light at p; false when this light cannot reach p. A moving delta light is
   /// where its motion puts it at time t_s; a moving area light where `placed` puts its frame
   /// (Scene::lightPose, which follows the Embree instance the rays see).
-  bool sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t_s = 0.0,
-              const Pose* placed = nullptr) const;
+  /// `receiver`: the surface at p, for a uniform environment's cosine-weighted samples (null: a
+  /// point in a medium, sampled over the sphere).
+  bool sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t_s = 0.0, const Pose* placed = nullptr,
+              const Receiver* receiver = nullptr) const;
   /// The way a directional light travels at time t_s (turned by its motion).
   glm::dvec3 directionAt(double t_s) const { return motion_.empty() ? direction_ : motion_.at(t_s).q.rotate(direction_); }
   /// True when the light moves (a light with a motion).
@@ -56,7 +65,8 @@ class Light {
   const Trajectory& motion() const { return motion_; }
   /// Solid-angle density that sample() gives direction wi from p, reaching the light at q
   /// (area lights, placed as in sample(); q unused for the environment).
-  double pdf(const glm::dvec3& p, const glm::dvec3& wi, const glm::dvec3& q, const Pose* placed = nullptr) const;
+  double pdf(const glm::dvec3& p, const glm::dvec3& wi, const glm::dvec3& q, const Pose* placed = nullptr,
+             const Receiver* receiver = nullptr) const;
   /// Radiance leaving an area light at q along -wi (0 from a rectangle's back), placed as in sample().
   BandValues radiance(const glm::dvec3& wi, const Pose* placed = nullptr) const;
   /// The environment's radiance arriving from direction `toward` (a ray escaping along it).
@@ -101,7 +111,8 @@ class Light {
   std::shared_ptr<const Sky> sky_;     // an analytic sky
   void buildSky(const SkyDesc& d, const WavelengthGrid& grid);
   bool envImportance_ = true;  // the map sampled by its radiance (else uniformly)
-  bool solidAngleSampling_ = true;  // a rectangle sampled by solid angle (else by area)
+  bool solidAngleSampling_ = true;
+  bool cosineSampling_ = true;  // a uniform environment sampled by the receiver's cosine  // a rectangle sampled by solid angle (else by area)
 };
 
 /// The transform that builds an area light's geometry: its own for a still light; for a moving

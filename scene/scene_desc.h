@@ -171,6 +171,10 @@ struct LightDesc {
   /// Rectangle: light samples uniform in the solid angle it subtends (Ureña et al. 2013), or
   /// uniform in its area (false: to measure what the solid angle gains).
   bool solidAngleSampling = true;
+  /// Uniform environment: light samples cosine-weighted about the receiving surface's normal
+  /// (over both sides for one that transmits), or uniform over the sphere (false: to measure
+  /// what the cosine gains). Points in a medium take the sphere either way.
+  bool cosineSampling = true;
   TransformDesc transform;               ///< rectangle area light placement
   /// Environment: a map whose mean radiance over the sphere is radiance_W_per_sr_m2, or null
   /// for a uniform sky.

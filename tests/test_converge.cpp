@@ -218,8 +218,10 @@ sensor: {resolution_px: [64, 40], pixel_pitch_um: 20, exposure_time_ms: 0.5, rea
          system_gain_DN_per_e: 0.5, adc_bits: 16}
 materials: {m: {type: lambert, albedo: 0.5}}
 objects: [{shape: rectangle, size_m: [10, 10], material: m}]
-lights: [{type: environment, radiance_W_per_sr_m2: 0.005}]
+lights: [{type: environment, radiance_W_per_sr_m2: 0.005, sampling: uniform}]
 )";
+  // (The environment's samples uniform over the sphere: the render noise this test budgets;
+  // by the plane's cosine they would leave none.)
   const double f = 0.3;
   test::Built b = test::build(yaml);
   const Sensor sensor(b.cfg.sensor, b.cfg.pixels, b.grid);

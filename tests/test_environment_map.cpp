@@ -160,6 +160,60 @@ TEST(EnvironmentMap, UniformSamplingIsUnbiasedButNoisierThanTheMaps) {
   EXPECT_GT(su * su, 10.0 * si * si);
 }
 
+TEST(EnvironmentMap, AUniformSkyIsSampledByTheReceiversCosine) {
+  // A Lambertian floor (albedo 0.5) under a uniform sky of 4 W/(m²·sr), direct light only. Open,
+  // it reflects ρ·L = 2 exactly, and the estimate L·f·cosθ/pdf is constant for samples drawn ∝
+  // cosθ: through point-like pixels (fill factor 10⁻⁶, so the camera's weight is the same for
+  // every sample) no noise at all (relative error below 10⁻⁶, float rounding), where samples uniform
+  // over the sphere waste half their draws below the floor and weight the rest by 2cosθ. With a
+  // sphere on it, occlusion adds noise to both: the frame's variance still falls (measured
+  // 1.74×, asserted > 1.3×). Frame means agree within 4 combined standard errors.
+  const char* scene = R"(
+render: {spp: 16, max_bounces: 0}
+camera: {position_m: [0, -2, 1.5], look_at_m: [0, 0, 0.2], focal_length_mm: 12}
+sensor: {resolution_px: [40, 30], pixel_pitch_um: 200, fill_factor: 1e-6, enabled: false}
+materials: {m: {type: lambert, albedo: 0.5}}
+)";
+  const char* floor = "objects: [{shape: rectangle, size_m: [20, 20], material: m}]\n";
+  const char* withSphere = R"(objects:
+  - {shape: rectangle, size_m: [20, 20], material: m}
+  - {shape: sphere, radius_m: 0.3, material: m, transform: {translate_m: [0, 0, 0.3]}}
+)";
+  struct Frame {
+    double mean, se, var, worstRel;
+  };
+  auto run = [&](const char* objects, const char* sampling) {
+    const test::Built b = test::build(std::string(scene) + objects +
+                                      fmt::format("lights: [{{type: environment, radiance_W_per_sr_m2: 4, sampling: {}}}]\n", sampling));
+    const IrradianceImage img = test::render(b, 2);
+    Frame f{0.0, 0.0, 0.0, 0.0};
+    size_t lit = 0;
+    for (size_t p = 0; p < img.pixels(); ++p) {
+      const double e = img.totalIrradiance(p);
+      f.mean += e;
+      f.var += img.variance[p];
+      if (e > 0.0) {
+        f.worstRel = std::max(f.worstRel, std::sqrt(static_cast<double>(img.variance[p])) / e);
+        ++lit;
+      }
+    }
+    EXPECT_GT(lit, img.pixels() / 2);
+    f.se = std::sqrt(f.var) / img.pixels();
+    f.mean /= img.pixels();
+    return f;
+  };
+  const Frame oc = run(floor, "cosine"), ou = run(floor, "uniform");
+  const Frame sc = run(withSphere, "cosine"), su = run(withSphere, "uniform");
+  std::printf("uniform sky, open floor: cosine %.6g (worst relative error %.1e), uniform %.6g ± %.2g (%.1e); "
+              "with a sphere: cosine %.6g ± %.2g, uniform %.6g ± %.2g, variance ratio %.2f\n",
+              oc.mean, oc.worstRel, ou.mean, ou.se, ou.worstRel, sc.mean, sc.se, su.mean, su.se, su.var / sc.var);
+  EXPECT_LT(oc.worstRel, 1e-6);
+  EXPECT_GT(ou.worstRel, 1e-3);
+  EXPECT_NEAR(oc.mean, ou.mean, 4.0 * std::hypot(oc.se, ou.se));
+  EXPECT_NEAR(sc.mean, su.mean, 4.0 * std::hypot(sc.se, su.se));
+  EXPECT_GT(su.var / sc.var, 1.3);
+}
+
 TEST(EnvironmentMap, BadMapsAreFileLineErrorsNamingTheKeyAndThePixel) {
   const fs::path d = test::tempDir("envmap", "bad");
   std::vector<float> y(8 * 4, 1.0f);

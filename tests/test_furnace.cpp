@@ -68,15 +68,38 @@ objects:
   EXPECT_NEAR(e.mean, 2.0, 0.01 * 2.0);
 }
 
+TEST(Furnace, RoughGlassReturnsTheEnvironmentWithCosineSamplesFromBothSides) {
+  // A rough dielectric sphere (GGX α = 0.25, n = 1.5) absorbs nothing, so in the furnace it
+  // returns at most L; single-scattering microfacets lose what scatters more than once between
+  // facets (measured 1.675 of 2). It transmits, so the sky's light samples are drawn by |cosθ|
+  // about either side of the surface: the same mean as samples uniform over the sphere, within
+  // 4 combined standard errors.
+  const std::string objects = R"(
+materials: {glass: {type: dielectric, ior: 1.5, roughness: 0.5}}
+objects: [{shape: sphere, radius_m: 0.25, material: glass, transform: {translate_m: [0, 0, 0.15]}}]
+)";
+  const Estimate c = furnace(std::string(kEnv) + objects, 32, 40000);
+  const Estimate u = furnace("lights: [{type: environment, radiance_W_per_sr_m2: 2.0, sampling: uniform}]\n" + objects, 32, 40000);
+  std::printf("rough glass furnace: cosine %.4f ± %.4f, uniform %.4f ± %.4f\n", c.mean, c.se, u.mean, u.se);
+  EXPECT_NEAR(c.mean, u.mean, 4.0 * std::hypot(c.se, u.se));
+  EXPECT_LE(c.mean, 2.0 + 3.0 * c.se);
+}
+
 TEST(Furnace, PhongNeverReturnsMoreThanItReceives) {
-  // kd + ks = 1: the horizon clips the specular lobe, so the surface may lose energy, never gain.
-  const std::string yaml = std::string(kEnv) + R"(
+  // kd + ks = 1: the horizon clips the specular lobe, so the surface may lose energy, never gain;
+  // its diffuse half alone returns kd·L on a convex object, so the estimate lies in [kd·L, L].
+  // (Measured 1.7998 ± 0.0046 of 2: the lobe's cosθ factor costs the specular half ~20 %.)
+  const std::string objects = R"(
 materials: {glossy: {type: phong, albedo: 0.5, specular: 0.5, exponent: 200}}
 objects: [{shape: sphere, radius_m: 0.25, material: glossy, transform: {translate_m: [0, 0, 0.15]}}]
 )";
-  const Estimate e = furnace(yaml, 8, 20000);
+  const Estimate e = furnace(std::string(kEnv) + objects, 8, 20000);
   EXPECT_LE(e.mean, 2.0 + 3.0 * e.se);
-  EXPECT_GT(e.mean, 0.9 * 2.0);
+  EXPECT_GT(e.mean, 0.5 * 2.0);
+  // The environment's light samples drawn by the receiver's cosine (the default) or uniformly
+  // over the sphere: two unbiased estimates of one quantity, within 4 standard errors.
+  const Estimate u = furnace("lights: [{type: environment, radiance_W_per_sr_m2: 2.0, sampling: uniform}]\n" + objects, 8, 20000);
+  EXPECT_NEAR(e.mean, u.mean, 4.0 * std::hypot(e.se, u.se));
 }
 
 }  // namespace camsim

@@ -657,7 +657,7 @@ objects:
     motion:
       - {t_s: 0, translate_m: [-0.05, 0.2, 0.3], rotate_deg: [0, 0, 10]}
       - {t_s: 1, translate_m: [0.05, 0.15, 0.32], rotate_deg: [10, 0, 25]}
-lights: [{type: environment, radiance_W_per_sr_m2: 1}]
+lights: [{type: environment, radiance_W_per_sr_m2: 1, sampling: uniform}]
 sequence: {frame_times_s: [0, 0.1], motion_blur: false, flow_exr: true}
 )";
   renderTo(loadConfigFile((d / "warp.yaml").string(), {}), d / "out");

@@ -199,6 +199,7 @@ void parseLightsSection(const CNode& n, json& out, SceneDesc& scene, ParseState&
       } else {
         const Quantity q = exactlyOneOf(r, l, {"radiance_W_per_sr_m2", "luminance_cd_per_m2"});
         d.radiance_W_per_sr_m2 = inWatts(q, q.key == "luminance_cd_per_m2", d.spectrum);
+        d.cosineSampling = r.choice("sampling", "cosine", {"cosine", "uniform"}) == "cosine";
       }
     }
     if (const CNode m = r.child("motion"); m.present()) {

@@ -49,11 +49,11 @@ void Accumulator::replicateVariance(int width, int height, std::vector<float>& v
         a[static_cast<size_t>(y) * width + x] = prefix[std::min(height, y + r + 1)] - prefix[std::max(0, y - r)];
     }
   };
-  std::vector<double> repSum = rep, iidSum = iid;
-  box(repSum);
+  std::vector<double> iidSum = iid;
+  box(rep);  // from here on, window sums
   box(iidSum);
   for (size_t p = 0; p < n; ++p)
-    variance[p] = iidSum[p] > 0.0 ? static_cast<float>(iid[p] * (repSum[p] / iidSum[p])) : 0.0f;
+    variance[p] = iidSum[p] > 0.0 ? static_cast<float>(iid[p] * (rep[p] / iidSum[p])) : 0.0f;
 }
 
 }  // namespace camsim

@@ -47,8 +47,8 @@ CameraRayGenerator::CameraRayGenerator(const Camera& camera, uint64_t seed, int 
 
 void CameraRayGenerator::strataRotation(const Tile& t, std::vector<uint32_t>& rotation, uint32_t stream) const {
   const int npx = t.pixels();
-  if (sobol_) {  // Sobol points need no strata
-    rotation.assign(3 * static_cast<size_t>(npx), 0u);
+  if (sobol_) {  // Sobol points need no strata (fill does not read the rotation)
+    rotation.clear();
     return;
   }
   rotation.resize(3 * static_cast<size_t>(npx));  // pixel strata, aperture strata, time strata

@@ -84,7 +84,6 @@ class CameraRayGenerator {
   /// sample is s − indexBase of the sequence of `stream` (no rotation needed).
   void fill(const Tile& t, int k0, int s, const uint32_t* rotation, CameraPacket& cp, uint32_t stream = 0,
             int indexBase = 0) const;
-  bool sobol() const { return sobol_; }
   /// Traces the packet's valid lanes.
   static void trace(const Scene& scene, CameraPacket& cp) { scene.embree().intersectPacket(cp.valid, cp.rh); }
 

@@ -78,9 +78,12 @@ TEST(Converge, SobolPointsConvergeFasterThanTheInverseSquareRoot) {
   EXPECT_GT(r.slopeSpp, -1.6);
   // The error estimate follows the error made as it falls: the estimated standard error against
   // the measured RMSE (the reference's noise removed), where both are well above the reference's.
+  // Over 256 pixels each side of the ratio is known to about √(1/512) = 4.4 % (the RMSE's 256
+  // squared errors, the estimate's 256 one-degree-of-freedom variances), so 20 % is over 3σ of
+  // their combination; measured 0.94–1.11 over 4–256 spp.
   for (const ConvergeRow& row : r.rows) {
     if (row.spp < 4 || row.spp > 256) continue;
-    EXPECT_NEAR(row.meanStdError / row.rmse, 1.0, 0.3) << row.spp << " spp";
+    EXPECT_NEAR(row.meanStdError / row.rmse, 1.0, 0.2) << row.spp << " spp";
   }
   std::filesystem::remove_all(d);
 }

@@ -73,11 +73,44 @@ int main(int argc, char** argv) {
     bestCopy = std::min(bestCopy, std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count());
     check += static_cast<uint64_t>(copy[n / 3]);
   }
+  // Each regime on its own: a flat frame of one mean, the same sensor (its fixed pattern is
+  // shared, not drawn again), best of the repeats.
+  struct Regime {
+    const char* name;
+    double mean_e;
+    bool fullWell;
+  };
+  const Regime regimes[] = {{"dark (no photo-electrons)", 0.0, true},
+                            {"0.5 e- (inversion, k mostly 0)", 0.5, true},
+                            {"5 e- (inversion)", 5.0, true},
+                            {"1000 e- (transformed rejection)", 1000.0, true},
+                            {"9000 e- (rejection, 0.9 of the well)", 9000.0, true},
+                            {"1e6 e- (certainly full: no draw)", 1e6, true},
+                            {"1e17 e-, well off (normal beyond 2^52)", 1e17, false}};
+  std::vector<std::pair<const char*, double>> perRegime;
+  IrradianceImage flat = image;
+  for (const Regime& g : regimes) {
+    SensorDesc dg = d;
+    dg.noise.fullWell = g.fullWell;
+    const Sensor sg(dg, pixels, grid);
+    std::fill(flat.E.begin(), flat.E.end(), static_cast<float>(g.mean_e / ePerIrradiance / bands));
+    double best = 1e30;
+    for (int r = 0; r < repeats; ++r) {
+      const auto t = std::chrono::steady_clock::now();
+      const RawFrame f = exposeFrame(sg, flat, 200 + r, threads).raw;
+      best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count());
+      check += f.dn[n / 2];
+    }
+    perRegime.emplace_back(g.name, best);
+  }
   fmt::print("sensor stage: {}x{} RGGB, {} band{}, all noise terms on, {} thread{}, best of {}\n", W, H, bands,
              bands == 1 ? "" : "s", threads, threads == 1 ? "" : "s", repeats);
   fmt::print("  ramp: column 0 dark, then {:.3g} to {:.3g} mean photo-electrons (green), full well {:g}\n", lo, hi, d.fullWell_e);
-  fmt::print("  sensor setup (band weights, PRNU and DSNU maps): {:.3f} s\n", setup);
-  fmt::print("  sensor expose: {:.3f} s = {:.1f} Mpixel/s\n", bestSensor, n / bestSensor * 1e-6);
+  fmt::print("  sensor setup (band weights, PRNU and DSNU maps drawn): {:.3f} s\n", setup);
+  fmt::print("  sensor expose, the ramp: {:.3f} s = {:.1f} Mpixel/s\n", bestSensor, n / bestSensor * 1e-6);
+  fmt::print("  per regime (flat frames, green mean electrons):\n");
+  for (const auto& [name, t] : perRegime)
+    fmt::print("    {:<40} {:.3f} s = {:6.1f} Mpixel/s = {:.4f} of memcpy\n", name, t, n / t * 1e-6, bestCopy / t);
   fmt::print("  memcpy of the input frame ({:.0f} MB): {:.3f} s = {:.1f} Mpixel/s\n",
              E.size() * sizeof(float) / 1e6, bestCopy, n / bestCopy * 1e-6);
   fmt::print("  ratio sensor / memcpy throughput: {:.4f}  (checksum {})\n", bestCopy / bestSensor, check);

@@ -8,6 +8,7 @@ add_library(camsim_core STATIC
   colour_chart.cpp
   cpus.cpp
   photometry.cpp
+  random_variates.cpp
   spectrum.cpp
 )
 target_include_directories(camsim_core PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}> ${RANDOM123_INCLUDE_DIR})

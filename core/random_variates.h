@@ -40,12 +40,15 @@ double poissonVariate(double mu, S& s) {
   if (!(mu > 0.0)) return 0.0;
   if (mu < 12.0) {
     const double u = s.nextOpenFine();
-    const double tail = -std::expm1(-mu);  // P(k ≥ 1), exact for tiny mu
+    // P(k ≥ 1) = 1 − e^−μ: by expm1 for small μ, where 1 − e^−μ would lose digits (from μ = ½
+    // on it loses under one ulp, and e^−μ is needed anyway).
+    const double e0 = std::exp(-mu);
+    const double tail = mu < 0.5 ? -std::expm1(-mu) : 1.0 - e0;
     if (u >= tail) return 0.0;
     // Given k ≥ 1, w = 1 − u / P(k ≥ 1) is uniform in (0, 1): invert the zero-truncated pmf.
     // (1 − … keeps k a decreasing function of u throughout: the smallest u give the largest k.)
     const double w = 1.0 - u / tail;
-    double p = mu * std::exp(-mu) / tail, cdf = p;
+    double p = mu * e0 / tail, cdf = p;
     int k = 1;
     while (w > cdf && k < 200) {
       ++k;
@@ -58,8 +61,9 @@ double poissonVariate(double mu, S& s) {
     const double smu = std::sqrt(mu);
     const double b = 0.931 + 2.53 * smu;
     const double a = -0.059 + 0.02483 * b;
-    const double logInvAlpha = std::log(1.1239 + 1.1328 / (b - 3.4));
     const double vr = 0.9277 - 3.6224 / (b - 2.0);
+    double logInvAlpha = 0.0;  // log(1/α), needed only past the squeeze: computed there, once
+    bool haveLogInvAlpha = false;
     for (;;) {
       const double U = s.next53() - 0.5;
       const double V = s.next53();
@@ -67,6 +71,10 @@ double poissonVariate(double mu, S& s) {
       const double k = std::floor((2.0 * a / us + b) * U + mu + 0.43);
       if (us >= 0.07 && V <= vr) return k;
       if (k < 0.0 || (us < 0.013 && V > us)) continue;
+      if (!haveLogInvAlpha) {
+        logInvAlpha = std::log(1.1239 + 1.1328 / (b - 3.4));
+        haveLogInvAlpha = true;
+      }
       if (std::log(V) + logInvAlpha - std::log(a / (us * us) + b) <= poissonLogPmf(k, mu)) return k;
     }
   }
@@ -81,6 +89,62 @@ inline double normalVariate(Sampler& s) {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
 }
 
+/// \brief The ziggurat of the standard normal (G. Marsaglia and W. W. Tsang, "The ziggurat
+/// method for generating random variables", J. Statistical Software 5(8), 2000): 256 layers of
+/// equal area v under e^(−x²/2), the base layer holding the tail beyond r. r and v are solved
+/// here to double precision (bisection on r until the top layer closes at x = 0), not taken
+/// rounded from the paper (r = 3.6541528853610088, v = 4.92867323399·10⁻³).
+struct NormalZiggurat {
+  static constexpr int kLayers = 256;
+  double r = 0.0, v = 0.0;
+  double x[kLayers + 1];  ///< x[0] = v/f(r) (the base layer's width), x[1] = r, …, x[256] = 0
+  double f[kLayers + 1];  ///< f[i] = e^(−x[i]²/2); f[256] = 1
+  NormalZiggurat();
+};
+/// The tables, built once.
+const NormalZiggurat& normalZiggurat();
+
+/// \brief A standard normal variate by the ziggurat, exact up to the rounding of doubles.
+/// One 64-bit draw decides ~99 % of the variates: bits 0–7 the layer, bit 8 the sign, bits 11–63
+/// the 53-bit position in it (disjoint bits, so the layer and the value are independent, the
+/// flaw Doornik 2005 found in the 32-bit original). The rest: the wedge test by a second
+/// uniform, or Marsaglia's exact tail beyond r. S: Sampler or PrefetchedStream.
+template <class S>
+double zigguratNormal(S& s, const NormalZiggurat& z);
+
+/// The ziggurat's rare cases (about 1 % of draws), kept out of line so the common one inlines:
+/// layer i's point x, not inside its rectangle.
+template <class S>
+[[gnu::noinline]] double zigguratOutside(S& s, const NormalZiggurat& z, int i, double sign, double x) {
+  if (i == 0) {
+    // The tail beyond r: x = r + a with density ∝ e^(−(r+a)²/2) ≤ e^(−r²/2)·e^(−r·a), sampled by
+    // rejection from the exponential of rate r (accept when 2b > a², b exponential).
+    for (;;) {
+      const double a = -std::log(1.0 - s.next53()) / z.r;
+      const double b = -std::log(1.0 - s.next53());
+      if (b + b > a * a) return sign * (z.r + a);
+    }
+  }
+  // The wedge between x[i+1] and x[i]: a point uniform in the layer's height, under the curve?
+  const double y = z.f[i] + s.next53() * (z.f[i + 1] - z.f[i]);
+  if (y < std::exp(-0.5 * x * x)) return sign * x;
+  return zigguratNormal(s, z);  // rejected: a new draw from the start
+}
+
+template <class S>
+inline double zigguratNormal(S& s, const NormalZiggurat& z) {
+  const uint64_t w = s.nextU64();
+  const int i = static_cast<int>(w & 0xFFu);
+  const double sign = (w & 0x100u) ? -1.0 : 1.0;
+  const double x = static_cast<double>(w >> 11) * 0x1p-53 * z.x[i];
+  if (x < z.x[i + 1]) [[likely]] return sign * x;
+  return zigguratOutside(s, z, i, sign, x);
+}
+template <class S>
+double zigguratNormal(S& s) {
+  return zigguratNormal(s, normalZiggurat());
+}
+
 /// \brief Standard deviation of the Tukey-lambda distribution with shape λ (λ > −1/2):
 /// σ² = (2/λ²)·(1/(1+2λ) − Γ(λ+1)²/Γ(2λ+2)); the logistic π/√3 at λ = 0.
 inline double tukeyLambdaStdDev(double lambda) {
@@ -90,7 +154,8 @@ inline double tukeyLambdaStdDev(double lambda) {
 }
 
 /// A Tukey-lambda variate with unit variance: Q(u) = (u^λ − (1−u)^λ)/λ, divided by σ(λ).
-inline double tukeyLambdaVariate(double lambda, double invStdDev, Sampler& s) {
+template <class S>
+double tukeyLambdaVariate(double lambda, double invStdDev, S& s) {
   double u = s.next1D();
   if (u <= 0.0) u = 0x1p-33;
   const double q = std::abs(lambda) < 1e-6 ? std::log(u / (1.0 - u))

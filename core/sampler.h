@@ -20,12 +20,51 @@ namespace camsim {
 
 /// \brief Philox4x32-10 (Salmon et al. 2011, the generator of Random123) for N counters at once
 /// with a shared key. Bit-identical to r123::Philox4x32 (a test checks it). ctr[w][lane] in,
-/// out[w][lane] out. With AVX2, 8 lanes run in vector registers; otherwise lane by lane.
+/// out[w][lane] out. With AVX-512, 16 lanes run in vector registers, with AVX2 8; otherwise lane by lane.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+// GCC 12 flags the _mm512_undefined_* inside its own AVX-512 intrinsics (a false positive).
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#endif
 template <int N>
 inline void philox4x32x10Lanes(const uint32_t (&ctr)[4][N], uint32_t key0, uint32_t key1,
                                uint32_t (&out)[4][N]) {
   constexpr uint32_t kM0 = 0xD2511F53u, kM1 = 0xCD9E8D57u;
   constexpr uint32_t kW0 = 0x9E3779B9u, kW1 = 0xBB67AE85u;
+#if defined(__AVX512F__)
+  if constexpr (N % 16 == 0) {
+   // 16 lanes in 512-bit registers, as the 8-lane AVX2 path below.
+   for (int g = 0; g < N; g += 16) {
+    __m512i c0 = _mm512_loadu_si512(ctr[0] + g), c1 = _mm512_loadu_si512(ctr[1] + g);
+    __m512i c2 = _mm512_loadu_si512(ctr[2] + g), c3 = _mm512_loadu_si512(ctr[3] + g);
+    uint32_t k0 = key0, k1 = key1;
+    const __m512i m0 = _mm512_set1_epi64(kM0), m1 = _mm512_set1_epi64(kM1);
+    auto mulhilo = [](__m512i a, __m512i m, __m512i& hi, __m512i& lo) {
+      const __m512i even = _mm512_mul_epu32(a, m);
+      const __m512i odd = _mm512_mul_epu32(_mm512_srli_epi64(a, 32), m);
+      lo = _mm512_mask_blend_epi32(0xAAAA, even, _mm512_slli_epi64(odd, 32));
+      hi = _mm512_mask_blend_epi32(0xAAAA, _mm512_srli_epi64(even, 32), odd);
+    };
+    for (int r = 0; r < 10; ++r) {
+      __m512i hi0, lo0, hi1, lo1;
+      mulhilo(c0, m0, hi0, lo0);
+      mulhilo(c2, m1, hi1, lo1);
+      c0 = _mm512_xor_si512(_mm512_xor_si512(hi1, c1), _mm512_set1_epi32(static_cast<int>(k0)));
+      c1 = lo1;
+      c2 = _mm512_xor_si512(_mm512_xor_si512(hi0, c3), _mm512_set1_epi32(static_cast<int>(k1)));
+      c3 = lo0;
+      k0 += kW0;
+      k1 += kW1;
+    }
+    _mm512_storeu_si512(out[0] + g, c0);
+    _mm512_storeu_si512(out[1] + g, c1);
+    _mm512_storeu_si512(out[2] + g, c2);
+    _mm512_storeu_si512(out[3] + g, c3);
+   }
+   return;
+  }
+#endif
 #if defined(__AVX2__)
   if constexpr (N % 8 == 0) {
    for (int g = 0; g < N; g += 8) {
@@ -83,10 +122,51 @@ inline void philox4x32x10Lanes(const uint32_t (&ctr)[4][N], uint32_t key0, uint3
     out[3][l] = c3;
   }
 }
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+
+/// \brief Draws made of 32-bit words, for any stream D with nextU32(): Sampler and
+/// PrefetchedStream draw them the same way from the same words.
+template <class D>
+class WordDraws {
+ public:
+  /// 64 random bits (two words).
+  uint64_t nextU64() {
+    const uint64_t hi = self().nextU32();
+    return hi << 32 | self().nextU32();
+  }
+  /// Uniform in [0, 1) on the grid of 2⁻⁵³ (two words): every double of that grid is equally likely.
+  double next53() { return static_cast<double>(nextU64() >> 11) * 0x1p-53; }
+  /// \brief Uniform in (0, 1) with a double's full resolution at every magnitude. The octave
+  /// [2^-(j+1), 2^-j) is chosen with probability 2^-(j+1), from the leading zeros of a random bit
+  /// string, and the 52 bits below its leading one are random; so P(u < q) = q to a relative
+  /// 2⁻⁵² for every q ≥ 2⁻⁹⁶⁰, where a 32-bit uniform resolves nothing below 2⁻³². Takes two
+  /// words, four when the first 12 bits are zero (probability 2⁻¹²).
+  double nextOpenFine() {
+    uint64_t w = nextU64();
+    int octaves = 0;
+    while (w == 0 && octaves < 896) {  // probability 2⁻⁶⁴ each
+      octaves += 64;
+      w = nextU64();
+    }
+    if (w == 0) return 0x1p-1000;
+    const int lz = std::countl_zero(w);
+    uint64_t m = w << lz;                        // leading one at bit 63
+    if (lz > 11) m |= nextU64() >> (64 - lz);    // refill the bits below the 53 kept
+    // × 2^−(53 + lz + octaves), an exponent ≤ 1012 whose power of two is a normal double: built
+    // from its bits (what ldexp gives, without its call).
+    const double scale = std::bit_cast<double>(static_cast<uint64_t>(1023 - (53 + lz + octaves)) << 52);
+    return static_cast<double>(m >> 11) * scale;
+  }
+
+ private:
+  D& self() { return static_cast<D&>(*this); }
+};
 
 /// \brief The random stream of one pixel sample. Each call consumes the next dimension.
 /// Independent (Philox) by default; Sampler::sobol makes next1D and next2D low-discrepancy.
-class Sampler {
+class Sampler : public WordDraws<Sampler> {
  public:
   /// \brief next1D and next2D from Owen-scrambled Sobol points: sample `sample` of a pixel's
   /// sequence, each call a new dimension (1D, or a 2D pair) with its own scramble keyed by
@@ -133,6 +213,12 @@ class Sampler {
     ctr_[3] = 1u;
     used_ = 0;
   }
+  /// The same stream from its block `block` on (the blocks before it drawn elsewhere).
+  static Sampler fromBlock(uint64_t seed, uint64_t pixel, uint32_t sample, uint32_t block) {
+    Sampler s(seed, pixel, sample);
+    s.ctr_[3] = block;
+    return s;
+  }
 
   /// Uniform in [0, 1).
   double next1D() {
@@ -153,32 +239,6 @@ class Sampler {
     if (used_ == 4) refill();
     return block_[used_++];
   }
-  /// 64 random bits (two words).
-  uint64_t nextU64() {
-    const uint64_t hi = nextU32();
-    return hi << 32 | nextU32();
-  }
-  /// Uniform in [0, 1) on the grid of 2⁻⁵³ (two words): every double of that grid is equally likely.
-  double next53() { return static_cast<double>(nextU64() >> 11) * 0x1p-53; }
-  /// \brief Uniform in (0, 1) with a double's full resolution at every magnitude. The octave
-  /// [2^-(j+1), 2^-j) is chosen with probability 2^-(j+1), from the leading zeros of a random bit
-  /// string, and the 52 bits below its leading one are random; so P(u < q) = q to a relative
-  /// 2⁻⁵² for every q ≥ 2⁻⁹⁶⁰, where a 32-bit uniform resolves nothing below 2⁻³². Takes two
-  /// words, four when the first 12 bits are zero (probability 2⁻¹²).
-  double nextOpenFine() {
-    uint64_t w = nextU64();
-    int octaves = 0;
-    while (w == 0 && octaves < 896) {  // probability 2⁻⁶⁴ each
-      octaves += 64;
-      w = nextU64();
-    }
-    if (w == 0) return 0x1p-1000;
-    const int lz = std::countl_zero(w);
-    uint64_t m = w << lz;                        // leading one at bit 63
-    if (lz > 11) m |= nextU64() >> (64 - lz);    // refill the bits below the 53 kept
-    return std::ldexp(static_cast<double>(m >> 11), -(53 + lz + octaves));
-  }
-
  private:
   static uint64_t dimensionKey(uint64_t key, uint32_t dim) { return sobol::mix64(key + 0x9E3779B97F4A7C15ull * dim); }
   void refill() {
@@ -194,6 +254,45 @@ class Sampler {
   bool isSobol_ = false;
   uint32_t sobolIndex_ = 0, dimension_ = 0;
   uint64_t sobolKey_ = 0;
+};
+
+/// \brief The stream of Sampler(seed, pixel, sample) with its first two blocks given, as
+/// philox4x32x10Lanes computes them for many pixels at once (counters {pixel, sample, 0} and
+/// {pixel, sample, 1}); later words come from Philox as Sampler draws them. The same words in
+/// the same order: nextU32, nextU64, next53 and nextOpenFine equal Sampler's.
+class PrefetchedStream : public WordDraws<PrefetchedStream> {
+ public:
+  /// Lane `lane` of the two blocks b0 and b1 (word w of lane l at b[w][l]).
+  template <int N>
+  PrefetchedStream(uint64_t seed, uint64_t pixel, uint32_t sample, const uint32_t (&b0)[4][N],
+                   const uint32_t (&b1)[4][N], int lane)
+      : sample_(sample), seed_(seed), pixel_(pixel) {
+    for (int w = 0; w < 4; ++w) {
+      words_[w] = b0[w][lane];
+      words_[4 + w] = b1[w][lane];
+    }
+  }
+  uint32_t nextU32() {
+    if (used_ == 8) refill();
+    return words_[used_++];
+  }
+  /// Uniform in [0, 1) from one word, as Sampler::next1D draws it without Sobol points.
+  double next1D() { return static_cast<double>(nextU32()) * 0x1p-32; }
+
+ private:
+  // Past the two given blocks: the next block by Philox into the second half.
+  void refill() {
+    const r123::Philox4x32::ctr_type ctr = {{static_cast<uint32_t>(pixel_), static_cast<uint32_t>(pixel_ >> 32),
+                                             sample_, nextBlock_++}};
+    const r123::Philox4x32::key_type key = {{static_cast<uint32_t>(seed_), static_cast<uint32_t>(seed_ >> 32)}};
+    const r123::Philox4x32::ctr_type b = r123::Philox4x32()(ctr, key);
+    for (int w = 0; w < 4; ++w) words_[4 + w] = b[w];
+    used_ = 4;
+  }
+  uint32_t words_[8];
+  int used_ = 0;
+  uint32_t sample_, nextBlock_ = 2;
+  uint64_t seed_, pixel_;
 };
 
 }  // namespace camsim

@@ -7,7 +7,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <mutex>
 #include <stdexcept>
+#include <tuple>
 
 #include "core/finite_check.h"
 #include "core/sampler.h"
@@ -24,6 +27,49 @@ constexpr uint32_t kFpnStream = 0x53450002u;
 constexpr uint32_t kRowStream = 0x53450003u;
 constexpr uint32_t kColumnStream = 0x53450004u;
 constexpr uint32_t kDefectStream = 0x53450005u;
+
+// Calls f(x, stream) for x = 0 … count − 1, each with the stream of Sampler(seed, firstKey + x,
+// tag) (a frame row's pixel keys are consecutive), whose first two blocks Philox computes for
+// 16 pixels at once in vector lanes.
+template <class F>
+void forEachStream(uint64_t seed, uint32_t tag, uint64_t firstKey, int count, F&& f) {
+  constexpr int kLanes = 16;
+  uint32_t ctr[4][kLanes], b0[4][kLanes], b1[4][kLanes];
+  const uint32_t seedLo = static_cast<uint32_t>(seed), seedHi = static_cast<uint32_t>(seed >> 32);
+  for (int x0 = 0; x0 < count; x0 += kLanes) {
+    for (int l = 0; l < kLanes; ++l) {
+      const uint64_t k = firstKey + static_cast<uint64_t>(x0 + l);
+      ctr[0][l] = static_cast<uint32_t>(k);
+      ctr[1][l] = static_cast<uint32_t>(k >> 32);
+      ctr[2][l] = tag;
+      ctr[3][l] = 0u;
+    }
+    philox4x32x10Lanes(ctr, seedLo, seedHi, b0);
+    for (int l = 0; l < kLanes; ++l) ctr[3][l] = 1u;
+    philox4x32x10Lanes(ctr, seedLo, seedHi, b1);
+    const int n = std::min(kLanes, count - x0);
+    for (int l = 0; l < n; ++l) {
+      PrefetchedStream s(seed, firstKey + static_cast<uint64_t>(x0 + l), tag, b0, b1, l);
+      f(x0 + l, s);
+    }
+  }
+}
+
+// The smallest mean μ whose Poisson count is below k with probability under 2⁻¹¹⁰, by the
+// Chernoff bound P(X ≤ k) ≤ exp(−(μ − k − k·ln(μ/k))) for k < μ (0 for k ≤ 0: e^−μ). Two 53-bit
+// uniforms, the most a Poisson draw of PTRS consumes per trial, resolve no event below 2⁻¹⁰⁶:
+// a pixel of such a mean reads the full well whatever the draw, so it needs none.
+double certainlyAbove(double k) {
+  const double target = 110.0 * std::log(2.0);
+  auto exponent = [k](double mu) { return k > 0.0 ? mu - k - k * std::log(mu / k) : mu; };
+  double lo = std::max(k, 0.0), hi = lo + target + 1.0;
+  while (exponent(hi) < target) hi = lo + 2.0 * (hi - lo);
+  for (int i = 0; i < 200 && hi - lo > 1e-9 * hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (exponent(mid) < target ? lo : hi) = mid;
+  }
+  return hi;
+}
 }  // namespace
 
 const char* cfaName(Cfa c) {
@@ -60,6 +106,56 @@ double photonCount(double irradiance_W_per_m2, double wavelength_nm, double area
   return area_m2 * time_s * irradiance_W_per_m2 / photonEnergy_J;
 }
 
+struct Sensor::FixedPattern {
+  std::unique_ptr<float[]> prnu, dsnu;  // per frame pixel; null when off
+  float dsnuMin = 0.0f;
+};
+
+namespace {
+// Live fixed patterns by what fixes them: the sensor seed, the frame's place on the array, the
+// rms of each map. A sweep's instances of one sensor draw its pattern once.
+using FpnKey = std::tuple<uint64_t, int, int, int, int, int, double, double>;
+std::mutex gFpnMutex;
+std::map<FpnKey, std::weak_ptr<const Sensor::FixedPattern>> gFpnCache;
+// The last pattern made or found stays alive without a sensor: a sweep's points each build
+// their sensor after the last one is gone. One map pair at most (8 bytes per pixel).
+std::shared_ptr<const Sensor::FixedPattern> gLastFpn;
+}  // namespace
+
+std::shared_ptr<const Sensor::FixedPattern> Sensor::fixedPattern(double prnuRms, double dsnuRms) const {
+  const FpnKey key{desc_.seed, fullWidth_, x0_, y0_, width_, height_, prnuRms, dsnuRms};
+  std::lock_guard<std::mutex> lock(gFpnMutex);
+  if (auto it = gFpnCache.find(key); it != gFpnCache.end())
+    if (auto live = it->second.lock()) return gLastFpn = live;
+  gLastFpn.reset();  // the last pattern lives on only if a sensor holds it
+  std::erase_if(gFpnCache, [](const auto& e) { return e.second.expired(); });
+  auto fp = std::make_shared<FixedPattern>();
+  const size_t n = pixelCount();
+  // Left uninitialised (no serial zero-fill): every pixel is written below, rows in parallel,
+  // each keyed by its sensor coordinates, so any order gives the same maps.
+  if (prnuRms > 0.0) fp->prnu.reset(new float[n]);
+  if (dsnuRms > 0.0) fp->dsnu.reset(new float[n]);
+  const NormalZiggurat& zig = normalZiggurat();
+  float* prnu = fp->prnu.get();
+  float* dsnu = fp->dsnu.get();
+  // Isolated: a thread waiting here under the lock must not pick up another task that takes it.
+  tbb::this_task_arena::isolate([&] {
+   tbb::parallel_for(tbb::blocked_range<int>(0, height_, 16), [&](const tbb::blocked_range<int>& r) {
+    for (int y = r.begin(); y != r.end(); ++y)
+      forEachStream(desc_.seed, kFpnStream, keyOf(0, y), width_, [&](int x, PrefetchedStream& s) {
+        const size_t p = static_cast<size_t>(y) * width_ + x;
+        const double a = zigguratNormal(s, zig), b = zigguratNormal(s, zig);
+        if (prnu) prnu[p] = static_cast<float>(std::max(0.0, 1.0 + prnuRms * a));
+        if (dsnu) dsnu[p] = static_cast<float>(dsnuRms * b);
+      });
+   });
+  });
+  if (dsnu) fp->dsnuMin = *std::min_element(dsnu, dsnu + n);
+  gFpnCache[key] = fp;
+  gLastFpn = fp;
+  return fp;
+}
+
 Sensor::Sensor(const SensorDesc& desc, const PixelArray& pixels, const WavelengthGrid& grid)
     : desc_(desc), width_(pixels.imageWidth()), height_(pixels.imageHeight()), bands_(grid.bands()),
       x0_(pixels.roiX0), y0_(pixels.roiY0), fullWidth_(pixels.width) {
@@ -84,36 +180,33 @@ Sensor::Sensor(const SensorDesc& desc, const PixelArray& pixels, const Wavelengt
   if (desc_.noise.dark) darkElectrons_ = desc_.darkCurrentAtTemperature_e_per_s() * desc_.exposureTime_s;
   const size_t n = static_cast<size_t>(width_) * height_;
   // Fixed pattern: a property of this sensor instance, drawn once from the sensor seed.
-  if (desc_.noise.prnu && desc_.prnu > 0.0) prnuGain_.resize(n);
-  if (desc_.noise.dsnu && desc_.dsnu_e > 0.0) dsnu_.resize(n);
-  if (!prnuGain_.empty() || !dsnu_.empty()) {
-    // Keyed per pixel, so the rows can be drawn in parallel and in any order.
-    tbb::parallel_for(tbb::blocked_range<int>(0, height_, 16), [&](const tbb::blocked_range<int>& r) {
-      for (int y = r.begin(); y != r.end(); ++y)
-        for (int x = 0; x < width_; ++x) {
-          const size_t p = static_cast<size_t>(y) * width_ + x;
-          Sampler s(desc_.seed, keyOf(x, y), kFpnStream);
-          const double a = normalVariate(s), b = normalVariate(s);
-          if (!prnuGain_.empty()) prnuGain_[p] = static_cast<float>(std::max(0.0, 1.0 + desc_.prnu * a));
-          if (!dsnu_.empty()) dsnu_[p] = static_cast<float>(desc_.dsnu_e * b);
-        }
-    });
+  const double prnuRms = desc_.noise.prnu ? desc_.prnu : 0.0, dsnuRms = desc_.noise.dsnu ? desc_.dsnu_e : 0.0;
+  if (prnuRms > 0.0 || dsnuRms > 0.0) {
+    fpn_ = fixedPattern(prnuRms, dsnuRms);
+    prnuGain_ = fpn_->prnu.get();
+    dsnu_ = fpn_->dsnu.get();
   }
   if (desc_.defects.any()) {
     // Each pixel's defect from one uniform of the sensor seed, keyed by its sensor coordinates
     // (a region of interest sees the same map): dead below the dead fraction, then hot, then stuck.
     defects_.assign(n, kNoDefect);
     const auto& df = desc_.defects;
-    for (int y = 0; y < height_; ++y)
-      for (int x = 0; x < width_; ++x) {
-        Sampler s(desc_.seed, keyOf(x, y), kDefectStream);
-        const double u = s.next53();
-        uint8_t d = kNoDefect;
-        if (u < df.deadFraction) d = kDead;
-        else if (u < df.deadFraction + df.hotFraction) d = kHot;
-        else if (u < df.deadFraction + df.hotFraction + df.stuckFraction) d = kStuck;
-        defects_[static_cast<size_t>(y) * width_ + x] = d;
-      }
+    tbb::parallel_for(tbb::blocked_range<int>(0, height_, 16), [&](const tbb::blocked_range<int>& r) {
+      for (int y = r.begin(); y != r.end(); ++y)
+        forEachStream(desc_.seed, kDefectStream, keyOf(0, y), width_, [&](int x, PrefetchedStream& s) {
+          const double u = s.next53();
+          uint8_t d = kNoDefect;
+          if (u < df.deadFraction) d = kDead;
+          else if (u < df.deadFraction + df.hotFraction) d = kHot;
+          else if (u < df.deadFraction + df.hotFraction + df.stuckFraction) d = kStuck;
+          defects_[static_cast<size_t>(y) * width_ + x] = d;
+        });
+    });
+  }
+  // Beyond this mean a pixel's photo- and dark electrons fill the well whatever its DSNU offset.
+  if (desc_.noise.fullWell && desc_.noise.shot) {
+    const float dsnuMin = dsnu_ ? std::min(0.0f, fpn_->dsnuMin) : 0.0f;
+    clipCertainAbove_ = certainlyAbove(desc_.fullWell_e - dsnuMin);
   }
   if (desc_.readNoiseTukey) tukeyInvStd_ = 1.0 / tukeyLambdaStdDev(desc_.tukeyLambda);
 }
@@ -146,8 +239,8 @@ std::vector<std::string> Sensor::stages() const {
   std::vector<std::string> s = {"photons", "quantum_efficiency"};
   if (desc_.noise.shot) s.push_back("shot_noise");
   if (darkElectrons_ > 0.0) s.push_back(desc_.noise.shot ? "dark_current_shot_noise" : "dark_current");
-  if (!prnuGain_.empty()) s.push_back("prnu");
-  if (!dsnu_.empty()) s.push_back("dsnu");
+  if (prnuGain_) s.push_back("prnu");
+  if (dsnu_) s.push_back("dsnu");
   if (desc_.noise.fullWell) s.push_back("full_well");
   if (desc_.nonlinearity > 0.0) s.push_back("response_nonlinearity");
   if (desc_.noise.read && desc_.readNoise_e > 0.0) s.push_back(desc_.readNoiseTukey ? "read_noise_tukey" : "read_noise");
@@ -230,7 +323,7 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
     const size_t p = static_cast<size_t>(y) * width_ + x;
     if (!defects_.empty() && defects_[p] == kDead) return 0.0;
     double mu = meanPhotoElectrons(E + p * bands_, channelAt(x, y));
-    if (prnu && !prnuGain_.empty()) mu *= prnuGain_[p];  // PRNU scales the photo-response (η)
+    if (prnu && prnuGain_) mu *= prnuGain_[p];  // PRNU scales the photo-response (η)
     return mu;
   };
   // Crosstalk moves photo-charge to the neighbours before it is counted: the mean each pixel
@@ -266,42 +359,55 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
   std::vector<double> collected, collectedMean;  // with PRNU; without (the expectation electrons.exr holds)
   if (!desc_.crosstalk.empty()) {
     collected = collect(true);
-    if (meanElectrons) collectedMean = prnuGain_.empty() ? collected : collect(false);
+    if (meanElectrons) collectedMean = !prnuGain_ ? collected : collect(false);
   }
+  const NormalZiggurat& zig = normalZiggurat();
+  const double gaussianSigma_e = std::sqrt((read ? desc_.readNoise_e * desc_.readNoise_e : 0.0) +
+                                           (postRead ? postSigma_e * postSigma_e : 0.0));
   auto rows = [&](const tbb::blocked_range<int>& r) {
     for (int y = r.begin(); y != r.end(); ++y)
-      for (int x = 0; x < width_; ++x) {
+      forEachStream(frameSeed, kTemporalStream, keyOf(0, y), width_, [&](int x, PrefetchedStream& s) {
         const size_t p = static_cast<size_t>(y) * width_ + x;
         const uint8_t defect = defects_.empty() ? uint8_t{kNoDefect} : defects_[p];
         // Without crosstalk: the pixel's own mean, once; PRNU scales it for the noise draw only.
         const double own = collected.empty() ? generated(x, y, false) : 0.0;
-        const double mu = collected.empty() ? (prnuGain_.empty() ? own : own * prnuGain_[p]) : collected[p];
+        const double mu = collected.empty() ? (!prnuGain_ ? own : own * prnuGain_[p]) : collected[p];
         const double dark = darkElectrons_ + (defect == kHot ? hotElectrons : 0.0);
         if (meanElectrons)  // expected electrons before temporal noise and PRNU
           (*meanElectrons)[p] = static_cast<float>((collected.empty() ? own : collectedMean[p]) + dark);
-        Sampler s(frameSeed, keyOf(x, y), kTemporalStream);
-        // Photo- and dark electrons; shot noise is Poisson (or off: the expectation).
-        double e = shot ? poissonVariate(mu, s) : mu;
-        if (dark > 0.0) e += shot ? poissonVariate(dark, s) : dark;
-        if (!dsnu_.empty()) e += dsnu_[p];
+        // Photo- and dark electrons: independent Poisson counts, so one Poisson of their summed
+        // mean (or, shot noise off, the expectation).
+        const double total = mu + dark;
+        double e;
         bool clipped = false;
-        if (desc_.noise.fullWell && e >= desc_.fullWell_e) {
-          e = desc_.fullWell_e;
+        if (shot && total >= clipCertainAbove_) {
+          e = desc_.fullWell_e;  // full whatever the draw (certainlyAbove)
           clipped = true;
+        } else {
+          e = shot ? poissonVariate(total, s) : total;
+          if (dsnu_) e += dsnu_[p];
+          if (desc_.noise.fullWell && e >= desc_.fullWell_e) {
+            e = desc_.fullWell_e;
+            clipped = true;
+          }
         }
         // The sense node's response compresses as it fills: q → q·(1 − β·q/FW).
         if (nonlinear && e > 0.0) e *= 1.0 - beta * e / desc_.fullWell_e;
-        if (read)
-          e += desc_.readNoise_e * (desc_.readNoiseTukey ? tukeyLambdaVariate(desc_.tukeyLambda, tukeyInvStd_, s)
-                                                         : normalVariate(s));
+        // Read noise before and after the gain, both Gaussian and independent: one normal of
+        // their summed variance (a Tukey-lambda read noise is drawn on its own).
+        if (desc_.readNoiseTukey) {
+          if (read) e += desc_.readNoise_e * tukeyLambdaVariate(desc_.tukeyLambda, tukeyInvStd_, s);
+          if (postRead) e += postSigma_e * zigguratNormal(s, zig);
+        } else if (read || postRead) {
+          e += gaussianSigma_e * zigguratNormal(s, zig);
+        }
         if (rowCol) e += rowOff[y] + colOff[x];
-        if (postRead) e += postSigma_e * normalVariate(s);
         // Gain, black level, ADC: round to the nearest code and clip to [0, 2^bits − 1]. A
         // stuck pixel reads its code whatever it collected.
         const double y_dn = defect == kStuck ? stuckDn : std::nearbyint(K * e + black);
         f.dn[p] = static_cast<uint16_t>(std::clamp(y_dn, 0.0, maxDn));
         clippedPerRow[y] += clipped || y_dn >= maxDn;
-      }
+      });
   };
   arena.execute([&] { tbb::parallel_for(tbb::blocked_range<int>(0, height_, 8), rows); });
   for (uint32_t c : clippedPerRow) f.saturated += c;

@@ -4,7 +4,10 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
+#include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -129,9 +132,12 @@ class Sensor {
   std::vector<std::string> stages() const;
   /// Electrons per band per unit irradiance of each channel: A·t·(1/Δλ)∫λ·QE·T_IR dλ/(hc).
   const std::vector<BandValues>& electronsPerIrradiance() const { return weights_; }
-  /// PRNU gain and DSNU offset maps (empty when off).
-  const std::vector<float>& prnuGain() const { return prnuGain_; }
-  const std::vector<float>& dsnuOffset_e() const { return dsnu_; }
+  /// PRNU gain and DSNU offset maps (empty when off). Drawn once per seed, geometry and rms:
+  /// sensor instances alike in those share them while any of them lives.
+  std::span<const float> prnuGain() const { return {prnuGain_, prnuGain_ ? pixelCount() : 0}; }
+  std::span<const float> dsnuOffset_e() const { return {dsnu_, dsnu_ ? pixelCount() : 0}; }
+  /// The fixed-pattern maps, shared (sensor.cpp).
+  struct FixedPattern;
   /// The defect of each frame pixel: 0 none, else one of these (empty when defects are off).
   enum Defect : uint8_t { kNoDefect = 0, kHot = 1, kDead = 2, kStuck = 3 };
   const std::vector<uint8_t>& defectMap() const { return defects_; }
@@ -143,9 +149,15 @@ class Sensor {
   int x0_ = 0, y0_ = 0, fullWidth_ = 0;
   std::vector<BandValues> weights_;  // per channel
   double darkElectrons_ = 0.0;
-  std::vector<float> prnuGain_, dsnu_;
+  size_t pixelCount() const { return static_cast<size_t>(width_) * height_; }
+  std::shared_ptr<const FixedPattern> fixedPattern(double prnuRms, double dsnuRms) const;
+  std::shared_ptr<const FixedPattern> fpn_;
+  const float* prnuGain_ = nullptr;  ///< into fpn_; null when off
+  const float* dsnu_ = nullptr;
   std::vector<uint8_t> defects_;
   double tukeyInvStd_ = 1.0;
+  /// Mean electrons beyond which a pixel fills its well whatever the draw (∞: never certain).
+  double clipCertainAbove_ = std::numeric_limits<double>::infinity();
 };
 
 /// \brief A raw frame and, when asked for, the expected electrons per pixel before noise.

@@ -28,6 +28,7 @@ add_executable(camsim_tests
   test_pbr_render.cpp
   test_media.cpp
   test_media_vdb.cpp
+  test_normal.cpp
   test_poisson.cpp
   test_radiometry.cpp
   test_raw_files.cpp

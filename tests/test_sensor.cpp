@@ -178,12 +178,40 @@ TEST(Sensor, FixedPatternIsFixedBySensorSeedAndHasItsRms) {
   d.dsnu_e = 5.0;
   const int W = 100, H = 100;
   const Sensor a(d, test::pixelArray(W, H, kArea), kLine), b(d, test::pixelArray(W, H, kArea), kLine);
-  EXPECT_TRUE(a.prnuGain() == b.prnuGain());
-  EXPECT_TRUE(a.dsnuOffset_e() == b.dsnuOffset_e());
+  // Instances alike share one pattern while either lives.
+  EXPECT_EQ(a.prnuGain().data(), b.prnuGain().data());
+  EXPECT_EQ(a.dsnuOffset_e().data(), b.dsnuOffset_e().data());
   d.seed = 2;
   const Sensor c(d, test::pixelArray(W, H, kArea), kLine);
-  EXPECT_FALSE(a.prnuGain() == c.prnuGain());
-  auto rms = [](const std::vector<float>& v, double centre) {
+  EXPECT_FALSE(std::ranges::equal(a.prnuGain(), c.prnuGain()));
+  {
+    // Kept for the next instance after the last one is gone (a sweep's points); drawn again,
+    // the same, once another pattern has replaced it.
+    d.seed = 3;
+    std::vector<float> first;
+    const float* firstData = nullptr;
+    {
+      const Sensor e(d, test::pixelArray(W, H, kArea), kLine);
+      first.assign(e.dsnuOffset_e().begin(), e.dsnuOffset_e().end());
+      firstData = e.dsnuOffset_e().data();
+    }
+    {
+      const Sensor again(d, test::pixelArray(W, H, kArea), kLine);
+      EXPECT_EQ(again.dsnuOffset_e().data(), firstData) << "the last pattern is reused, not drawn";
+    }
+    d.seed = 4;
+    { const Sensor other(d, test::pixelArray(W, H, kArea), kLine); }
+    d.seed = 3;
+    const Sensor e2(d, test::pixelArray(W, H, kArea), kLine);
+    EXPECT_TRUE(std::ranges::equal(first, e2.dsnuOffset_e()));
+    // Another rms is another pattern's scale, never the cached one.
+    d.dsnu_e = 2.5;
+    const Sensor e3(d, test::pixelArray(W, H, kArea), kLine);
+    ASSERT_EQ(e3.dsnuOffset_e().size(), first.size());
+    for (size_t i = 0; i < 10; ++i) EXPECT_FLOAT_EQ(e3.dsnuOffset_e()[i], 0.5f * first[i]);
+    d.dsnu_e = 5.0;
+  }
+  auto rms = [](std::span<const float> v, double centre) {
     double s = 0;
     for (float x : v) s += (x - centre) * (x - centre);
     return std::sqrt(s / v.size());

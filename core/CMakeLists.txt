@@ -8,6 +8,7 @@ add_library(camsim_core STATIC
   colour_chart.cpp
   cpus.cpp
   photometry.cpp
+  poisson_lanes.cpp
   random_variates.cpp
   spectrum.cpp
 )

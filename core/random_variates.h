@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "core/sampler.h"
@@ -20,6 +21,13 @@ inline double poissonLogPmf(double k, double mu) {
   const double delta = ik * (1.0 / 12.0 - ik2 * (1.0 / 360.0 - ik2 / 1260.0));
   return d - k * std::log1p(d / mu) - 0.5 * std::log(6.283185307179586 * k) - delta;
 }
+
+/// 1/k for k = 0 … 200 (0 at k = 0), for the inversion's recurrence.
+inline constexpr std::array<double, 201> kReciprocals = [] {
+  std::array<double, 201> r{};
+  for (int k = 1; k <= 200; ++k) r[k] = 1.0 / k;
+  return r;
+}();
 
 /// The largest mean camsim samples exactly: integers stay exact in a double below 2⁵³.
 inline constexpr double kPoissonExactLimit = 0x1p52;
@@ -47,12 +55,13 @@ double poissonVariate(double mu, S& s) {
     if (u >= tail) return 0.0;
     // Given k ≥ 1, w = 1 − u / P(k ≥ 1) is uniform in (0, 1): invert the zero-truncated pmf.
     // (1 − … keeps k a decreasing function of u throughout: the smallest u give the largest k.)
-    const double w = 1.0 - u / tail;
-    double p = mu * e0 / tail, cdf = p;
+    const double invTail = 1.0 / tail;
+    const double w = 1.0 - u * invTail;
+    double p = mu * e0 * invTail, cdf = p;
     int k = 1;
     while (w > cdf && k < 200) {
       ++k;
-      p *= mu / k;
+      p *= mu * kReciprocals[k];  // P(k) = P(k−1)·μ/k, without a division per step
       cdf += p;
     }
     return k;

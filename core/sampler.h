@@ -278,6 +278,8 @@ class PrefetchedStream : public WordDraws<PrefetchedStream> {
   }
   /// Uniform in [0, 1) from one word, as Sampler::next1D draws it without Sobol points.
   double next1D() { return static_cast<double>(nextU32()) * 0x1p-32; }
+  /// Passes over the first n ≤ 8 words (drawn elsewhere from the same blocks).
+  void skip(int n) { used_ = n; }
 
  private:
   // Past the two given blocks: the next block by Philox into the second half.

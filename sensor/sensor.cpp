@@ -13,6 +13,7 @@
 #include <tuple>
 
 #include "core/finite_check.h"
+#include "core/poisson_lanes.h"
 #include "core/sampler.h"
 #include "core/units.h"
 #include "core/random_variates.h"
@@ -31,9 +32,12 @@ constexpr uint32_t kDefectStream = 0x53450005u;
 // Calls f(x, stream) for x = 0 … count − 1, each with the stream of Sampler(seed, firstKey + x,
 // tag) (a frame row's pixel keys are consecutive), whose first two blocks Philox computes for
 // 16 pixels at once in vector lanes.
-template <class F>
-void forEachStream(uint64_t seed, uint32_t tag, uint64_t firstKey, int count, F&& f) {
-  constexpr int kLanes = 16;
+constexpr int kLanes = kPoissonLanes;
+
+// The same in groups: g(x0, n, b0, b1) for the n ≤ 16 pixels from x0, word w of pixel x0 + l
+// at b0[w][l] (block 0) and b1[w][l] (block 1).
+template <class G>
+void forEachGroup(uint64_t seed, uint32_t tag, uint64_t firstKey, int count, G&& g) {
   uint32_t ctr[4][kLanes], b0[4][kLanes], b1[4][kLanes];
   const uint32_t seedLo = static_cast<uint32_t>(seed), seedHi = static_cast<uint32_t>(seed >> 32);
   for (int x0 = 0; x0 < count; x0 += kLanes) {
@@ -47,12 +51,18 @@ void forEachStream(uint64_t seed, uint32_t tag, uint64_t firstKey, int count, F&
     philox4x32x10Lanes(ctr, seedLo, seedHi, b0);
     for (int l = 0; l < kLanes; ++l) ctr[3][l] = 1u;
     philox4x32x10Lanes(ctr, seedLo, seedHi, b1);
-    const int n = std::min(kLanes, count - x0);
+    g(x0, std::min(kLanes, count - x0), b0, b1);
+  }
+}
+
+template <class F>
+void forEachStream(uint64_t seed, uint32_t tag, uint64_t firstKey, int count, F&& f) {
+  forEachGroup(seed, tag, firstKey, count, [&](int x0, int n, const auto& b0, const auto& b1) {
     for (int l = 0; l < n; ++l) {
       PrefetchedStream s(seed, firstKey + static_cast<uint64_t>(x0 + l), tag, b0, b1, l);
       f(x0 + l, s);
     }
-  }
+  });
 }
 
 // The smallest mean μ whose Poisson count is below k with probability under 2⁻¹¹⁰, by the
@@ -365,49 +375,89 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
   const double gaussianSigma_e = std::sqrt((read ? desc_.readNoise_e * desc_.readNoise_e : 0.0) +
                                            (postRead ? postSigma_e * postSigma_e : 0.0));
   auto rows = [&](const tbb::blocked_range<int>& r) {
-    for (int y = r.begin(); y != r.end(); ++y)
-      forEachStream(frameSeed, kTemporalStream, keyOf(0, y), width_, [&](int x, PrefetchedStream& s) {
-        const size_t p = static_cast<size_t>(y) * width_ + x;
-        const uint8_t defect = defects_.empty() ? uint8_t{kNoDefect} : defects_[p];
-        // Without crosstalk: the pixel's own mean, once; PRNU scales it for the noise draw only.
-        const double own = collected.empty() ? generated(x, y, false) : 0.0;
-        const double mu = collected.empty() ? (!prnuGain_ ? own : own * prnuGain_[p]) : collected[p];
-        const double dark = darkElectrons_ + (defect == kHot ? hotElectrons : 0.0);
-        if (meanElectrons)  // expected electrons before temporal noise and PRNU
-          (*meanElectrons)[p] = static_cast<float>((collected.empty() ? own : collectedMean[p]) + dark);
-        // Photo- and dark electrons: independent Poisson counts, so one Poisson of their summed
-        // mean (or, shot noise off, the expectation).
-        const double total = mu + dark;
-        double e;
-        bool clipped = false;
-        if (shot && total >= clipCertainAbove_) {
-          e = desc_.fullWell_e;  // full whatever the draw (certainlyAbove)
-          clipped = true;
-        } else {
-          e = shot ? poissonVariate(total, s) : total;
-          if (dsnu_) e += dsnu_[p];
-          if (desc_.noise.fullWell && e >= desc_.fullWell_e) {
-            e = desc_.fullWell_e;
-            clipped = true;
+    for (int y = r.begin(); y != r.end(); ++y) {
+     uint32_t clippedInRow = 0;
+      const uint64_t rowKey = keyOf(0, y);
+      forEachGroup(frameSeed, kTemporalStream, rowKey, width_, [&](int x0, int n, const auto& b0, const auto& b1) {
+        // First the group's means, then their Poisson counts in vector lanes where they can be
+        // (poissonLanes; a lane it leaves draws poissonVariate from its first word), then each
+        // pixel's chain on from there.
+        double total[kLanes], drawMean[kLanes], own[kLanes], count[kLanes];
+        int used[kLanes];
+        for (int l = 0; l < kLanes; ++l) {
+          if (l >= n) {
+            drawMean[l] = 0.0;
+            continue;
           }
+          const int x = x0 + l;
+          const size_t p = static_cast<size_t>(y) * width_ + x;
+          const uint8_t defect = defects_.empty() ? uint8_t{kNoDefect} : defects_[p];
+          // Without crosstalk: the pixel's own mean, once; PRNU scales it for the noise draw only.
+          own[l] = collected.empty() ? generated(x, y, false) : 0.0;
+          const double mu = collected.empty() ? (!prnuGain_ ? own[l] : own[l] * prnuGain_[p]) : collected[p];
+          const double dark = darkElectrons_ + (defect == kHot ? hotElectrons : 0.0);
+          if (meanElectrons)  // expected electrons before temporal noise and PRNU
+            (*meanElectrons)[p] = static_cast<float>((collected.empty() ? own[l] : collectedMean[p]) + dark);
+          // Photo- and dark electrons: independent Poisson counts, so one Poisson of their summed
+          // mean (or, shot noise off, the expectation). None drawn where the well is certainly full.
+          total[l] = mu + dark;
+          drawMean[l] = shot && total[l] < clipCertainAbove_ ? total[l] : 0.0;
         }
-        // The sense node's response compresses as it fills: q → q·(1 − β·q/FW).
-        if (nonlinear && e > 0.0) e *= 1.0 - beta * e / desc_.fullWell_e;
-        // Read noise before and after the gain, both Gaussian and independent: one normal of
-        // their summed variance (a Tukey-lambda read noise is drawn on its own).
-        if (desc_.readNoiseTukey) {
-          if (read) e += desc_.readNoise_e * tukeyLambdaVariate(desc_.tukeyLambda, tukeyInvStd_, s);
-          if (postRead) e += postSigma_e * zigguratNormal(s, zig);
-        } else if (read || postRead) {
-          e += gaussianSigma_e * zigguratNormal(s, zig);
+        const uint32_t decided = shot ? poissonLanes(drawMean, b0, b1, count, used) : 0u;
+        // What every pixel reads, in locals (not through the closure, which stores may alias).
+        const size_t row = static_cast<size_t>(y) * width_;
+        uint16_t* const dn = f.dn.data() + row;
+        const float* const dsnu = dsnu_ ? dsnu_ + row : nullptr;
+        const uint8_t* const defects = defects_.empty() ? nullptr : defects_.data() + row;
+        const double fullWell = desc_.fullWell_e, clipAbove = clipCertainAbove_, sigma = gaussianSigma_e;
+        const bool wellOn = desc_.noise.fullWell, tukey = desc_.readNoiseTukey, gaussian = read || postRead;
+        const double rowOffset = rowCol ? rowOff[y] : 0.0;
+        uint32_t clippedHere = 0;
+        for (int l = 0; l < n; ++l) {
+          const int x = x0 + l;
+          const uint8_t defect = defects ? defects[x] : uint8_t{kNoDefect};
+          PrefetchedStream s(frameSeed, rowKey + static_cast<uint64_t>(x), kTemporalStream, b0, b1, l);
+          double e;
+          bool clipped = false;
+          if (shot && total[l] >= clipAbove) {
+            e = fullWell;  // full whatever the draw (certainlyAbove)
+            clipped = true;
+          } else {
+            if (!shot) {
+              e = total[l];
+            } else if (decided >> l & 1u) {
+              e = count[l];
+              s.skip(used[l]);
+            } else {
+              e = poissonVariate(total[l], s);
+            }
+            if (dsnu) e += dsnu[x];
+            if (wellOn && e >= fullWell) {
+              e = fullWell;
+              clipped = true;
+            }
+          }
+          // The sense node's response compresses as it fills: q → q·(1 − β·q/FW).
+          if (nonlinear && e > 0.0) e *= 1.0 - beta * e / fullWell;
+          // Read noise before and after the gain, both Gaussian and independent: one normal of
+          // their summed variance (a Tukey-lambda read noise is drawn on its own).
+          if (tukey) {
+            if (read) e += desc_.readNoise_e * tukeyLambdaVariate(desc_.tukeyLambda, tukeyInvStd_, s);
+            if (postRead) e += postSigma_e * zigguratNormal(s, zig);
+          } else if (gaussian) {
+            e += sigma * zigguratNormal(s, zig);
+          }
+          if (rowCol) e += rowOffset + colOff[x];
+          // Gain, black level, ADC: round to the nearest code and clip to [0, 2^bits − 1]. A
+          // stuck pixel reads its code whatever it collected.
+          const double y_dn = defect == kStuck ? stuckDn : std::nearbyint(K * e + black);
+          dn[x] = static_cast<uint16_t>(std::clamp(y_dn, 0.0, maxDn));
+          clippedHere += clipped || y_dn >= maxDn;
         }
-        if (rowCol) e += rowOff[y] + colOff[x];
-        // Gain, black level, ADC: round to the nearest code and clip to [0, 2^bits − 1]. A
-        // stuck pixel reads its code whatever it collected.
-        const double y_dn = defect == kStuck ? stuckDn : std::nearbyint(K * e + black);
-        f.dn[p] = static_cast<uint16_t>(std::clamp(y_dn, 0.0, maxDn));
-        clippedPerRow[y] += clipped || y_dn >= maxDn;
+        clippedInRow += clippedHere;
       });
+     clippedPerRow[y] = clippedInRow;
+    }
   };
   arena.execute([&] { tbb::parallel_for(tbb::blocked_range<int>(0, height_, 8), rows); });
   for (uint32_t c : clippedPerRow) f.saturated += c;

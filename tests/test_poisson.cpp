@@ -10,8 +10,11 @@
 #include <map>
 #include <vector>
 
+#include "core/poisson_lanes.h"
 #include "core/random_variates.h"
 #include "core/sampler.h"
+#include "sensor/sensor.h"
+#include "test_util.h"
 
 using namespace camsim;
 
@@ -45,7 +48,20 @@ struct Chi2 {
 // Draws n variates of mean mu and bins them in integer cells [lo_i, hi_i] chosen so that each
 // expects at least 20 counts, with open cells at both ends; the cell probabilities come from
 // the regularized gamma function.
+Chi2 chi2OfCounts(double mu, const std::vector<double>& counts);
+
 Chi2 chi2OfPoisson(double mu, int n, uint64_t seed) {
+  std::vector<double> counts(n);
+  for (int i = 0; i < n; ++i) {
+    Sampler s(seed, static_cast<uint64_t>(i), 7);
+    counts[i] = poissonVariate(mu, s);
+  }
+  return chi2OfCounts(mu, counts);
+}
+
+// χ² of the counts against the Poisson pmf of mean mu.
+Chi2 chi2OfCounts(double mu, const std::vector<double>& counts) {
+  const int n = static_cast<int>(counts.size());
   // Cell edges: single integers for small means, σ/3-wide ranges for large ones.
   const double sd = std::sqrt(mu);
   const double width = std::max(1.0, std::floor(sd / 3.0));
@@ -61,9 +77,7 @@ Chi2 chi2OfPoisson(double mu, int n, uint64_t seed) {
   }
   expect.back() = (1.0 - prev) * n;
   std::vector<double> seen(expect.size(), 0.0);
-  for (int i = 0; i < n; ++i) {
-    Sampler s(seed, static_cast<uint64_t>(i), 7);
-    const double k = poissonVariate(mu, s);
+  for (const double k : counts) {
     EXPECT_TRUE(k >= 0 && k == std::floor(k)) << mu;
     const size_t cell = std::lower_bound(upper.begin(), upper.end(), k) - upper.begin();
     seen[cell] += 1;
@@ -239,5 +253,103 @@ TEST(Poisson, LogPmfHoldsToTenDigitsWhereThePlainFormLoses) {
       EXPECT_NEAR(poissonLogPmf(k, mu), static_cast<double>(ref), 1e-9 + 1e-19 * mu * std::log(mu) * 4)
           << "mu " << mu << " k " << k;
     }
+  }
+}
+
+TEST(PoissonLanes, ExpAndExpm1StayWithinTwoUlpsOfLibm) {
+  // The lanes' e^x on [−12, 0] (the inversion's means) and e^x − 1 on [−½, 0] down to 10⁻³⁰⁰,
+  // against glibc's (within 1 ulp of the true value): at most 2 of its ulps apart.
+  std::vector<double> x, y(200000), z(200000);
+  for (int i = 0; i < 100000; ++i) x.push_back(-12.0 * i / 99999.0);
+  for (int i = 0; i < 100000; ++i) x.push_back(-std::pow(10.0, -300.0 + 299.7 * i / 99999.0));
+  expLanes(x.data(), y.data(), static_cast<int>(x.size()));
+  double worstExp = 0, worstExpm1 = 0;
+  for (size_t i = 0; i < x.size(); ++i) {
+    const double ref = std::exp(x[i]);
+    worstExp = std::max(worstExp, std::abs(y[i] - ref) / (std::nextafter(ref, 2.0 * ref + 1.0) - ref));
+  }
+  std::vector<double> xm;
+  for (double v : x)
+    if (v >= -0.5) xm.push_back(v);
+  expm1Lanes(xm.data(), z.data(), static_cast<int>(xm.size()));
+  for (size_t i = 0; i < xm.size(); ++i) {
+    const double ref = std::expm1(xm[i]);
+    worstExpm1 = std::max(worstExpm1, std::abs(z[i] - ref) / std::abs(std::nextafter(ref, 0.0) - ref));
+  }
+  EXPECT_LE(worstExp, 2.0);
+  EXPECT_LE(worstExpm1, 2.0);
+  if (std::getenv("CAMSIM_VERBOSE")) std::printf("worst: exp %.2f ulp, expm1 %.2f ulp\n", worstExp, worstExpm1);
+}
+
+TEST(PoissonLanes, DecidedLanesAreTheScalarDrawOfTheSameWords) {
+  // Lanes of many means across both branches: where the lanes decide, the count and the words
+  // consumed are those of poissonVariate on a Sampler of the same stream.
+  constexpr int N = kPoissonLanes;
+  const double means[] = {0.0, 1e-9, 0.3, 0.5, 2.0, 7.0, 11.99, 12.0, 50.0, 3000.0, 2e6, 1e17};
+  int decidedCount = 0, lanesCount = 0;
+  for (double mu0 : means)
+    for (int g = 0; g < 4000; ++g) {
+      uint32_t ctr[4][N], b0[4][N], b1[4][N];
+      double mu[N], k[N];
+      int used[N];
+      for (int l = 0; l < N; ++l) {
+        const uint64_t key = static_cast<uint64_t>(g) * N + l;
+        ctr[0][l] = static_cast<uint32_t>(key);
+        ctr[1][l] = static_cast<uint32_t>(key >> 32);
+        ctr[2][l] = 9u;
+        ctr[3][l] = 0u;
+        mu[l] = mu0 * (1.0 + 0.01 * l);  // one mean per lane
+      }
+      philox4x32x10Lanes(ctr, 5u, 6u, b0);
+      for (int l = 0; l < N; ++l) ctr[3][l] = 1u;
+      philox4x32x10Lanes(ctr, 5u, 6u, b1);
+      const uint32_t decided = poissonLanes(mu, b0, b1, k, used);
+      for (int l = 0; l < N; ++l) {
+        ++lanesCount;
+        if (!(decided >> l & 1u)) continue;
+        ++decidedCount;
+        Sampler s(0x0000000600000005ull, static_cast<uint64_t>(g) * N + l, 9u);
+        ASSERT_EQ(k[l], poissonVariate(mu[l], s)) << "mean " << mu[l];
+        // The word after the draw is the lane's word used[l].
+        const uint32_t next = used[l] < 4 ? b0[used[l]][l] : b1[used[l] - 4][l];
+        ASSERT_EQ(s.nextU32(), next) << "mean " << mu[l];
+      }
+    }
+  if (std::getenv("CAMSIM_VERBOSE")) std::printf("decided %d of %d lanes\n", decidedCount, lanesCount);
+#if defined(__AVX512F__) && defined(__AVX512DQ__) && defined(__AVX512CD__)
+  // Most lanes are decided: all but the 1e17 ones, about 1/4 of PTRS's and 2⁻¹² of the rest.
+  EXPECT_GT(decidedCount, 0.7 * lanesCount);
+#endif
+}
+
+TEST(PoissonLanes, SensorShotNoiseIsPoissonInEveryRegime) {
+  // The sensor stage end to end, shot noise alone (unit gain, no offsets, a 16-bit ADC and a
+  // well that never fills): its DN are the Poisson counts, χ² against the pmf (Boost) at means on
+  // both sides of each branch of the lanes and of the scalar draw.
+  SensorDesc d;
+  d.qe = {Spectrum::constant(1.0)};
+  d.exposureTime_s = 1.0;
+  d.readNoise_e = 0.0;
+  d.noise.read = false;
+  d.noise.rowColumn = false;
+  d.noise.dsnu = d.noise.prnu = false;
+  d.noise.fullWell = false;
+  d.systemGain_DN_per_e = 1.0;
+  d.adcBits = 16;
+  const int W = 320, H = 250;  // 80 000 pixels
+  const WavelengthGrid grid(550.0, 551.0, 1);
+  const Sensor sensor(d, test::pixelArray(W, H, 1e-12), grid);
+  const float unit = 1.0f;
+  const double ePerIrradiance = sensor.meanPhotoElectrons(&unit, 0);
+  for (double mu : {0.02, 0.45, 0.55, 3.0, 11.9, 12.1, 300.0, 20000.0}) {
+    IrradianceImage image;
+    image.width = W, image.height = H, image.bands = 1;
+    image.E.assign(static_cast<size_t>(W) * H, static_cast<float>(mu / ePerIrradiance));
+    const double exact = sensor.meanPhotoElectrons(image.E.data(), 0);  // the float-rounded mean
+    const RawFrame f = exposeFrame(sensor, image, 31, 2).raw;
+    const std::vector<double> counts(f.dn.begin(), f.dn.end());
+    const Chi2 c = chi2OfCounts(exact, counts);
+    EXPECT_LT(c.stat, chi2Critical(c.dof)) << "mu " << exact << " dof " << c.dof;
+    if (std::getenv("CAMSIM_VERBOSE")) std::printf("sensor mu %.6g: chi2 %.1f on %d dof (critical %.1f)\n", exact, c.stat, c.dof, chi2Critical(c.dof));
   }
 }

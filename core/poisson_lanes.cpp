@@ -1,0 +1,174 @@
+#include "core/poisson_lanes.h"
+
+#include <array>
+#include <cmath>
+
+#include "core/random_variates.h"
+
+#if defined(__AVX512F__) && defined(__AVX512DQ__) && defined(__AVX512CD__)
+#include <immintrin.h>
+#define CAMSIM_POISSON_LANES 1
+#if defined(__GNUC__) && !defined(__clang__)
+// GCC 12 flags the _mm512_undefined_* inside its own AVX-512 intrinsics (a false positive).
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#endif
+#else
+#define CAMSIM_POISSON_LANES 0
+#endif
+
+namespace camsim {
+
+#if CAMSIM_POISSON_LANES
+namespace {
+
+// 1/j! for j = 0 … 18.
+constexpr std::array<double, 19> kInvFactorial = [] {
+  std::array<double, 19> c{};
+  double f = 1.0;
+  for (int j = 0; j < 19; ++j) {
+    if (j > 0) f *= j;
+    c[j] = 1.0 / f;
+  }
+  return c;
+}();
+
+inline __m512d set1(double v) { return _mm512_set1_pd(v); }
+
+// e^x for −708 ≤ x ≤ 0: x = n·ln 2 + r with |r| ≤ ½·ln 2 (Cody–Waite, fdlibm's two-part ln 2,
+// whose high part times n is exact), e^r by its Taylor series to r¹³ (the first term left out,
+// r¹⁴/14!, is below 4·10⁻¹⁸ of e^r), then times 2ⁿ exactly (scalef).
+inline __m512d vexp(__m512d x) {
+  const __m512d n = _mm512_roundscale_pd(_mm512_mul_pd(x, set1(1.4426950408889634)),
+                                         _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+  __m512d r = _mm512_fnmadd_pd(n, set1(6.93147180369123816490e-01), x);
+  r = _mm512_fnmadd_pd(n, set1(1.90821492927058770002e-10), r);
+  __m512d p = set1(kInvFactorial[13]);
+  for (int j = 12; j >= 0; --j) p = _mm512_fmadd_pd(p, r, set1(kInvFactorial[j]));
+  return _mm512_scalef_pd(p, n);
+}
+
+// e^x − 1 for |x| ≤ ½: x·Σ_{j=0}^{17} x^j/(j+1)! (the first term left out is below 10⁻²² of it).
+inline __m512d vexpm1(__m512d x) {
+  __m512d p = set1(kInvFactorial[18]);
+  for (int j = 17; j >= 1; --j) p = _mm512_fmadd_pd(p, x, set1(kInvFactorial[j]));
+  return _mm512_mul_pd(x, p);
+}
+
+// 8 lanes' 64-bit words from their 32-bit halves (the first word high, as Sampler::nextU64).
+inline __m512i words64(const uint32_t* hi, const uint32_t* lo) {
+  const __m512i H = _mm512_cvtepu32_epi64(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(hi)));
+  const __m512i L = _mm512_cvtepu32_epi64(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(lo)));
+  return _mm512_or_si512(_mm512_slli_epi64(H, 32), L);
+}
+
+}  // namespace
+#endif
+
+uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4][kPoissonLanes],
+                      const uint32_t (&b1)[4][kPoissonLanes], double (&k)[kPoissonLanes], int (&used)[kPoissonLanes]) {
+  (void)b1;  // the fast paths need only the first block
+#if CAMSIM_POISSON_LANES
+  uint32_t decided = 0;
+  const __m512d zero = _mm512_setzero_pd(), one = set1(1.0);
+  for (int o = 0; o < kPoissonLanes; o += 8) {
+    const __m512d m = _mm512_loadu_pd(mu + o);
+    const __m512i W01 = words64(b0[0] + o, b0[1] + o), W23 = words64(b0[2] + o, b0[3] + o);
+    const __mmask8 pos = _mm512_cmp_pd_mask(m, zero, _CMP_GT_OQ);
+    const __mmask8 small = pos & _mm512_cmp_pd_mask(m, set1(12.0), _CMP_LT_OQ);
+    const __mmask8 large = _mm512_cmp_pd_mask(m, set1(12.0), _CMP_GE_OQ) &
+                           _mm512_cmp_pd_mask(m, set1(kPoissonExactLimit), _CMP_LE_OQ);
+    __m512d kk = zero;
+    __m512i usedv = _mm512_setzero_si512();
+    __mmask8 done = static_cast<__mmask8>(~pos);  // a mean ≤ 0 or NaN: 0, from no words
+    if (small) {
+      // The full-resolution uniform of its first two words (Sampler::nextOpenFine), where they
+      // hold 53 bits below the leading one (leading zeros ≤ 11; else that lane falls back).
+      const __m512i lz = _mm512_lzcnt_epi64(W01);
+      const __mmask8 fine = small & _mm512_cmple_epu64_mask(lz, _mm512_set1_epi64(11));
+      const __m512i mant = _mm512_srli_epi64(_mm512_sllv_epi64(W01, lz), 11);
+      const __m512d u = _mm512_scalef_pd(
+          _mm512_cvtepu64_pd(mant), _mm512_cvtepi64_pd(_mm512_sub_epi64(_mm512_set1_epi64(-53), lz)));
+      // The inversion of poissonVariate: k = 0 when u ≥ P(k ≥ 1), else the zero-truncated pmf.
+      const __m512d x = _mm512_sub_pd(zero, m);
+      const __m512d e0 = vexp(x);
+      const __mmask8 tiny = _mm512_cmp_pd_mask(m, set1(0.5), _CMP_LT_OQ);
+      const __m512d tail = _mm512_mask_blend_pd(tiny, _mm512_sub_pd(one, e0), _mm512_sub_pd(zero, vexpm1(x)));
+      const __mmask8 none = fine & _mm512_cmp_pd_mask(u, tail, _CMP_GE_OQ);
+      __mmask8 act = fine & static_cast<__mmask8>(~none);
+      const __m512d invTail = _mm512_div_pd(one, tail);
+      const __m512d w = _mm512_sub_pd(one, _mm512_mul_pd(u, invTail));
+      __m512d p = _mm512_mul_pd(_mm512_mul_pd(m, e0), invTail), cdf = p, kf = one;
+      for (int j = 2; j <= 200; ++j) {
+        act &= _mm512_cmp_pd_mask(w, cdf, _CMP_GT_OQ);
+        if (!act) break;
+        kf = _mm512_mask_add_pd(kf, act, kf, one);
+        p = _mm512_mask_mul_pd(p, act, p, _mm512_mul_pd(m, set1(kReciprocals[j])));
+        cdf = _mm512_mask_add_pd(cdf, act, cdf, p);
+      }
+      kk = _mm512_mask_blend_pd(fine & static_cast<__mmask8>(~none), kk, kf);
+      usedv = _mm512_mask_blend_epi64(fine, usedv, _mm512_set1_epi64(2));
+      done |= fine;
+    }
+    if (large) {
+      // PTRS's first trial (poissonVariate): U, V from two 53-bit uniforms, accepted by the squeeze.
+      const __m512d scale = set1(0x1p-53);
+      const __m512d U = _mm512_sub_pd(_mm512_mul_pd(_mm512_cvtepu64_pd(_mm512_srli_epi64(W01, 11)), scale), set1(0.5));
+      const __m512d V = _mm512_mul_pd(_mm512_cvtepu64_pd(_mm512_srli_epi64(W23, 11)), scale);
+      const __m512d us = _mm512_sub_pd(set1(0.5), _mm512_abs_pd(U));
+      const __m512d b = _mm512_add_pd(set1(0.931), _mm512_mul_pd(set1(2.53), _mm512_sqrt_pd(m)));
+      const __m512d a = _mm512_add_pd(set1(-0.059), _mm512_mul_pd(set1(0.02483), b));
+      const __m512d vr = _mm512_sub_pd(set1(0.9277), _mm512_div_pd(set1(3.6224), _mm512_sub_pd(b, set1(2.0))));
+      const __m512d t = _mm512_add_pd(_mm512_div_pd(_mm512_add_pd(a, a), us), b);
+      const __m512d kr = _mm512_roundscale_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(t, U), m), set1(0.43)),
+                                              _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+      const __mmask8 acc = large & _mm512_cmp_pd_mask(us, set1(0.07), _CMP_GE_OQ) & _mm512_cmp_pd_mask(V, vr, _CMP_LE_OQ);
+      kk = _mm512_mask_blend_pd(acc, kk, kr);
+      usedv = _mm512_mask_blend_epi64(acc, usedv, _mm512_set1_epi64(4));
+      done |= acc;
+    }
+    _mm512_storeu_pd(k + o, kk);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(used + o), _mm512_cvtepi64_epi32(usedv));
+    decided |= static_cast<uint32_t>(done) << o;
+  }
+  return decided;
+#else
+  (void)mu, (void)b0, (void)k, (void)used;
+  return 0u;
+#endif
+}
+
+namespace {
+// n values through the vector function in chunks of 8 lanes (the last one masked), or the scalar one.
+template <class Vector, class Scalar>
+void inLanes(const double* x, double* out, int n, Vector vector, Scalar scalar) {
+#if CAMSIM_POISSON_LANES
+  (void)scalar;
+  for (int i = 0; i < n; i += 8) {
+    const __mmask8 m = n - i >= 8 ? 0xFF : static_cast<__mmask8>((1u << (n - i)) - 1u);
+    _mm512_mask_storeu_pd(out + i, m, vector(_mm512_maskz_loadu_pd(m, x + i)));
+  }
+#else
+  (void)vector;
+  for (int i = 0; i < n; ++i) out[i] = scalar(x[i]);
+#endif
+}
+}  // namespace
+
+#if CAMSIM_POISSON_LANES
+void expLanes(const double* x, double* out, int n) {
+  inLanes(x, out, n, [](__m512d v) { return vexp(v); }, [](double v) { return std::exp(v); });
+}
+void expm1Lanes(const double* x, double* out, int n) {
+  inLanes(x, out, n, [](__m512d v) { return vexpm1(v); }, [](double v) { return std::expm1(v); });
+}
+#else
+void expLanes(const double* x, double* out, int n) {
+  inLanes(x, out, n, 0, [](double v) { return std::exp(v); });
+}
+void expm1Lanes(const double* x, double* out, int n) {
+  inLanes(x, out, n, 0, [](double v) { return std::expm1(v); });
+}
+#endif
+
+}  // namespace camsim

@@ -1,0 +1,28 @@
+// Poisson variates for 16 pixels at once (the sensor's shot noise), from the first two Philox
+// blocks of each pixel's stream: the common cases in vector lanes (AVX-512), the rest left to
+// poissonVariate (core/random_variates.h), which draws them from the same words.
+#pragma once
+
+#include <cstdint>
+
+namespace camsim {
+
+inline constexpr int kPoissonLanes = 16;
+
+/// \brief For each lane l with mean mu[l]: where a vector fast path decides it, its count in
+/// k[l], the words of its stream it consumed in used[l], and bit l set in the result. The fast
+/// paths are poissonVariate's own: below a mean of 12 the inversion (when the full-resolution
+/// uniform needs no more than its first two words), from 12 to 2⁵² PTRS's first trial when it
+/// passes the squeeze; a mean ≤ 0 (or NaN) gives 0 from no words. The other lanes (bit clear):
+/// the caller draws poissonVariate(mu[l], stream) from the lane's first word, as if no lane had
+/// been tried. Word w of lane l is b0[w][l] (block 0) or b1[w − 4][l] (block 1). Without
+/// AVX-512 no lane is decided (0).
+uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4][kPoissonLanes],
+                      const uint32_t (&b1)[4][kPoissonLanes], double (&k)[kPoissonLanes], int (&used)[kPoissonLanes]);
+
+/// e^x and e^x − 1 in vector lanes as poissonLanes computes them (x ≤ 0; e^x − 1 for |x| ≤ ½),
+/// n values; std::exp and std::expm1 without AVX-512. For tests of their accuracy.
+void expLanes(const double* x, double* out, int n);
+void expm1Lanes(const double* x, double* out, int n);
+
+}  // namespace camsim

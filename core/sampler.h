@@ -213,12 +213,6 @@ class Sampler : public WordDraws<Sampler> {
     ctr_[3] = 1u;
     used_ = 0;
   }
-  /// The same stream from its block `block` on (the blocks before it drawn elsewhere).
-  static Sampler fromBlock(uint64_t seed, uint64_t pixel, uint32_t sample, uint32_t block) {
-    Sampler s(seed, pixel, sample);
-    s.ctr_[3] = block;
-    return s;
-  }
 
   /// Uniform in [0, 1).
   double next1D() {

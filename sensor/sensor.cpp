@@ -29,13 +29,12 @@ constexpr uint32_t kRowStream = 0x53450003u;
 constexpr uint32_t kColumnStream = 0x53450004u;
 constexpr uint32_t kDefectStream = 0x53450005u;
 
-// Calls f(x, stream) for x = 0 … count − 1, each with the stream of Sampler(seed, firstKey + x,
-// tag) (a frame row's pixel keys are consecutive), whose first two blocks Philox computes for
-// 16 pixels at once in vector lanes.
 constexpr int kLanes = kPoissonLanes;
 
-// The same in groups: g(x0, n, b0, b1) for the n ≤ 16 pixels from x0, word w of pixel x0 + l
-// at b0[w][l] (block 0) and b1[w][l] (block 1).
+// For x = 0 … count − 1 the stream of Sampler(seed, firstKey + x, tag) (a frame row's pixel
+// keys are consecutive), its first two blocks computed by Philox for 16 pixels at once in vector
+// lanes: g(x0, n, b0, b1) for the n ≤ 16 pixels from x0, word w of pixel x0 + l at b0[w][l]
+// (block 0) and b1[w][l] (block 1).
 template <class G>
 void forEachGroup(uint64_t seed, uint32_t tag, uint64_t firstKey, int count, G&& g) {
   uint32_t ctr[4][kLanes], b0[4][kLanes], b1[4][kLanes];
@@ -55,6 +54,7 @@ void forEachGroup(uint64_t seed, uint32_t tag, uint64_t firstKey, int count, G&&
   }
 }
 
+// The same pixel by pixel: f(x, stream), the stream a PrefetchedStream of those blocks.
 template <class F>
 void forEachStream(uint64_t seed, uint32_t tag, uint64_t firstKey, int count, F&& f) {
   forEachGroup(seed, tag, firstKey, count, [&](int x0, int n, const auto& b0, const auto& b1) {

@@ -374,89 +374,189 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
   const NormalZiggurat& zig = normalZiggurat();
   const double gaussianSigma_e = std::sqrt((read ? desc_.readNoise_e * desc_.readNoise_e : 0.0) +
                                            (postRead ? postSigma_e * postSigma_e : 0.0));
+  // Loop-invariant operands in locals (not through the closure, whose stores may alias them).
+  const double fullWell = desc_.fullWell_e, clipAbove = clipCertainAbove_, sigma = gaussianSigma_e;
+  const bool wellOn = desc_.noise.fullWell, tukey = desc_.readNoiseTukey, gaussian = read || postRead;
+  // q → q·(1 − β·q/FW): the sense node's response compresses as it fills (β = 0: none).
+  const double betaPerWell = nonlinear ? beta / fullWell : 0.0;
+  const double wellCap = wellOn ? fullWell : std::numeric_limits<double>::infinity();  // clips at and above
+  const bool noDefects = defects_.empty();
   auto rows = [&](const tbb::blocked_range<int>& r) {
     for (int y = r.begin(); y != r.end(); ++y) {
-     uint32_t clippedInRow = 0;
+      uint32_t clippedInRow = 0;
       const uint64_t rowKey = keyOf(0, y);
+      const size_t row = static_cast<size_t>(y) * width_;
+      uint16_t* const dn = f.dn.data() + row;
+      const float* const dsnu = dsnu_ ? dsnu_ + row : nullptr;
+      const float* const prnu = prnuGain_ ? prnuGain_ + row : nullptr;
+      const uint8_t* const defects = noDefects ? nullptr : defects_.data() + row;
+      const float* const Erow = E + row * bands_;
+      const int bands = bands_;
+      // The row's two channels' band weights, by the parity of x.
+      const float* const wEven = weights_[channelAt(0, y)].v.data();
+      const float* const wOdd = weights_[channelAt(1, y)].v.data();
+      const double rowOffset = rowCol ? rowOff[y] : 0.0;
       forEachGroup(frameSeed, kTemporalStream, rowKey, width_, [&](int x0, int n, const auto& b0, const auto& b1) {
-        // First the group's means, then their Poisson counts in vector lanes where they can be
-        // (poissonLanes; a lane it leaves draws poissonVariate from its first word), then each
-        // pixel's chain on from there.
-        double total[kLanes], drawMean[kLanes], own[kLanes], count[kLanes];
-        int used[kLanes];
+        // Phases over the group's 16 pixels, each a loop over lanes: their means; their
+        // Poisson counts in vector lanes where poissonLanes decides them; the read noise's normal
+        // from the word after the count (the ziggurat's common case in lanes); the rest of the
+        // chain, the same arithmetic for every lane. A lane whose count or normal needs more
+        // draws them by the scalar variates from the same stream (PrefetchedStream), so every
+        // pixel's result is its stream's whatever path it took.
+        double total[kLanes], drawMean[kLanes], own[kLanes];
+        float dsnuL[kLanes], colL[kLanes], prnuL[kLanes];  // each lane's DSNU, column offset, PRNU
+        int64_t hot[kLanes], stuck[kLanes], dead[kLanes];   // 64-bit flags beside the doubles, for the vectoriser
+        // Lanes past the row repeat its last pixel and are not written.
+        auto at_ = [&](int l) { return x0 + std::min(l, n - 1); };
         for (int l = 0; l < kLanes; ++l) {
-          if (l >= n) {
-            drawMean[l] = 0.0;
-            continue;
-          }
-          const int x = x0 + l;
-          const size_t p = static_cast<size_t>(y) * width_ + x;
-          const uint8_t defect = defects_.empty() ? uint8_t{kNoDefect} : defects_[p];
-          // Without crosstalk: the pixel's own mean, once; PRNU scales it for the noise draw only.
-          own[l] = collected.empty() ? generated(x, y, false) : 0.0;
-          const double mu = collected.empty() ? (!prnuGain_ ? own[l] : own[l] * prnuGain_[p]) : collected[p];
-          const double dark = darkElectrons_ + (defect == kHot ? hotElectrons : 0.0);
-          if (meanElectrons)  // expected electrons before temporal noise and PRNU
-            (*meanElectrons)[p] = static_cast<float>((collected.empty() ? own[l] : collectedMean[p]) + dark);
-          // Photo- and dark electrons: independent Poisson counts, so one Poisson of their summed
-          // mean (or, shot noise off, the expectation). None drawn where the well is certainly full.
-          total[l] = mu + dark;
-          drawMean[l] = shot && total[l] < clipCertainAbove_ ? total[l] : 0.0;
+          const uint8_t defect = defects ? defects[at_(l)] : uint8_t{kNoDefect};
+          hot[l] = defect == kHot;
+          stuck[l] = defect == kStuck;
+          dead[l] = defect == kDead;
+          dsnuL[l] = dsnu ? dsnu[at_(l)] : 0.0f;
+          colL[l] = rowCol ? colOff[at_(l)] : 0.0f;
+          prnuL[l] = prnu ? prnu[at_(l)] : 1.0f;
         }
+        // Each pixel's own mean (meanPhotoElectrons), or with crosstalk what it collects.
+        if (!collected.empty()) {
+          for (int l = 0; l < kLanes; ++l) own[l] = collected[row + static_cast<size_t>(at_(l))];
+        } else if (bands == 1) {
+          const double wE = wEven[0], wO = wOdd[0];
+          for (int l = 0; l < kLanes; ++l) {
+            const int x = x0 + std::min(l, n - 1);
+            own[l] = static_cast<double>(Erow[x]) * ((x & 1) ? wO : wE);
+          }
+        } else {
+          for (int l = 0; l < kLanes; ++l) {
+            const int x = at_(l);
+            const float* w = (x & 1) ? wOdd : wEven;
+            const float* e = Erow + static_cast<size_t>(x) * bands;
+            double m = 0.0;
+            for (int b = 0; b < bands; ++b) m += static_cast<double>(e[b]) * w[b];
+            own[l] = m;
+          }
+        }
+        {
+          const double darkE = darkElectrons_, hotE = hotElectrons, above = clipAbove;
+          const bool scale = collected.empty();  // PRNU scales the photo-response, for the noise draw only
+          for (int l = 0; l < kLanes; ++l) {
+            const double o = scale && dead[l] ? 0.0 : own[l];
+            own[l] = o;
+            const double mu = scale ? o * static_cast<double>(prnuL[l]) : o;
+            // Photo- and dark electrons: independent Poisson counts, so one Poisson of their
+            // summed mean (or, shot noise off, the expectation). None drawn where the well is
+            // certainly full.
+            total[l] = mu + (darkE + (hot[l] ? hotE : 0.0));
+            drawMean[l] = total[l] < above ? total[l] : 0.0;
+          }
+        }
+        if (meanElectrons)  // expected electrons before temporal noise and PRNU
+          for (int l = 0; l < n; ++l) {
+            const size_t p = row + static_cast<size_t>(x0 + l);
+            (*meanElectrons)[p] = static_cast<float>((collected.empty() ? own[l] : collectedMean[p]) + darkElectrons_ +
+                                                     (hot[l] ? hotElectrons : 0.0));
+          }
+        int used[kLanes] = {};  // poissonLanes writes every lane with AVX-512, none without
+        double count[kLanes] = {};
         const uint32_t decided = shot ? poissonLanes(drawMean, b0, b1, count, used) : 0u;
-        // What every pixel reads, in locals (not through the closure, which stores may alias).
-        const size_t row = static_cast<size_t>(y) * width_;
-        uint16_t* const dn = f.dn.data() + row;
-        const float* const dsnu = dsnu_ ? dsnu_ + row : nullptr;
-        const uint8_t* const defects = defects_.empty() ? nullptr : defects_.data() + row;
-        const double fullWell = desc_.fullWell_e, clipAbove = clipCertainAbove_, sigma = gaussianSigma_e;
-        const bool wellOn = desc_.noise.fullWell, tukey = desc_.readNoiseTukey, gaussian = read || postRead;
-        const double rowOffset = rowCol ? rowOff[y] : 0.0;
+        // Each lane's electrons before the fixed pattern, whether the well is certainly full, and
+        // where its stream stands (the words a decided count took: 0 when none was drawn).
+        double e0[kLanes], noise[kLanes];
+        int64_t full[kLanes];
+        int at[kLanes];
+        uint32_t scalarLanes = 0;  // the count drawn by poissonVariate
+        if (!shot) {
+          for (int l = 0; l < kLanes; ++l) {
+            full[l] = 0;
+            e0[l] = total[l];
+            at[l] = 0;
+          }
+        } else {
+          const double FW = fullWell, above = clipAbove;
+          for (int l = 0; l < kLanes; ++l) {
+            full[l] = total[l] >= above;
+            e0[l] = full[l] ? FW : count[l];
+            at[l] = full[l] ? 0 : used[l];
+          }
+          uint32_t fullBits = 0;
+          for (int l = 0; l < kLanes; ++l) fullBits |= static_cast<uint32_t>(full[l]) << l;
+          scalarLanes = ~(fullBits | decided);
+        }
+        const uint32_t mine = (1u << n) - 1u;  // the lanes of this row's pixels (n ≤ 16)
+        scalarLanes &= mine;
+        if (gaussian && !tukey) {
+          // The ziggurat's common case (zigguratNormal) on the 64-bit word at each lane's place.
+          const NormalZiggurat& z = zig;
+          uint32_t outside = 0;
+          for (int l = 0; l < kLanes; ++l) {
+            const int a = at[l];
+            const uint32_t hi = a == 0 ? b0[0][l] : a == 2 ? b0[2][l] : b1[0][l];
+            const uint32_t lo = a == 0 ? b0[1][l] : a == 2 ? b0[3][l] : b1[1][l];
+            const uint64_t w = static_cast<uint64_t>(hi) << 32 | lo;
+            const int i = static_cast<int>(w & 0xFFu);
+            const double x = static_cast<double>(static_cast<int64_t>(w >> 11)) * 0x1p-53 * z.x[i];
+            const double sx = (w & 0x100u) ? -x : x;
+            noise[l] = sigma * sx;
+            outside |= static_cast<uint32_t>(!(x < z.x[i + 1])) << l;
+          }
+          outside &= ~scalarLanes & mine;
+          for (; outside; outside &= outside - 1) {
+            const int l = std::countr_zero(outside);
+            const uint64_t w = at[l] == 0   ? (static_cast<uint64_t>(b0[0][l]) << 32 | b0[1][l])
+                               : at[l] == 2 ? (static_cast<uint64_t>(b0[2][l]) << 32 | b0[3][l])
+                                            : (static_cast<uint64_t>(b1[0][l]) << 32 | b1[1][l]);
+            const int i = static_cast<int>(w & 0xFFu);
+            const double x = static_cast<double>(w >> 11) * 0x1p-53 * z.x[i];
+            PrefetchedStream s(frameSeed, rowKey + static_cast<uint64_t>(x0 + l), kTemporalStream, b0, b1, l);
+            s.skip(at[l] + 2);
+            noise[l] = sigma * zigguratOutside(s, z, i, (w & 0x100u) ? -1.0 : 1.0, x);
+          }
+        } else {
+          for (int l = 0; l < kLanes; ++l) noise[l] = 0.0;
+        }
+        // The lanes left to the scalar variates: the count, then the read noise, from the stream.
+        // A Tukey-lambda read noise: every lane's drawn so.
+        for (uint32_t todo = tukey ? mine : scalarLanes; todo; todo &= todo - 1) {
+          const int l = std::countr_zero(todo);
+          PrefetchedStream s(frameSeed, rowKey + static_cast<uint64_t>(x0 + l), kTemporalStream, b0, b1, l);
+          if (scalarLanes >> l & 1u) e0[l] = poissonVariate(total[l], s);
+          else s.skip(at[l]);
+          if (tukey) {
+            noise[l] = (read ? desc_.readNoise_e * tukeyLambdaVariate(desc_.tukeyLambda, tukeyInvStd_, s) : 0.0) +
+                       (postRead ? postSigma_e * zigguratNormal(s, zig) : 0.0);
+          } else if (gaussian) {
+            noise[l] = sigma * zigguratNormal(s, zig);
+          }
+        }
+        // The chain on from the count, lane by lane alike: DSNU, the well, the response's
+        // compression, read noise, row and column offsets, gain, black level, ADC (round to the
+        // nearest code and clip to [0, 2^bits − 1]). A stuck pixel reads its code whatever it
+        // collected; a pixel is counted saturated when its well or its ADC is full.
+        double code[kLanes];
+        int64_t clipped[kLanes];
+        // The operands as values here: read through the closure's references inside a select,
+        // a load would be conditional, and the loop would not vectorise.
+        const double FW = fullWell, cap = wellCap, bpw = betaPerWell, offset = rowOffset, gainK = K, blackDn = black,
+                     stuckCode = stuckDn, topCode = maxDn;
+        for (int l = 0; l < kLanes; ++l) {
+          const double withDsnu = e0[l] + static_cast<double>(dsnuL[l]);
+          const int64_t sat = full[l] | static_cast<int64_t>(withDsnu >= cap);
+          double e = sat ? FW : withDsnu;
+          e = e > 0.0 ? e * (1.0 - bpw * e) : e;
+          e += noise[l] + (offset + static_cast<double>(colL[l]));
+          const double rounded = std::rint(gainK * e + blackDn);  // the rounding mode is to nearest
+          const double y_dn = stuck[l] ? stuckCode : rounded;
+          code[l] = std::min(std::max(y_dn, 0.0), topCode);
+          clipped[l] = sat | static_cast<int64_t>(y_dn >= topCode);
+        }
         uint32_t clippedHere = 0;
         for (int l = 0; l < n; ++l) {
-          const int x = x0 + l;
-          const uint8_t defect = defects ? defects[x] : uint8_t{kNoDefect};
-          PrefetchedStream s(frameSeed, rowKey + static_cast<uint64_t>(x), kTemporalStream, b0, b1, l);
-          double e;
-          bool clipped = false;
-          if (shot && total[l] >= clipAbove) {
-            e = fullWell;  // full whatever the draw (certainlyAbove)
-            clipped = true;
-          } else {
-            if (!shot) {
-              e = total[l];
-            } else if (decided >> l & 1u) {
-              e = count[l];
-              s.skip(used[l]);
-            } else {
-              e = poissonVariate(total[l], s);
-            }
-            if (dsnu) e += dsnu[x];
-            if (wellOn && e >= fullWell) {
-              e = fullWell;
-              clipped = true;
-            }
-          }
-          // The sense node's response compresses as it fills: q → q·(1 − β·q/FW).
-          if (nonlinear && e > 0.0) e *= 1.0 - beta * e / fullWell;
-          // Read noise before and after the gain, both Gaussian and independent: one normal of
-          // their summed variance (a Tukey-lambda read noise is drawn on its own).
-          if (tukey) {
-            if (read) e += desc_.readNoise_e * tukeyLambdaVariate(desc_.tukeyLambda, tukeyInvStd_, s);
-            if (postRead) e += postSigma_e * zigguratNormal(s, zig);
-          } else if (gaussian) {
-            e += sigma * zigguratNormal(s, zig);
-          }
-          if (rowCol) e += rowOffset + colOff[x];
-          // Gain, black level, ADC: round to the nearest code and clip to [0, 2^bits − 1]. A
-          // stuck pixel reads its code whatever it collected.
-          const double y_dn = defect == kStuck ? stuckDn : std::nearbyint(K * e + black);
-          dn[x] = static_cast<uint16_t>(std::clamp(y_dn, 0.0, maxDn));
-          clippedHere += clipped || y_dn >= maxDn;
+          dn[x0 + l] = static_cast<uint16_t>(code[l]);
+          clippedHere += static_cast<uint32_t>(clipped[l]);
         }
         clippedInRow += clippedHere;
       });
-     clippedPerRow[y] = clippedInRow;
+      clippedPerRow[y] = clippedInRow;
     }
   };
   arena.execute([&] { tbb::parallel_for(tbb::blocked_range<int>(0, height_, 8), rows); });

@@ -427,13 +427,17 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
             own[l] = static_cast<double>(Erow[x]) * ((x & 1) ? wO : wE);
           }
         } else {
+          // Band by band, each lane's sum in the order meanPhotoElectrons takes (x0 is even, so a
+          // lane's parity is its pixel's).
+          int xl[kLanes];
           for (int l = 0; l < kLanes; ++l) {
-            const int x = at_(l);
-            const float* w = (x & 1) ? wOdd : wEven;
-            const float* e = Erow + static_cast<size_t>(x) * bands;
-            double m = 0.0;
-            for (int b = 0; b < bands; ++b) m += static_cast<double>(e[b]) * w[b];
-            own[l] = m;
+            own[l] = 0.0;
+            xl[l] = at_(l) * bands;
+          }
+          for (int b = 0; b < bands; ++b) {
+            const double wE = wEven[b], wO = wOdd[b];
+            const float* const Eb = Erow + b;
+            for (int l = 0; l < kLanes; ++l) own[l] += static_cast<double>(Eb[xl[l]]) * ((l & 1) ? wO : wE);
           }
         }
         {

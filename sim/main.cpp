@@ -272,8 +272,8 @@ int main(int argc, char** argv) {
   sweep->add_flag("--allow-partial", allowPartial, "With --merge: write the summary even if some points have no result");
   sweep->add_option("--shard", shard, "Run the deterministic share I/N of the points (i mod N = I)");
   sweep->add_option("--threads", sweepThreads, "Worker threads (default: the CPUs the process may use; capped to them), shared out between the jobs")->check(CLI::Range(1, 1024));
-  int sweepJobs = 1;
-  sweep->add_option("--jobs", sweepJobs, "Points (or render groups) run in parallel on this machine (default 1)")->check(CLI::Range(1, 1024));
+  int sweepJobs = 0;
+  sweep->add_option("--jobs", sweepJobs, "Points (or render groups) run in parallel on this machine (default: one per thread when every point's frames are at most 1 Mpixel, else 1)")->check(CLI::Range(1, 1024));
   CommonOptions cho;
   camsim::CharacterizeOptions chOpts;
   CLI::App* characterize = app.add_subcommand(

@@ -277,18 +277,42 @@ class SweepRun {
   /// Every point's config is built and validated first. A point that fails (an invalid
   /// combination, say) is recorded with its error (failed.json) and does not stop the others.
   void validate() {
-    std::map<size_t, std::string> failures;
-    for (const auto& p : sw_.points) {
-      if (static_cast<int>(p.index % static_cast<size_t>(opts_.shardCount)) != opts_.shardIndex) continue;
+    std::vector<size_t> mine;  // this shard's points
+    for (const auto& p : sw_.points)
+      if (static_cast<int>(p.index % static_cast<size_t>(opts_.shardCount)) == opts_.shardIndex) mine.push_back(p.index);
+    // Built in parallel (a sweep's points are independent), kept in point order.
+    std::vector<std::shared_ptr<const Config>> made(mine.size());
+    std::vector<std::string> errors(mine.size());
+    parallel(mine.size(), [&](size_t k) {
+      const Point& p = sw_.points[mine[k]];
       try {
-        const Config c = pointConfig(sw_, p, fnv1a(p.groupKey) & 0x7FFFFFFFFFFFFFFFull);
-        configHash_[p.index] = fmt::format("{:016x}", fnv1a(c.resolved->dump(-1, ' ', false, json::error_handler_t::replace)));
+        made[k] = std::make_shared<const Config>(pointConfig(sw_, p, fnv1a(p.groupKey) & 0x7FFFFFFFFFFFFFFFull));
       } catch (const ConfigError& e) {
-        failures[p.index] = e.what();
+        errors[k] = e.what();
       }
+    }, std::max(1, opts_.threads));
+    std::map<size_t, std::string> failures;
+    for (size_t k = 0; k < mine.size(); ++k) {
+      const size_t i = mine[k];
+      if (!made[k]) {
+        failures[i] = errors[k];
+        continue;
+      }
+      const Config& c = *made[k];
+      // Kept for the point's run, so that it is parsed once, unless it holds an asset's meshes
+      // and images (a glTF scene's, a copy per point) or the sweep is so large that the kept
+      // configs would weigh (each some tens of kB).
+      if (k < kKeptConfigs &&
+          std::none_of(c.scene.shapes.begin(), c.scene.shapes.end(), [](const ShapeDesc& sh) { return sh.meshData != nullptr; }))
+        configs_[i] = made[k];
+      size_t pixels = 0;  // the point's frames, every camera of a rig's
+      for (const auto& cam : camerasOf(c)) pixels += cam.second->pixels.imagePixels();
+      largestFrame_ = std::max(largestFrame_, pixels);
+      configHash_[i] = fmt::format("{:016x}", fnv1a(c.resolved->dump(-1, ' ', false, json::error_handler_t::replace)));
     }
     if (opts_.mergeOnly) {
       configHash_.clear();
+      configs_.clear();
       failures.clear();
     }
     for (const auto& [i, err] : failures) {
@@ -333,7 +357,11 @@ class SweepRun {
     for (const auto& gw : work) toRun += gw.pending.size();
     SweepProgress progress(toRun, rep_.pointsSkipped, Progress::stderrIsTty());
     progress_ = &progress;
-    jobs_ = std::max(1, std::min<int>(opts_.jobs, static_cast<int>(std::max<size_t>(toRun, 1))));
+    // Automatic: small frames leave a sensor pass too little to share between threads, so the
+    // points (their passes, statistics and writes) run side by side instead.
+    const int asked = opts_.jobs > 0 ? opts_.jobs : largestFrame_ <= SweepOptions::kSmallFramePixels ? opts_.threads : 1;
+    jobs_ = std::max(1, std::min<int>(asked, static_cast<int>(std::max<size_t>(toRun, 1))));
+    rep_.jobs = jobs_;
     const int perJob = std::max(1, opts_.threads / jobs_);
     if (jobs_ > 1 && work.size() >= static_cast<size_t>(jobs_)) {
       parallel(work.size(), [&](size_t g) { runGroup(work[g], perJob, perJob, false); });
@@ -349,7 +377,13 @@ class SweepRun {
   // sensor), the render saved when asked, then its points, in parallel when `parallelPoints`.
   void runGroup(const GroupWork& gw, int renderThreads, int pointThreads, bool parallelPoints) {
     const uint64_t renderSeed = fnv1a(gw.key) & 0x7FFFFFFFFFFFFFFFull;
-    const Config first = pointConfig(sw_, sw_.points[gw.pending.front()], renderSeed);
+    const size_t front = gw.pending.front();
+    std::shared_ptr<const Config> kept;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (auto it = configs_.find(front); it != configs_.end()) kept = it->second;
+    }
+    const Config& first = kept ? *kept : *(kept = std::make_shared<const Config>(pointConfig(sw_, sw_.points[front], renderSeed)));
     std::shared_ptr<const Rendered> rd;
     if (first.render.noiseBudget == 0.0) rd = render(first, renderThreads);
     saveRender(gw, rd, renderThreads, first);
@@ -386,7 +420,12 @@ class SweepRun {
   // One point: two sensor passes on the group's render (or its own, under a noise budget).
   void runPoint(size_t i, uint64_t renderSeed, std::shared_ptr<const Rendered> shared, int threads) {
     const Point& pt = sw_.points[i];
-    const Config cfg = pointConfig(sw_, pt, renderSeed);
+    std::shared_ptr<const Config> kept;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (auto it = configs_.find(i); it != configs_.end()) kept = std::move(it->second), configs_.erase(it);
+    }
+    const Config& cfg = kept ? *kept : *(kept = std::make_shared<const Config>(pointConfig(sw_, pt, renderSeed)));
     std::shared_ptr<const Rendered> rd = shared ? shared : render(cfg, threads);
     json row = rowOf(sw_, pt);
     OutputDir pdir((outDir_ / "points" / pt.id).string());
@@ -439,8 +478,10 @@ class SweepRun {
     progress_->pointDone(rep_.renders);
   }
 
-  // body(0..count-1) on this thread and jobs − 1 more; the first exception stops the others.
-  void parallel(size_t count, const std::function<void(size_t)>& body) {
+  // body(0..count-1) on this thread and workers − 1 more (the jobs, unless told); the first
+  // exception stops the others.
+  void parallel(size_t count, const std::function<void(size_t)>& body, int workers = 0) {
+    if (workers <= 0) workers = jobs_;
     std::atomic<size_t> next{0};
     std::exception_ptr error;
     auto worker = [&] {
@@ -455,7 +496,7 @@ class SweepRun {
       }
     };
     std::vector<std::thread> pool;
-    for (int j = 1; j < jobs_; ++j) pool.emplace_back(worker);
+    for (size_t j = 1; j < std::min<size_t>(static_cast<size_t>(workers), count); ++j) pool.emplace_back(worker);
     worker();
     for (auto& t : pool) t.join();
     if (error) std::rethrow_exception(error);
@@ -467,9 +508,12 @@ class SweepRun {
   const fs::path outDir_;
   SweepReport& rep_;
   std::map<size_t, std::string> configHash_;
+  static constexpr size_t kKeptConfigs = 1024;  // ~50 MB at most
+  std::map<size_t, std::shared_ptr<const Config>> configs_;  // validated configs kept for their point's run
   std::mutex mu_;  // guards rep_ and the progress line
   SweepProgress* progress_ = nullptr;
   int jobs_ = 1;
+  size_t largestFrame_ = 0;  // pixels of the largest point's frames
 };
 
 std::string csvQuoted(const std::string& v) {
@@ -572,7 +616,7 @@ void appendRunLog(const SweepOptions& opts, const SweepReport& rep, std::chrono:
   const json line = {{"finished_utc", when},
                      {"shard", fmt::format("{}/{}", opts.shardIndex, opts.shardCount)},
                      {"merge_only", opts.mergeOnly},
-                     {"jobs", opts.jobs},
+                     {"jobs", rep.jobs > 0 ? rep.jobs : opts.jobs},
                      {"threads", opts.threads},
                      {"points", rep.points},
                      {"points_run", rep.pointsRun},

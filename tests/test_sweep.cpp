@@ -185,8 +185,31 @@ axes:
     EXPECT_EQ(r1.renders, text == kSweep ? 1u : 4u);
     EXPECT_EQ(r1.renders, r3.renders);
     EXPECT_EQ(r3.pointsRun, r1.pointsRun);
+    EXPECT_EQ(r1.jobs, 1);  // automatic, on one thread
+    EXPECT_EQ(r3.jobs, 3);
     for (const char* f : {"summary.csv", "summary.jsonl"})
       EXPECT_TRUE(test::slurp(d / "one" / f) == test::slurp(d / "three" / f)) << f;
+  }
+}
+
+TEST(Sweep, AutomaticJobsRunSmallFramesSideBySide) {
+  // Without --jobs: one job per thread when every point's frames are at most 1 Mpixel (2^20),
+  // else one job whose sensor passes use every thread; runs.jsonl records the choice.
+  const auto d = test::tempDir("sweep", "autojobs");
+  for (const auto& [res, jobs] : {std::pair{"[1024, 1024]", 2}, std::pair{"[1026, 1024]", 1}}) {
+    const std::string name = std::string("s") + res[4];
+    { std::ofstream(d / (name + ".yaml")) << "set: {sensor.resolution_px: " << res << ", sensor.pixel_pitch_um: 5, render.spp: 1}\n"
+                                              "axes:\n  - {key: sensor.analogue_gain, values: [1, 2]}\n"; }
+    SweepOptions o;
+    o.outDir = (d / name).string();
+    o.threads = 2;
+    const SweepReport r = runSweep((d / (name + ".yaml")).string(), o);
+    EXPECT_EQ(r.pointsRun, 2u);
+    EXPECT_EQ(r.jobs, jobs) << res;
+    std::ifstream log(d / name / "runs.jsonl");
+    std::string line;
+    ASSERT_TRUE(std::getline(log, line));
+    EXPECT_EQ(nlohmann::json::parse(line)["jobs"], jobs) << line;
   }
 }
 

@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "core/random_variates.h"
 
@@ -35,6 +36,16 @@ constexpr std::array<double, 19> kInvFactorial = [] {
 
 inline __m512d set1(double v) { return _mm512_set1_pd(v); }
 
+// lgamma(k + 1) for k = 0 … 9, std::lgamma's own values (poissonLogPmf's below k = 10).
+const std::array<double, 10>& logFactorials() {
+  static const std::array<double, 10> t = [] {
+    std::array<double, 10> v{};
+    for (int k = 0; k < 10; ++k) v[k] = std::lgamma(k + 1.0);
+    return v;
+  }();
+  return t;
+}
+
 // e^x for −708 ≤ x ≤ 0: x = n·ln 2 + r with |r| ≤ ½·ln 2 (Cody–Waite, fdlibm's two-part ln 2,
 // whose high part times n is exact), e^r by its Taylor series to r¹³ (the first term left out,
 // r¹⁴/14!, is below 4·10⁻¹⁸ of e^r), then times 2ⁿ exactly (scalef).
@@ -53,6 +64,51 @@ inline __m512d vexpm1(__m512d x) {
   __m512d p = set1(kInvFactorial[18]);
   for (int j = 17; j >= 1; --j) p = _mm512_fmadd_pd(p, x, set1(kInvFactorial[j]));
   return _mm512_mul_pd(x, p);
+}
+
+// log(1 + f) for f in [√½ − 1, √2 − 1], as in fdlibm's __ieee754_log: with s = f/(2 + f),
+// log(1 + f) = 2·atanh(s) = f − h + s·(h + R), h = f²/2, R = Σ_{j≥1} 2·s^{2j}/(2j + 1) (the
+// series to j = 11: |s| ≤ 0.1716, and the first term left out, 2s²⁴/25, is below 10⁻¹⁹ of R's
+// first). Returned as its two parts: f and the rest, so that the caller adds them last.
+inline __m512d vlog1pKernel(__m512d f, __m512d& rest) {
+  const __m512d s = _mm512_div_pd(f, _mm512_add_pd(set1(2.0), f));
+  const __m512d z = _mm512_mul_pd(s, s);
+  __m512d R = set1(2.0 / 23.0);
+  for (int j = 10; j >= 1; --j) R = _mm512_fmadd_pd(R, z, set1(2.0 / (2 * j + 1)));
+  R = _mm512_mul_pd(R, z);
+  const __m512d h = _mm512_mul_pd(set1(0.5), _mm512_mul_pd(f, f));
+  rest = _mm512_sub_pd(_mm512_mul_pd(s, _mm512_add_pd(h, R)), h);
+  return f;
+}
+
+// log x for x > 0 finite (0 gives −∞): x = 2^E·m with m in [√½, √2), then E·ln 2 (its high part
+// exact) + log(1 + (m − 1)) (m − 1 is exact).
+inline __m512d vlog(__m512d x) {
+  const __m512d m0 = _mm512_getmant_pd(x, _MM_MANT_NORM_1_2, _MM_MANT_SIGN_zero);  // [1, 2)
+  __m512d E = _mm512_getexp_pd(x);
+  const __mmask8 big = _mm512_cmp_pd_mask(m0, set1(1.4142135623730951), _CMP_GE_OQ);
+  const __m512d m = _mm512_mask_mul_pd(m0, big, m0, set1(0.5));
+  E = _mm512_mask_add_pd(E, big, E, set1(1.0));
+  __m512d rest;
+  const __m512d f = vlog1pKernel(_mm512_sub_pd(m, set1(1.0)), rest);
+  const __m512d lo = _mm512_fmadd_pd(E, set1(1.90821492927058770002e-10), rest);
+  const __m512d r = _mm512_fmadd_pd(E, set1(6.93147180369123816490e-01), _mm512_add_pd(f, lo));
+  return _mm512_mask_blend_pd(_mm512_cmp_pd_mask(x, _mm512_setzero_pd(), _CMP_EQ_OQ), r,
+                              set1(-std::numeric_limits<double>::infinity()));
+}
+
+// log(1 + y) for y > −1: the kernel on y itself where it lies in the kernel's range (no rounding
+// of 1 + y), else log u of u = 1 + y plus the first-order correction (y − (u − 1))/u.
+inline __m512d vlog1p(__m512d y) {
+  __m512d rest;
+  const __m512d f = vlog1pKernel(y, rest);
+  const __m512d direct = _mm512_add_pd(f, rest);
+  const __m512d u = _mm512_add_pd(set1(1.0), y);
+  const __m512d c = _mm512_div_pd(_mm512_sub_pd(y, _mm512_sub_pd(u, set1(1.0))), u);
+  const __m512d viaLog = _mm512_add_pd(vlog(u), c);
+  const __mmask8 inside = _mm512_cmp_pd_mask(y, set1(-0.2928932188134524), _CMP_GE_OQ) &
+                          _mm512_cmp_pd_mask(y, set1(0.41421356237309503), _CMP_LE_OQ);
+  return _mm512_mask_blend_pd(inside, viaLog, direct);
 }
 
 // 8 lanes' 64-bit words from their 32-bit halves (the first word high, as Sampler::nextU64).
@@ -111,21 +167,67 @@ uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4]
       done |= fine;
     }
     if (large) {
-      // PTRS's first trial (poissonVariate): U, V from two 53-bit uniforms, accepted by the squeeze.
+      // PTRS (poissonVariate) trial by trial, each from four words: U and V from two 53-bit
+      // uniforms, accepted by the squeeze or else by the test against the log pmf (as
+      // poissonLogPmf computes it), rejected outright when
+      // k < 0 or (us < 0.013 and V > us). The trials of the first two blocks; a lane still
+      // undecided after them is left to the scalar draw.
       const __m512d scale = set1(0x1p-53);
-      const __m512d U = _mm512_sub_pd(_mm512_mul_pd(_mm512_cvtepu64_pd(_mm512_srli_epi64(W01, 11)), scale), set1(0.5));
-      const __m512d V = _mm512_mul_pd(_mm512_cvtepu64_pd(_mm512_srli_epi64(W23, 11)), scale);
-      const __m512d us = _mm512_sub_pd(set1(0.5), _mm512_abs_pd(U));
       const __m512d b = _mm512_add_pd(set1(0.931), _mm512_mul_pd(set1(2.53), _mm512_sqrt_pd(m)));
       const __m512d a = _mm512_add_pd(set1(-0.059), _mm512_mul_pd(set1(0.02483), b));
       const __m512d vr = _mm512_sub_pd(set1(0.9277), _mm512_div_pd(set1(3.6224), _mm512_sub_pd(b, set1(2.0))));
-      const __m512d t = _mm512_add_pd(_mm512_div_pd(_mm512_add_pd(a, a), us), b);
-      const __m512d kr = _mm512_roundscale_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(t, U), m), set1(0.43)),
-                                              _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
-      const __mmask8 acc = large & _mm512_cmp_pd_mask(us, set1(0.07), _CMP_GE_OQ) & _mm512_cmp_pd_mask(V, vr, _CMP_LE_OQ);
-      kk = _mm512_mask_blend_pd(acc, kk, kr);
-      usedv = _mm512_mask_blend_epi64(acc, usedv, _mm512_set1_epi64(4));
-      done |= acc;
+      __m512d logInvAlpha = zero;
+      bool haveLogInvAlpha = false;
+      __mmask8 pending = large;
+      for (int t = 0; t < 2 && pending; ++t) {
+        const __m512i WU = t == 0 ? W01 : words64(b1[0] + o, b1[1] + o);
+        const __m512i WV = t == 0 ? W23 : words64(b1[2] + o, b1[3] + o);
+        const __m512d U = _mm512_sub_pd(_mm512_mul_pd(_mm512_cvtepu64_pd(_mm512_srli_epi64(WU, 11)), scale), set1(0.5));
+        const __m512d V = _mm512_mul_pd(_mm512_cvtepu64_pd(_mm512_srli_epi64(WV, 11)), scale);
+        const __m512d us = _mm512_sub_pd(set1(0.5), _mm512_abs_pd(U));
+        const __m512d tt = _mm512_add_pd(_mm512_div_pd(_mm512_add_pd(a, a), us), b);
+        const __m512d kr = _mm512_roundscale_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(tt, U), m), set1(0.43)),
+                                                _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+        const __mmask8 squeeze = pending & _mm512_cmp_pd_mask(us, set1(0.07), _CMP_GE_OQ) & _mm512_cmp_pd_mask(V, vr, _CMP_LE_OQ);
+        const __mmask8 reject = pending & static_cast<__mmask8>(~squeeze) &
+                                (_mm512_cmp_pd_mask(kr, zero, _CMP_LT_OQ) |
+                                 (_mm512_cmp_pd_mask(us, set1(0.013), _CMP_LT_OQ) & _mm512_cmp_pd_mask(V, us, _CMP_GT_OQ)));
+        const __mmask8 test = pending & static_cast<__mmask8>(~(squeeze | reject));
+        __mmask8 accepted = squeeze;
+        if (test) {
+          if (!haveLogInvAlpha) {
+            logInvAlpha = vlog(_mm512_add_pd(set1(1.1239), _mm512_div_pd(set1(1.1328), _mm512_sub_pd(b, set1(3.4)))));
+            haveLogInvAlpha = true;
+          }
+          const __m512d lhs = _mm512_sub_pd(_mm512_add_pd(vlog(V), logInvAlpha),
+                                            vlog(_mm512_add_pd(_mm512_div_pd(a, _mm512_mul_pd(us, us)), b)));
+          // poissonLogPmf: below k = 10 −μ + k·log μ − lgamma(k + 1) (lgamma from a table of
+          // its own values); from 10 on the Stirling form (k − μ) − k·log1p((k − μ)/μ) − ½·log(2πk) − δ(k).
+          const __mmask8 smallK = test & _mm512_cmp_pd_mask(kr, set1(10.0), _CMP_LT_OQ);
+          __m512d rhsSmall = zero;
+          if (smallK) {
+            const __m512i ki = _mm512_cvttpd_epi64(_mm512_mask_blend_pd(smallK, zero, kr));
+            const __m512d lg = _mm512_mask_i64gather_pd(zero, smallK, ki, logFactorials().data(), 8);
+            rhsSmall = _mm512_sub_pd(_mm512_fmadd_pd(kr, vlog(m), _mm512_sub_pd(zero, m)), lg);
+          }
+          const __m512d kk1 = _mm512_mask_blend_pd(test & static_cast<__mmask8>(~smallK), set1(10.0), kr);  // else any k ≥ 10
+          const __m512d d = _mm512_sub_pd(kk1, m);
+          const __m512d ik = _mm512_div_pd(one, kk1), ik2 = _mm512_mul_pd(ik, ik);
+          const __m512d delta = _mm512_mul_pd(
+              ik, _mm512_sub_pd(set1(1.0 / 12.0), _mm512_mul_pd(ik2, _mm512_sub_pd(set1(1.0 / 360.0), _mm512_div_pd(ik2, set1(1260.0))))));
+          const __m512d rhsLarge = _mm512_sub_pd(
+              _mm512_sub_pd(_mm512_fnmadd_pd(kk1, vlog1p(_mm512_div_pd(d, m)), d),
+                            _mm512_mul_pd(set1(0.5), vlog(_mm512_mul_pd(set1(6.283185307179586), kk1)))),
+              delta);
+          const __m512d rhs = _mm512_mask_blend_pd(smallK, rhsLarge, rhsSmall);
+          accepted |= test & _mm512_cmp_pd_mask(lhs, rhs, _CMP_LE_OQ);
+        }
+        kk = _mm512_mask_blend_pd(accepted, kk, kr);
+        usedv = _mm512_mask_blend_epi64(accepted, usedv, _mm512_set1_epi64(4 * (t + 1)));
+        done |= accepted;
+        // On to the next trial: the rejected lanes and those the log test refused.
+        pending &= static_cast<__mmask8>(~accepted);
+      }
     }
     _mm512_storeu_pd(k + o, kk);
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(used + o), _mm512_cvtepi64_epi32(usedv));
@@ -162,12 +264,24 @@ void expLanes(const double* x, double* out, int n) {
 void expm1Lanes(const double* x, double* out, int n) {
   inLanes(x, out, n, [](__m512d v) { return vexpm1(v); }, [](double v) { return std::expm1(v); });
 }
+void logLanes(const double* x, double* out, int n) {
+  inLanes(x, out, n, [](__m512d v) { return vlog(v); }, [](double v) { return std::log(v); });
+}
+void log1pLanes(const double* x, double* out, int n) {
+  inLanes(x, out, n, [](__m512d v) { return vlog1p(v); }, [](double v) { return std::log1p(v); });
+}
 #else
 void expLanes(const double* x, double* out, int n) {
   inLanes(x, out, n, 0, [](double v) { return std::exp(v); });
 }
 void expm1Lanes(const double* x, double* out, int n) {
   inLanes(x, out, n, 0, [](double v) { return std::expm1(v); });
+}
+void logLanes(const double* x, double* out, int n) {
+  inLanes(x, out, n, 0, [](double v) { return std::log(v); });
+}
+void log1pLanes(const double* x, double* out, int n) {
+  inLanes(x, out, n, 0, [](double v) { return std::log1p(v); });
 }
 #endif
 

@@ -12,8 +12,10 @@ inline constexpr int kPoissonLanes = 16;
 /// \brief For each lane l with mean mu[l]: where a vector fast path decides it, its count in
 /// k[l], the words of its stream it consumed in used[l], and bit l set in the result. The fast
 /// paths are poissonVariate's own: below a mean of 12 the inversion (when the full-resolution
-/// uniform needs no more than its first two words), from 12 to 2⁵² PTRS's first trial when it
-/// passes the squeeze; a mean ≤ 0 (or NaN) gives 0 from no words. The other lanes (bit clear):
+/// uniform needs no more than its first two words), from 12 to 2⁵² PTRS's first two trials (the
+/// squeeze, else the test against the log pmf where k ≥ 10, by a vector log within a few ulps of
+/// libm's: a count can differ from the scalar draw's only where the two sides of that test agree
+/// to ~10⁻¹⁵, that is in about one draw in 10¹⁵ for moderate means); a mean ≤ 0 (or NaN) gives 0 from no words. The other lanes (bit clear):
 /// the caller draws poissonVariate(mu[l], stream) from the lane's first word, as if no lane had
 /// been tried. Word w of lane l is b0[w][l] (block 0) or b1[w − 4][l] (block 1). Without
 /// AVX-512 no lane is decided (0).
@@ -24,5 +26,9 @@ uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4]
 /// n values; std::exp and std::expm1 without AVX-512. For tests of their accuracy.
 void expLanes(const double* x, double* out, int n);
 void expm1Lanes(const double* x, double* out, int n);
+/// log x (x ≥ 0) and log(1 + y) (y > −1) as poissonLanes' test computes them; std::log and
+/// std::log1p without AVX-512. For tests of their accuracy.
+void logLanes(const double* x, double* out, int n);
+void log1pLanes(const double* x, double* out, int n);
 
 }  // namespace camsim

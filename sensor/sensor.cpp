@@ -501,17 +501,23 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
             const double x = static_cast<double>(static_cast<int64_t>(w >> 11)) * 0x1p-53 * z.x[i];
             const double sx = (w & 0x100u) ? -x : x;
             noise[l] = sigma * sx;
-            outside |= static_cast<uint32_t>(!(x < z.x[i + 1])) << l;
+            // Outside its layer's rectangle, or after a count that took more than the words here.
+            outside |= static_cast<uint32_t>(!(x < z.x[i + 1]) | (a > 4)) << l;
           }
           outside &= ~scalarLanes & mine;
           for (; outside; outside &= outside - 1) {
             const int l = std::countr_zero(outside);
+            PrefetchedStream s(frameSeed, rowKey + static_cast<uint64_t>(x0 + l), kTemporalStream, b0, b1, l);
+            if (at[l] > 4) {  // the count took both blocks: the normal from the stream's next block
+              s.skip(at[l]);
+              noise[l] = sigma * zigguratNormal(s, z);
+              continue;
+            }
             const uint64_t w = at[l] == 0   ? (static_cast<uint64_t>(b0[0][l]) << 32 | b0[1][l])
                                : at[l] == 2 ? (static_cast<uint64_t>(b0[2][l]) << 32 | b0[3][l])
                                             : (static_cast<uint64_t>(b1[0][l]) << 32 | b1[1][l]);
             const int i = static_cast<int>(w & 0xFFu);
             const double x = static_cast<double>(w >> 11) * 0x1p-53 * z.x[i];
-            PrefetchedStream s(frameSeed, rowKey + static_cast<uint64_t>(x0 + l), kTemporalStream, b0, b1, l);
             s.skip(at[l] + 2);
             noise[l] = sigma * zigguratOutside(s, z, i, (w & 0x100u) ? -1.0 : 1.0, x);
           }

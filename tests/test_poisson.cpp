@@ -4,6 +4,7 @@
 
 #include <boost/math/special_functions/gamma.hpp>
 #include <cmath>
+#include <limits>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -281,6 +282,34 @@ TEST(PoissonLanes, ExpAndExpm1StayWithinTwoUlpsOfLibm) {
   if (std::getenv("CAMSIM_VERBOSE")) std::printf("worst: exp %.2f ulp, expm1 %.2f ulp\n", worstExp, worstExpm1);
 }
 
+TEST(PoissonLanes, VectorLogAndLog1pAreWithinTwoUlpsOfLibm) {
+  // PTRS's test in lanes compares logs: glibc's log and log1p (correctly rounded in all but rare
+  // cases, < 1 ulp) are the reference, over every octave PTRS reaches (V and the hat's argument
+  // from 2⁻⁵³ up, 2πk up to 2πˑ2⁵³) and log1p's argument from −1 + 2⁻²⁰ to 10⁶.
+  std::vector<double> x, y;
+  for (int i = 0; i < 200000; ++i) x.push_back(std::pow(2.0, -53.0 + 110.0 * i / 199999.0) * (1.0 + 1e-7 * (i % 97)));
+  x.push_back(1.0);
+  x.push_back(0x1p-53);
+  for (int i = 0; i < 100000; ++i) y.push_back(-1.0 + std::pow(2.0, -20.0 + 40.0 * i / 99999.0));
+  for (int i = 0; i < 100000; ++i) y.push_back((i % 2 ? -1.0 : 1.0) * std::pow(10.0, -300.0 + 299.5 * i / 99999.0));
+  std::vector<double> lx(x.size()), ly(y.size());
+  logLanes(x.data(), lx.data(), static_cast<int>(x.size()));
+  log1pLanes(y.data(), ly.data(), static_cast<int>(y.size()));
+  auto ulps = [](double got, double ref) {
+    if (got == ref) return 0.0;
+    return std::abs(got - ref) / std::abs(std::nextafter(ref, std::numeric_limits<double>::infinity()) - ref);
+  };
+  double worstLog = 0, worstLog1p = 0;
+  for (size_t i = 0; i < x.size(); ++i) worstLog = std::max(worstLog, ulps(lx[i], std::log(x[i])));
+  for (size_t i = 0; i < y.size(); ++i) worstLog1p = std::max(worstLog1p, ulps(ly[i], std::log1p(y[i])));
+  double zero[1] = {0.0}, logZero[1];
+  logLanes(zero, logZero, 1);
+  EXPECT_EQ(logZero[0], -std::numeric_limits<double>::infinity());
+  EXPECT_LE(worstLog, 2.0);
+  EXPECT_LE(worstLog1p, 2.0);
+  if (std::getenv("CAMSIM_VERBOSE")) std::printf("worst: log %.2f ulp, log1p %.2f ulp\n", worstLog, worstLog1p);
+}
+
 TEST(PoissonLanes, DecidedLanesAreTheScalarDrawOfTheSameWords) {
   // Lanes of many means across both branches: where the lanes decide, the count and the words
   // consumed are those of poissonVariate on a Sampler of the same stream.
@@ -310,15 +339,18 @@ TEST(PoissonLanes, DecidedLanesAreTheScalarDrawOfTheSameWords) {
         ++decidedCount;
         Sampler s(0x0000000600000005ull, static_cast<uint64_t>(g) * N + l, 9u);
         ASSERT_EQ(k[l], poissonVariate(mu[l], s)) << "mean " << mu[l];
-        // The word after the draw is the lane's word used[l].
-        const uint32_t next = used[l] < 4 ? b0[used[l]][l] : b1[used[l] - 4][l];
-        ASSERT_EQ(s.nextU32(), next) << "mean " << mu[l];
+        // The word after the draw is the lane's word used[l] (past both blocks: the stream's next).
+        PrefetchedStream after(0x0000000600000005ull, static_cast<uint64_t>(g) * N + l, 9u, b0, b1, l);
+        ASSERT_LE(used[l], 8);
+        after.skip(used[l]);
+        ASSERT_EQ(s.nextU32(), after.nextU32()) << "mean " << mu[l];
       }
     }
   if (std::getenv("CAMSIM_VERBOSE")) std::printf("decided %d of %d lanes\n", decidedCount, lanesCount);
 #if defined(__AVX512F__) && defined(__AVX512DQ__) && defined(__AVX512CD__)
-  // Most lanes are decided: all but the 1e17 ones, about 1/4 of PTRS's and 2⁻¹² of the rest.
-  EXPECT_GT(decidedCount, 0.7 * lanesCount);
+  // Most lanes are decided: all but the 1e17 ones (1/12), the few of PTRS's that two trials do
+  // not settle and 2⁻¹² of the inversion's.
+  EXPECT_GT(decidedCount, 0.9 * lanesCount);
 #endif
 }
 

@@ -3,6 +3,7 @@
 add_library(camsim_core STATIC
   cie_tables.cpp
   finite_check.cpp
+  huge_pages.cpp
   image_header.cpp
   input_file.cpp
   colour_chart.cpp

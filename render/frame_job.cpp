@@ -1,6 +1,8 @@
 #include "core/cpus.h"
 #include "render/frame_job.h"
 
+#include "core/huge_pages.h"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -31,12 +33,13 @@ IrradianceImage blankImage(const Camera& camera, int bands) {
   img.height = camera.intrinsics().height;
   img.bands = bands;
   const size_t n = img.pixels();
-  img.E.assign(n * img.bands, 0.0f);
-  img.variance.assign(n, 0.0f);
-  img.depth_m.assign(n, 0.0f);
-  img.normal.assign(n * 3, 0.0f);
-  img.objectId.assign(n, 0u);
-  img.materialId.assign(n, 0u);
+  // On huge pages when large: a first touch per 4 KiB page is expensive (core/huge_pages.h).
+  assignOnHugePages(img.E, n * img.bands, 0.0f);
+  assignOnHugePages(img.variance, n, 0.0f);
+  assignOnHugePages(img.depth_m, n, 0.0f);
+  assignOnHugePages(img.normal, n * 3, 0.0f);
+  assignOnHugePages(img.objectId, n, 0u);
+  assignOnHugePages(img.materialId, n, 0u);
   return img;
 }
 

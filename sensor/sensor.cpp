@@ -13,6 +13,7 @@
 #include <tuple>
 
 #include "core/finite_check.h"
+#include "core/huge_pages.h"
 #include "core/poisson_lanes.h"
 #include "core/sampler.h"
 #include "core/units.h"
@@ -145,19 +146,51 @@ std::shared_ptr<const Sensor::FixedPattern> Sensor::fixedPattern(double prnuRms,
   // each keyed by its sensor coordinates, so any order gives the same maps.
   if (prnuRms > 0.0) fp->prnu.reset(new float[n]);
   if (dsnuRms > 0.0) fp->dsnu.reset(new float[n]);
+  adviseHugePages(fp->prnu.get(), n * sizeof(float));  // before the first touch: see core/huge_pages.h
+  adviseHugePages(fp->dsnu.get(), n * sizeof(float));
   const NormalZiggurat& zig = normalZiggurat();
   float* prnu = fp->prnu.get();
   float* dsnu = fp->dsnu.get();
   // Isolated: a thread waiting here under the lock must not pick up another task that takes it.
   tbb::this_task_arena::isolate([&] {
    tbb::parallel_for(tbb::blocked_range<int>(0, height_, 16), [&](const tbb::blocked_range<int>& r) {
-    for (int y = r.begin(); y != r.end(); ++y)
-      forEachStream(desc_.seed, kFpnStream, keyOf(0, y), width_, [&](int x, PrefetchedStream& s) {
-        const size_t p = static_cast<size_t>(y) * width_ + x;
-        const double a = zigguratNormal(s, zig), b = zigguratNormal(s, zig);
-        if (prnu) prnu[p] = static_cast<float>(std::max(0.0, 1.0 + prnuRms * a));
-        if (dsnu) dsnu[p] = static_cast<float>(dsnuRms * b);
+    for (int y = r.begin(); y != r.end(); ++y) {
+      const uint64_t rowKey = keyOf(0, y);
+      const size_t row = static_cast<size_t>(y) * width_;
+      // Each pixel's two normals (zigguratNormal twice), the first from its words 0–1, the
+      // second from 2–3: the ziggurat's common case in lanes; a lane outside a layer's rectangle
+      // draws from its stream what the scalar variate would.
+      forEachGroup(desc_.seed, kFpnStream, rowKey, width_, [&](int x0, int n, const auto& b0, const auto& b1) {
+        double z[2][kLanes];
+        uint32_t outside[2] = {0, 0};
+        for (int v = 0; v < 2; ++v)
+          for (int l = 0; l < kLanes; ++l) {
+            const uint64_t w = static_cast<uint64_t>(b0[2 * v][l]) << 32 | b0[2 * v + 1][l];
+            const int i = static_cast<int>(w & 0xFFu);
+            const double x = static_cast<double>(static_cast<int64_t>(w >> 11)) * 0x1p-53 * zig.x[i];
+            z[v][l] = (w & 0x100u) ? -x : x;
+            outside[v] |= static_cast<uint32_t>(!(x < zig.x[i + 1])) << l;
+          }
+        const uint32_t mine = (1u << n) - 1u;
+        for (uint32_t todo = (outside[0] | outside[1]) & mine; todo; todo &= todo - 1) {
+          const int l = std::countr_zero(todo);
+          PrefetchedStream s(desc_.seed, rowKey + static_cast<uint64_t>(x0 + l), kFpnStream, b0, b1, l);
+          if (outside[0] >> l & 1u) {  // the first from its stream, then the second after it
+            z[0][l] = zigguratNormal(s, zig);
+            z[1][l] = zigguratNormal(s, zig);
+          } else {
+            const uint64_t w = static_cast<uint64_t>(b0[2][l]) << 32 | b0[3][l];
+            s.skip(4);
+            z[1][l] = zigguratOutside(s, zig, static_cast<int>(w & 0xFFu), (w & 0x100u) ? -1.0 : 1.0,
+                                      static_cast<double>(w >> 11) * 0x1p-53 * zig.x[w & 0xFFu]);
+          }
+        }
+        if (prnu)
+          for (int l = 0; l < n; ++l) prnu[row + x0 + l] = static_cast<float>(std::max(0.0, 1.0 + prnuRms * z[0][l]));
+        if (dsnu)
+          for (int l = 0; l < n; ++l) dsnu[row + x0 + l] = static_cast<float>(dsnuRms * z[1][l]);
       });
+    }
    });
   });
   if (dsnu) fp->dsnuMin = *std::min_element(dsnu, dsnu + n);
@@ -298,8 +331,8 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
   f.height = height_;
   f.bits = desc_.adcBits;
   const size_t n = static_cast<size_t>(width_) * height_;
-  f.dn.assign(n, 0);
-  if (meanElectrons) meanElectrons->assign(n, 0.0f);
+  assignOnHugePages(f.dn, n, uint16_t{0});
+  if (meanElectrons) assignOnHugePages(*meanElectrons, n, 0.0f);
   const double K = desc_.K(), black = desc_.blackLevel_DN;
   const double maxDn = std::ldexp(1.0, desc_.adcBits) - 1.0;
   const bool shot = desc_.noise.shot;

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "core/random_variates.h"
+#include "core/sampler.h"
 
 #if defined(__AVX512F__) && defined(__AVX512DQ__) && defined(__AVX512CD__)
 #include <immintrin.h>
@@ -103,11 +104,12 @@ inline __m512d vlog1p(__m512d y) {
   __m512d rest;
   const __m512d f = vlog1pKernel(y, rest);
   const __m512d direct = _mm512_add_pd(f, rest);
+  const __mmask8 inside = _mm512_cmp_pd_mask(y, set1(-0.2928932188134524), _CMP_GE_OQ) &
+                          _mm512_cmp_pd_mask(y, set1(0.41421356237309503), _CMP_LE_OQ);
+  if (inside == 0xFF) return direct;
   const __m512d u = _mm512_add_pd(set1(1.0), y);
   const __m512d c = _mm512_div_pd(_mm512_sub_pd(y, _mm512_sub_pd(u, set1(1.0))), u);
   const __m512d viaLog = _mm512_add_pd(vlog(u), c);
-  const __mmask8 inside = _mm512_cmp_pd_mask(y, set1(-0.2928932188134524), _CMP_GE_OQ) &
-                          _mm512_cmp_pd_mask(y, set1(0.41421356237309503), _CMP_LE_OQ);
   return _mm512_mask_blend_pd(inside, viaLog, direct);
 }
 
@@ -122,10 +124,30 @@ inline __m512i words64(const uint32_t* hi, const uint32_t* lo) {
 #endif
 
 uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4][kPoissonLanes],
-                      const uint32_t (&b1)[4][kPoissonLanes], double (&k)[kPoissonLanes], int (&used)[kPoissonLanes]) {
-  (void)b1;  // the fast paths need only the first block
+                      const uint32_t (&b1)[4][kPoissonLanes], const LaneStreams& streams, double (&k)[kPoissonLanes],
+                      int (&used)[kPoissonLanes]) {
 #if CAMSIM_POISSON_LANES
   uint32_t decided = 0;
+  // Blocks 2 … kPoissonLanesTrials − 1 of every lane's stream, computed the first time a trial needs them.
+  uint32_t later[kPoissonLanesTrials > 2 ? kPoissonLanesTrials - 2 : 1][4][kPoissonLanes];
+  int laterMade = 0;
+  auto block = [&](int t) -> const uint32_t(&)[4][kPoissonLanes] {
+    if (t == 0) return b0;
+    if (t == 1) return b1;
+    while (laterMade < t - 1) {
+      uint32_t ctr[4][kPoissonLanes];
+      for (int l = 0; l < kPoissonLanes; ++l) {
+        const uint64_t key = streams.firstKey + static_cast<uint64_t>(l);
+        ctr[0][l] = static_cast<uint32_t>(key);
+        ctr[1][l] = static_cast<uint32_t>(key >> 32);
+        ctr[2][l] = streams.tag;
+        ctr[3][l] = static_cast<uint32_t>(laterMade + 2);
+      }
+      philox4x32x10Lanes(ctr, static_cast<uint32_t>(streams.seed), static_cast<uint32_t>(streams.seed >> 32), later[laterMade]);
+      ++laterMade;
+    }
+    return later[t - 2];
+  };
   const __m512d zero = _mm512_setzero_pd(), one = set1(1.0);
   for (int o = 0; o < kPoissonLanes; o += 8) {
     const __m512d m = _mm512_loadu_pd(mu + o);
@@ -170,18 +192,20 @@ uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4]
       // PTRS (poissonVariate) trial by trial, each from four words: U and V from two 53-bit
       // uniforms, accepted by the squeeze or else by the test against the log pmf (as
       // poissonLogPmf computes it), rejected outright when
-      // k < 0 or (us < 0.013 and V > us). The trials of the first two blocks; a lane still
-      // undecided after them is left to the scalar draw.
+      // k < 0 or (us < 0.013 and V > us). One trial per block of the stream; a lane still
+      // undecided after kPoissonLanesTrials is left to the scalar draw.
       const __m512d scale = set1(0x1p-53);
       const __m512d b = _mm512_add_pd(set1(0.931), _mm512_mul_pd(set1(2.53), _mm512_sqrt_pd(m)));
       const __m512d a = _mm512_add_pd(set1(-0.059), _mm512_mul_pd(set1(0.02483), b));
       const __m512d vr = _mm512_sub_pd(set1(0.9277), _mm512_div_pd(set1(3.6224), _mm512_sub_pd(b, set1(2.0))));
       __m512d logInvAlpha = zero;
       bool haveLogInvAlpha = false;
+      const __m512d invM = _mm512_div_pd(one, m);
       __mmask8 pending = large;
-      for (int t = 0; t < 2 && pending; ++t) {
-        const __m512i WU = t == 0 ? W01 : words64(b1[0] + o, b1[1] + o);
-        const __m512i WV = t == 0 ? W23 : words64(b1[2] + o, b1[3] + o);
+      for (int t = 0; t < kPoissonLanesTrials && pending; ++t) {
+        const auto& bt = block(t);
+        const __m512i WU = t == 0 ? W01 : words64(bt[0] + o, bt[1] + o);
+        const __m512i WV = t == 0 ? W23 : words64(bt[2] + o, bt[3] + o);
         const __m512d U = _mm512_sub_pd(_mm512_mul_pd(_mm512_cvtepu64_pd(_mm512_srli_epi64(WU, 11)), scale), set1(0.5));
         const __m512d V = _mm512_mul_pd(_mm512_cvtepu64_pd(_mm512_srli_epi64(WV, 11)), scale);
         const __m512d us = _mm512_sub_pd(set1(0.5), _mm512_abs_pd(U));
@@ -199,27 +223,33 @@ uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4]
             logInvAlpha = vlog(_mm512_add_pd(set1(1.1239), _mm512_div_pd(set1(1.1328), _mm512_sub_pd(b, set1(3.4)))));
             haveLogInvAlpha = true;
           }
-          const __m512d lhs = _mm512_sub_pd(_mm512_add_pd(vlog(V), logInvAlpha),
-                                            vlog(_mm512_add_pd(_mm512_div_pd(a, _mm512_mul_pd(us, us)), b)));
-          // poissonLogPmf: below k = 10 −μ + k·log μ − lgamma(k + 1) (lgamma from a table of
-          // its own values); from 10 on the Stirling form (k − μ) − k·log1p((k − μ)/μ) − ½·log(2πk) − δ(k).
+          // poissonVariate's test log V + log(1/α) − log(a/us² + b) ≤ poissonLogPmf(k, μ), its
+          // logs gathered into one (the comparison is all that is kept, and it moves by a few
+          // ulps of its terms): below k = 10 poissonLogPmf is −μ + k·log μ − lgamma(k + 1)
+          // (lgamma from a table of its own values), from 10 on (k − μ) − k·log1p((k − μ)/μ) −
+          // ½·log(2πk) − δ(k), whose ½·log(2πk) joins the left side as a factor √(2πk).
           const __mmask8 smallK = test & _mm512_cmp_pd_mask(kr, set1(10.0), _CMP_LT_OQ);
-          __m512d rhsSmall = zero;
+          const __mmask8 largeK = test & static_cast<__mmask8>(~smallK);
+          const __m512d us2 = _mm512_mul_pd(us, us);
+          const __m512d kk1 = _mm512_mask_blend_pd(largeK, set1(10.0), kr);  // else any k ≥ 10
+          // V/(a/us² + b) = V·us²/(a + b·us²), times √(2πk) where k ≥ 10.
+          __m512d arg = _mm512_div_pd(_mm512_mul_pd(V, us2), _mm512_fmadd_pd(b, us2, a));
+          arg = _mm512_mask_mul_pd(arg, largeK, arg, _mm512_sqrt_pd(_mm512_mul_pd(set1(6.283185307179586), kk1)));
+          const __m512d lhs = _mm512_add_pd(vlog(arg), logInvAlpha);
+          __m512d rhs = zero;
           if (smallK) {
             const __m512i ki = _mm512_cvttpd_epi64(_mm512_mask_blend_pd(smallK, zero, kr));
             const __m512d lg = _mm512_mask_i64gather_pd(zero, smallK, ki, logFactorials().data(), 8);
-            rhsSmall = _mm512_sub_pd(_mm512_fmadd_pd(kr, vlog(m), _mm512_sub_pd(zero, m)), lg);
+            rhs = _mm512_sub_pd(_mm512_fmadd_pd(kr, vlog(m), _mm512_sub_pd(zero, m)), lg);
           }
-          const __m512d kk1 = _mm512_mask_blend_pd(test & static_cast<__mmask8>(~smallK), set1(10.0), kr);  // else any k ≥ 10
-          const __m512d d = _mm512_sub_pd(kk1, m);
-          const __m512d ik = _mm512_div_pd(one, kk1), ik2 = _mm512_mul_pd(ik, ik);
-          const __m512d delta = _mm512_mul_pd(
-              ik, _mm512_sub_pd(set1(1.0 / 12.0), _mm512_mul_pd(ik2, _mm512_sub_pd(set1(1.0 / 360.0), _mm512_div_pd(ik2, set1(1260.0))))));
-          const __m512d rhsLarge = _mm512_sub_pd(
-              _mm512_sub_pd(_mm512_fnmadd_pd(kk1, vlog1p(_mm512_div_pd(d, m)), d),
-                            _mm512_mul_pd(set1(0.5), vlog(_mm512_mul_pd(set1(6.283185307179586), kk1)))),
-              delta);
-          const __m512d rhs = _mm512_mask_blend_pd(smallK, rhsLarge, rhsSmall);
+          if (largeK) {
+            const __m512d d = _mm512_sub_pd(kk1, m);
+            const __m512d ik = _mm512_div_pd(one, kk1), ik2 = _mm512_mul_pd(ik, ik);
+            const __m512d delta = _mm512_mul_pd(
+                ik, _mm512_sub_pd(set1(1.0 / 12.0), _mm512_mul_pd(ik2, _mm512_fnmadd_pd(ik2, set1(1.0 / 1260.0), set1(1.0 / 360.0)))));
+            const __m512d large = _mm512_sub_pd(_mm512_fnmadd_pd(kk1, vlog1p(_mm512_mul_pd(d, invM)), d), delta);
+            rhs = _mm512_mask_blend_pd(largeK, rhs, large);
+          }
           accepted |= test & _mm512_cmp_pd_mask(lhs, rhs, _CMP_LE_OQ);
         }
         kk = _mm512_mask_blend_pd(accepted, kk, kr);
@@ -235,7 +265,7 @@ uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4]
   }
   return decided;
 #else
-  (void)mu, (void)b0, (void)k, (void)used;
+  (void)mu, (void)b0, (void)b1, (void)streams, (void)k, (void)used;
   return 0u;
 #endif
 }

@@ -9,18 +9,28 @@ namespace camsim {
 
 inline constexpr int kPoissonLanes = 16;
 
+/// The stream of lane l is Sampler(seed, firstKey + l, tag): its first two blocks are given
+/// (word w of lane l at b0[w][l], block 0, and b1[w − 4][l], block 1), the next ones computed
+/// when a lane needs them.
+struct LaneStreams {
+  uint64_t seed = 0, firstKey = 0;
+  uint32_t tag = 0;
+};
+
 /// \brief For each lane l with mean mu[l]: where a vector fast path decides it, its count in
-/// k[l], the words of its stream it consumed in used[l], and bit l set in the result. The fast
-/// paths are poissonVariate's own: below a mean of 12 the inversion (when the full-resolution
-/// uniform needs no more than its first two words), from 12 to 2⁵² PTRS's first two trials (the
-/// squeeze, else the test against the log pmf where k ≥ 10, by a vector log within a few ulps of
-/// libm's: a count can differ from the scalar draw's only where the two sides of that test agree
-/// to ~10⁻¹⁵, that is in about one draw in 10¹⁵ for moderate means); a mean ≤ 0 (or NaN) gives 0 from no words. The other lanes (bit clear):
-/// the caller draws poissonVariate(mu[l], stream) from the lane's first word, as if no lane had
-/// been tried. Word w of lane l is b0[w][l] (block 0) or b1[w − 4][l] (block 1). Without
-/// AVX-512 no lane is decided (0).
+/// k[l], the words of its stream it consumed in used[l] (at most 4·kPoissonLanesTrials), and bit
+/// l set in the result. The fast paths are poissonVariate's own: below a mean of 12 the inversion
+/// (when the full-resolution uniform needs no more than its first two words), from 12 to 2⁵²
+/// PTRS's first kPoissonLanesTrials trials (the squeeze, else the test against the log pmf, by a
+/// vector log within 1 ulp of libm's: a count can differ from the scalar draw's only where the
+/// two sides of that test agree to a few ulps, about one draw in 10¹⁵ at moderate means); a mean
+/// ≤ 0 (or NaN) gives 0 from no words. The other lanes (bit clear): the caller draws
+/// poissonVariate(mu[l], stream) from the lane's first word, as if no lane had been tried.
+/// Without AVX-512 no lane is decided (0).
+inline constexpr int kPoissonLanesTrials = 3;
 uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4][kPoissonLanes],
-                      const uint32_t (&b1)[4][kPoissonLanes], double (&k)[kPoissonLanes], int (&used)[kPoissonLanes]);
+                      const uint32_t (&b1)[4][kPoissonLanes], const LaneStreams& streams, double (&k)[kPoissonLanes],
+                      int (&used)[kPoissonLanes]);
 
 /// e^x and e^x − 1 in vector lanes as poissonLanes computes them (x ≤ 0; e^x − 1 for |x| ≤ ½),
 /// n values; std::exp and std::expm1 without AVX-512. For tests of their accuracy.

@@ -272,8 +272,17 @@ class PrefetchedStream : public WordDraws<PrefetchedStream> {
   }
   /// Uniform in [0, 1) from one word, as Sampler::next1D draws it without Sobol points.
   double next1D() { return static_cast<double>(nextU32()) * 0x1p-32; }
-  /// Passes over the first n ≤ 8 words (drawn elsewhere from the same blocks).
-  void skip(int n) { used_ = n; }
+  /// Passes over the first n words (drawn elsewhere from the same stream); past the two given
+  /// blocks, the one holding word n is computed.
+  void skip(int n) {
+    if (n <= 8) {
+      used_ = n;
+      return;
+    }
+    nextBlock_ = static_cast<uint32_t>(n / 4);
+    refill();
+    used_ = 4 + n % 4;
+  }
 
  private:
   // Past the two given blocks: the next block by Philox into the second half.

@@ -495,7 +495,8 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
           }
         int used[kLanes] = {};  // poissonLanes writes every lane with AVX-512, none without
         double count[kLanes] = {};
-        const uint32_t decided = shot ? poissonLanes(drawMean, b0, b1, count, used) : 0u;
+        const LaneStreams streams{frameSeed, rowKey + static_cast<uint64_t>(x0), kTemporalStream};
+        const uint32_t decided = shot ? poissonLanes(drawMean, b0, b1, streams, count, used) : 0u;
         // Each lane's electrons before the fixed pattern, whether the well is certainly full, and
         // where its stream stands (the words a decided count took: 0 when none was drawn).
         double e0[kLanes], noise[kLanes];
@@ -541,7 +542,7 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
           for (; outside; outside &= outside - 1) {
             const int l = std::countr_zero(outside);
             PrefetchedStream s(frameSeed, rowKey + static_cast<uint64_t>(x0 + l), kTemporalStream, b0, b1, l);
-            if (at[l] > 4) {  // the count took both blocks: the normal from the stream's next block
+            if (at[l] > 4) {  // the count took both blocks: the normal from the stream's next one
               s.skip(at[l]);
               noise[l] = sigma * zigguratNormal(s, z);
               continue;

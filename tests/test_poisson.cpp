@@ -332,7 +332,7 @@ TEST(PoissonLanes, DecidedLanesAreTheScalarDrawOfTheSameWords) {
       philox4x32x10Lanes(ctr, 5u, 6u, b0);
       for (int l = 0; l < N; ++l) ctr[3][l] = 1u;
       philox4x32x10Lanes(ctr, 5u, 6u, b1);
-      const uint32_t decided = poissonLanes(mu, b0, b1, k, used);
+      const uint32_t decided = poissonLanes(mu, b0, b1, LaneStreams{0x0000000600000005ull, static_cast<uint64_t>(g) * N, 9u}, k, used);
       for (int l = 0; l < N; ++l) {
         ++lanesCount;
         if (!(decided >> l & 1u)) continue;
@@ -341,16 +341,17 @@ TEST(PoissonLanes, DecidedLanesAreTheScalarDrawOfTheSameWords) {
         ASSERT_EQ(k[l], poissonVariate(mu[l], s)) << "mean " << mu[l];
         // The word after the draw is the lane's word used[l] (past both blocks: the stream's next).
         PrefetchedStream after(0x0000000600000005ull, static_cast<uint64_t>(g) * N + l, 9u, b0, b1, l);
-        ASSERT_LE(used[l], 8);
+        ASSERT_LE(used[l], 4 * kPoissonLanesTrials);
         after.skip(used[l]);
         ASSERT_EQ(s.nextU32(), after.nextU32()) << "mean " << mu[l];
       }
     }
   if (std::getenv("CAMSIM_VERBOSE")) std::printf("decided %d of %d lanes\n", decidedCount, lanesCount);
 #if defined(__AVX512F__) && defined(__AVX512DQ__) && defined(__AVX512CD__)
-  // Most lanes are decided: all but the 1e17 ones (1/12), the few of PTRS's that two trials do
-  // not settle and 2⁻¹² of the inversion's.
-  EXPECT_GT(decidedCount, 0.9 * lanesCount);
+  // Most lanes are decided: all but the 1e17 ones (1/12), the few of PTRS's that its first
+  // kPoissonLanesTrials trials do not settle and 2⁻¹² of the inversion's (measured: 0.914 with
+  // three trials, of at most 11/12 = 0.9167).
+  EXPECT_GT(decidedCount, 0.91 * lanesCount);
 #endif
 }
 

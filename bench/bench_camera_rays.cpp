@@ -35,7 +35,8 @@ struct TracedRay {
 template <class F>
 void forEachCameraPacket(const FrameJob& job, F&& f) {
   const Camera& camera = *job.camera;
-  const CameraRayGenerator gen(camera, job.sampling.seed, job.sampling.spp);
+  // As the renderer builds it (render/sample_loop.cpp): its timing and its Sobol points when on.
+  const CameraRayGenerator gen(camera, job.sampling.seed, job.sampling.spp, job.sampling.timing.get(), job.sampling.sobol);
   std::vector<uint32_t> rotation;
   CameraPacket cp;
   for (const Tile& t : makeTiles(camera.intrinsics().width, camera.intrinsics().height, job.sampling.tileSize)) {

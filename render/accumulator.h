@@ -10,6 +10,8 @@
 
 namespace camsim {
 
+struct Tile;
+
 /// \brief Welford's running mean and sum of squared deviations.
 struct Welford {
   double mean = 0.0, m2 = 0.0;
@@ -36,6 +38,9 @@ struct Accumulator {
   /// mean it gives both replicates' means.
   std::vector<double> oddSum;
   std::vector<uint8_t> active;     ///< pixels still sampling
+  /// Indexed by the tile's own pixels (row-major within it) rather than the frame's: a fixed-spp
+  /// render keeps one small accumulator per tile in flight, not a frame of double sums.
+  bool tileLocal = false;
   /// With adaptive sampling: pixel p takes samples quotaStart … quotaStart + quota[p] − 1 only
   /// (its quota, fixed before those samples by a pilot pass). Empty: no quota.
   std::vector<uint32_t> quota;
@@ -58,6 +63,15 @@ struct Accumulator {
   /// 0.77–1.89, median 1.15), the frame's variance within 4 % at either.
   static constexpr int kGainRadius = 1;
   void replicateVariance(int width, int height, std::vector<float>& variance) const;
+
+  /// A tile-local accumulator's results into the frame: each pixel's mean irradiance and
+  /// variance of the mean, as resolve gives them, and (replicates) its two variance terms into
+  /// rep and iid (frame-sized), for replicateVarianceOf once every tile is done.
+  void resolveTile(const Tile& t, IrradianceImage& img, std::vector<double>& rep, std::vector<double>& iid) const;
+  /// replicateVariance from the per-pixel terms (rep: the replicates' squared difference
+  /// estimate, iid: s²/n), consumed.
+  static void replicateVarianceOf(int width, int height, std::vector<double>& rep, std::vector<double>& iid,
+                                  std::vector<float>& variance);
 };
 
 }  // namespace camsim

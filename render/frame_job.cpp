@@ -68,11 +68,12 @@ IrradianceImage renderIrradiance(const FrameJob& job, int threads, const TilePro
   const bool adaptive = s.targetRelativeError > 0.0 || budget;
   // Adaptive sampling sizes the strata for the most samples any pixel may take.
   const TileRenderer renderer(scene, camera, s, adaptive ? 2 * s.maxSpp : s.spp, integrator, budget, img);
-  Accumulator acc(img.pixels(), img.bands, budget != nullptr, s.sobol);
   std::vector<RayCounts> counts(tiles.size());
   std::vector<uint64_t> aov(tiles.size(), 0);
   std::string stop;
   if (adaptive) {
+    // Adaptive passes revisit every tile: one frame-wide accumulator.
+    Accumulator acc(img.pixels(), img.bands, budget != nullptr, s.sobol);
     stop = sampleAdaptively(renderer, tiles, s, budget, threads, acc, counts, start);
     acc.resolve(img);
     img.spp.assign(img.pixels(), 0);
@@ -82,13 +83,24 @@ IrradianceImage renderIrradiance(const FrameJob& job, int threads, const TilePro
       renderer.aovs(tiles[i], aov[i]);
     });
   } else {
+    // Each tile's samples in one pass: its own accumulator, resolved into the image when done
+    // (the same arithmetic as a frame-wide one, without a frame of double sums: 8 bytes per
+    // pixel per band, 537 MB at 2048² × 16 bands).
+    std::vector<double> rep, iid;  // the replicates' variance terms, per frame pixel
+    if (s.sobol) {
+      rep.assign(img.pixels(), 0.0);
+      iid.assign(img.pixels(), 0.0);
+    }
     forEachTile(tiles.size(), threads, [&](size_t i) {
       checkInterrupt(s);
+      Accumulator acc(static_cast<size_t>(tiles[i].pixels()), img.bands, false, s.sobol);
+      acc.tileLocal = true;
       renderer.renderPass(tiles[i], 0, s.spp, acc, counts[i]);
+      acc.resolveTile(tiles[i], img, rep, iid);
       renderer.aovs(tiles[i], aov[i]);
       if (progress) progress(1, static_cast<uint64_t>(tiles[i].pixels()) * s.spp);
     });
-    acc.resolve(img);
+    if (s.sobol) Accumulator::replicateVarianceOf(img.width, img.height, rep, iid, img.variance);
   }
   stats = RenderStats{};
   for (size_t i = 0; i < tiles.size(); ++i) {

@@ -31,8 +31,10 @@ void TileRenderer::renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& 
   std::vector<uint32_t> rotation;
   rays_.strataRotation(t, rotation, strataStream);
   auto global = [&](int k) { return static_cast<size_t>(t.y0 + k / tw) * img_.width + (t.x0 + k % tw); };
+  // The accumulator's index of the tile's pixel k: its own, or the frame's.
+  auto slot = [&](int k) { return acc.tileLocal ? static_cast<size_t>(k) : global(k); };
   bool any = false;
-  for (int k = 0; k < npx && !any; ++k) any = acc.active[global(k)] != 0;
+  for (int k = 0; k < npx && !any; ++k) any = acc.active[slot(k)] != 0;
   if (!any) return;
   CameraPacket cp;
   for (int s = sBegin; s < sEnd; ++s) {
@@ -40,7 +42,7 @@ void TileRenderer::renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& 
       rays_.fill(t, k0, s, rotation.data(), cp, strataStream, indexBase);
       int live = 0;
       for (int i = 0; i < cp.lanes; ++i) {
-        if (!acc.sampling(global(k0 + i), s)) cp.valid[i] = 0;
+        if (!acc.sampling(slot(k0 + i), s)) cp.valid[i] = 0;
         live += cp.valid[i] != 0;
       }
       if (live == 0) continue;
@@ -49,7 +51,7 @@ void TileRenderer::renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& 
       counts.camera += static_cast<uint64_t>(live);
       for (int i = 0; i < cp.lanes; ++i) {
         if (!cp.valid[i]) continue;
-        const size_t p = global(k0 + i);
+        const size_t p = slot(k0 + i);
         SurfaceHit hit;
         const bool found = rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
         const glm::dvec3 dir = cp.dir(i), org = cp.origin(i);
@@ -69,7 +71,8 @@ void TileRenderer::renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& 
         if (!acc.oddSum.empty() && ((s - indexBase) & 1)) acc.oddSum[p] += total;
         if (budget_) {
           // The sample in expected electrons of this pixel's channel: Σ_b E_b·w_b.
-          const int x = static_cast<int>(p % img_.width), y = static_cast<int>(p / img_.width);
+          const size_t g = global(k0 + i);
+          const int x = static_cast<int>(g % img_.width), y = static_cast<int>(g / img_.width);
           const BandValues& w = budget_->weightsAt(x, y);
           double e = 0.0;
           for (int b = 0; b < nb; ++b) e += static_cast<double>(E[b]) * w[b];

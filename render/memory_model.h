@@ -8,10 +8,14 @@ namespace camsim {
 
 /// \brief Estimated peak memory of rendering and exposing an image of `pixels` pixels and
 /// `bands` bands, in bytes: the irradiance image (bands + variance, depth, normal ×3, two ids,
-/// spp: 4 bytes each) twice over (the render's and the EXR writer's planar copy), the raw frame
-/// (2 bytes), the expected electrons (4) and the preview's float and 8-bit images (15). The
-/// program itself (code, libraries, the scene and its BVH) comes on top: kProgramMemoryBytes.
-double estimatedFrameMemoryBytes(size_t pixels, int bands);
+/// spp: 4 bytes each), the replicates' variance terms and their window sums (24), the EXR
+/// writer's illuminance plane (4), the raw frame (2), the expected electrons (4) and the
+/// preview's float and 8-bit images (15). Adaptive sampling (`adaptive`) also holds three
+/// frame-wide accumulators (its own, the pilot's and the check's: 8 bytes per band, Welford's
+/// statistics of the total and of the electrons, 49) and the quotas (4); a fixed-spp render
+/// accumulates per tile. The program itself (code, libraries, the scene and its BVH) comes on
+/// top: kProgramMemoryBytes.
+double estimatedFrameMemoryBytes(size_t pixels, int bands, bool adaptive = false);
 
 /// The program's own footprint: 72 MiB peak RSS for the default scene at 64×48 px (measured,
 /// bench/RESULTS.md), rounded up.

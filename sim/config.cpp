@@ -68,7 +68,9 @@ void checkDiffractionSize(const Config& cfg, const ParseState& st, double limit)
   const PixelArray& px = cfg.pixels;
   const int W = px.hasRoi() ? std::min(px.width, px.roiX0 + px.roiWidth + r) - std::max(0, px.roiX0 - r) : px.width;
   const int H = px.hasRoi() ? std::min(px.height, px.roiY0 + px.roiHeight + r) - std::max(0, px.roiY0 - r) : px.height;
-  const double bytes = estimatedFrameMemoryBytes(static_cast<size_t>(W) * H, bandsOf(cfg)) + estimatedDiffractionBytes(W, H, r);
+  const double bytes = estimatedFrameMemoryBytes(static_cast<size_t>(W) * H, bandsOf(cfg),
+                                                 cfg.render.targetRelativeError > 0.0 || cfg.render.noiseBudget > 0.0) +
+                       estimatedDiffractionBytes(W, H, r);
   const int tailSub = std::clamp(static_cast<int>(std::ceil(2.0 * std::max(px.pitchX_m, px.pitchY_m) / (lambda * N))), 2, 6);
   const double pmax = std::max(px.pitchX_m, px.pitchY_m);
   const int nearCore = static_cast<int>(std::ceil((2.0 * 2.44 * lambda * N + 2.0 * pmax) / pitch));
@@ -272,6 +274,9 @@ int bandsOf(const Config& cfg) {
   return std::min(kMaxBands, 16 + static_cast<int>(std::lround((d.wavelengthMax_nm - d.referenceMax_nm) / step)));
 }
 
-double estimatedMemoryBytes(const Config& cfg) { return estimatedFrameMemoryBytes(cfg.pixels.imagePixels(), bandsOf(cfg)); }
+double estimatedMemoryBytes(const Config& cfg) {
+  const bool adaptive = cfg.render.targetRelativeError > 0.0 || cfg.render.noiseBudget > 0.0;
+  return estimatedFrameMemoryBytes(cfg.pixels.imagePixels(), bandsOf(cfg), adaptive);
+}
 
 }  // namespace camsim

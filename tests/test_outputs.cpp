@@ -425,8 +425,8 @@ namespace camsim {
 TEST(MemoryModel, EstimateCoversWhatAFrameAllocates) {
   // render/memory_model.h against the buffers a 16-band frame really holds: the irradiance
   // image with its AOVs, the raw frame and the expected electrons, counted here from their
-  // sizes. The model's per-pixel term covers them (it also counts the EXR writer's copy and the
-  // preview) and is within 3× of them.
+  // sizes. The model's per-pixel term covers them (it also counts the replicates' variance
+  // terms, the EXR writer's illuminance plane and the preview) and is within 3× of them.
   const test::Built b = test::build(R"(
 render: {spp: 1, bands: 16}
 sensor: {resolution_px: [64, 48], pixel_pitch_um: 20, cfa: RGGB}

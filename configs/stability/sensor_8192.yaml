@@ -1,5 +1,5 @@
 # An 8192x8192 sensor
-# Stresses: refused up front: 13.6 GiB estimated against the 8 GiB default render.memory_limit_MiB
+# Stresses: refused up front: 9.1 GiB estimated against the 8 GiB default render.memory_limit_MiB
 # Run it: camsim render configs/stability/sensor_8192.yaml --out DIR; tests/stability checks its invariants.
 render: {spp: 4, seed: 7, bands: 16}
 camera: {position_m: [0, 0, 0], look_at_m: [0, 1, 0], up: [0, 0, 1], focal_length_mm: 2, f_number: 2.8}

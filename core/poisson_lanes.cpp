@@ -47,14 +47,18 @@ const std::array<double, 10>& logFactorials() {
   return t;
 }
 
+// fdlibm's two-part ln 2: the high part's low 21 bits are zero, so n·kLn2Hi is exact for |n| < 2²¹.
+constexpr double kLn2Hi = 6.93147180369123816490e-01;
+constexpr double kLn2Lo = 1.90821492927058770002e-10;
+
 // e^x for −708 ≤ x ≤ 0: x = n·ln 2 + r with |r| ≤ ½·ln 2 (Cody–Waite, fdlibm's two-part ln 2,
 // whose high part times n is exact), e^r by its Taylor series to r¹³ (the first term left out,
 // r¹⁴/14!, is below 4·10⁻¹⁸ of e^r), then times 2ⁿ exactly (scalef).
 inline __m512d vexp(__m512d x) {
   const __m512d n = _mm512_roundscale_pd(_mm512_mul_pd(x, set1(1.4426950408889634)),
                                          _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
-  __m512d r = _mm512_fnmadd_pd(n, set1(6.93147180369123816490e-01), x);
-  r = _mm512_fnmadd_pd(n, set1(1.90821492927058770002e-10), r);
+  __m512d r = _mm512_fnmadd_pd(n, set1(kLn2Hi), x);
+  r = _mm512_fnmadd_pd(n, set1(kLn2Lo), r);
   __m512d p = set1(kInvFactorial[13]);
   for (int j = 12; j >= 0; --j) p = _mm512_fmadd_pd(p, r, set1(kInvFactorial[j]));
   return _mm512_scalef_pd(p, n);
@@ -92,8 +96,8 @@ inline __m512d vlog(__m512d x) {
   E = _mm512_mask_add_pd(E, big, E, set1(1.0));
   __m512d rest;
   const __m512d f = vlog1pKernel(_mm512_sub_pd(m, set1(1.0)), rest);
-  const __m512d lo = _mm512_fmadd_pd(E, set1(1.90821492927058770002e-10), rest);
-  const __m512d r = _mm512_fmadd_pd(E, set1(6.93147180369123816490e-01), _mm512_add_pd(f, lo));
+  const __m512d lo = _mm512_fmadd_pd(E, set1(kLn2Lo), rest);
+  const __m512d r = _mm512_fmadd_pd(E, set1(kLn2Hi), _mm512_add_pd(f, lo));
   return _mm512_mask_blend_pd(_mm512_cmp_pd_mask(x, _mm512_setzero_pd(), _CMP_EQ_OQ), r,
                               set1(-std::numeric_limits<double>::infinity()));
 }

@@ -172,8 +172,8 @@ std::shared_ptr<const Sensor::FixedPattern> Sensor::fixedPattern(double prnuRms,
             outside[v] |= static_cast<uint32_t>(!(x < zig.x[i + 1])) << l;
           }
         const uint32_t mine = (1u << n) - 1u;
-        for (uint32_t todo = (outside[0] | outside[1]) & mine; todo; todo &= todo - 1) {
-          const int l = std::countr_zero(todo);
+        for (uint32_t lanes = (outside[0] | outside[1]) & mine; lanes; lanes &= lanes - 1) {
+          const int l = std::countr_zero(lanes);
           PrefetchedStream s(desc_.seed, rowKey + static_cast<uint64_t>(x0 + l), kFpnStream, b0, b1, l);
           if (outside[0] >> l & 1u) {  // the first from its stream, then the second after it
             z[0][l] = zigguratNormal(s, zig);
@@ -440,23 +440,23 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
         float dsnuL[kLanes], colL[kLanes], prnuL[kLanes];  // each lane's DSNU, column offset, PRNU
         int64_t hot[kLanes], stuck[kLanes], dead[kLanes];   // 64-bit flags beside the doubles, for the vectoriser
         // Lanes past the row repeat its last pixel and are not written.
-        auto at_ = [&](int l) { return x0 + std::min(l, n - 1); };
+        auto pixelOf = [&](int l) { return x0 + std::min(l, n - 1); };
         for (int l = 0; l < kLanes; ++l) {
-          const uint8_t defect = defects ? defects[at_(l)] : uint8_t{kNoDefect};
+          const uint8_t defect = defects ? defects[pixelOf(l)] : uint8_t{kNoDefect};
           hot[l] = defect == kHot;
           stuck[l] = defect == kStuck;
           dead[l] = defect == kDead;
-          dsnuL[l] = dsnu ? dsnu[at_(l)] : 0.0f;
-          colL[l] = rowCol ? colOff[at_(l)] : 0.0f;
-          prnuL[l] = prnu ? prnu[at_(l)] : 1.0f;
+          dsnuL[l] = dsnu ? dsnu[pixelOf(l)] : 0.0f;
+          colL[l] = rowCol ? colOff[pixelOf(l)] : 0.0f;
+          prnuL[l] = prnu ? prnu[pixelOf(l)] : 1.0f;
         }
         // Each pixel's own mean (meanPhotoElectrons), or with crosstalk what it collects.
         if (!collected.empty()) {
-          for (int l = 0; l < kLanes; ++l) own[l] = collected[row + static_cast<size_t>(at_(l))];
+          for (int l = 0; l < kLanes; ++l) own[l] = collected[row + static_cast<size_t>(pixelOf(l))];
         } else if (bands == 1) {
           const double wE = wEven[0], wO = wOdd[0];
           for (int l = 0; l < kLanes; ++l) {
-            const int x = x0 + std::min(l, n - 1);
+            const int x = pixelOf(l);
             own[l] = static_cast<double>(Erow[x]) * ((x & 1) ? wO : wE);
           }
         } else {
@@ -465,7 +465,7 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
           int xl[kLanes];
           for (int l = 0; l < kLanes; ++l) {
             own[l] = 0.0;
-            xl[l] = at_(l) * bands;
+            xl[l] = pixelOf(l) * bands;
           }
           for (int b = 0; b < bands; ++b) {
             const double wE = wEven[b], wO = wOdd[b];
@@ -525,12 +525,16 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
         if (gaussian && !tukey) {
           // The ziggurat's common case (zigguratNormal) on the 64-bit word at each lane's place.
           const NormalZiggurat& z = zig;
+          // The 64-bit word at stream position a (0, 2 or 4: after a count of 0, 2 or 4 words) of lane l.
+          auto wordAt = [&](int a, int l) {
+            const uint32_t hi = a == 0 ? b0[0][l] : a == 2 ? b0[2][l] : b1[0][l];
+            const uint32_t lo = a == 0 ? b0[1][l] : a == 2 ? b0[3][l] : b1[1][l];
+            return static_cast<uint64_t>(hi) << 32 | lo;
+          };
           uint32_t outside = 0;
           for (int l = 0; l < kLanes; ++l) {
             const int a = at[l];
-            const uint32_t hi = a == 0 ? b0[0][l] : a == 2 ? b0[2][l] : b1[0][l];
-            const uint32_t lo = a == 0 ? b0[1][l] : a == 2 ? b0[3][l] : b1[1][l];
-            const uint64_t w = static_cast<uint64_t>(hi) << 32 | lo;
+            const uint64_t w = wordAt(a, l);
             const int i = static_cast<int>(w & 0xFFu);
             const double x = static_cast<double>(static_cast<int64_t>(w >> 11)) * 0x1p-53 * z.x[i];
             const double sx = (w & 0x100u) ? -x : x;
@@ -547,9 +551,7 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
               noise[l] = sigma * zigguratNormal(s, z);
               continue;
             }
-            const uint64_t w = at[l] == 0   ? (static_cast<uint64_t>(b0[0][l]) << 32 | b0[1][l])
-                               : at[l] == 2 ? (static_cast<uint64_t>(b0[2][l]) << 32 | b0[3][l])
-                                            : (static_cast<uint64_t>(b1[0][l]) << 32 | b1[1][l]);
+            const uint64_t w = wordAt(at[l], l);
             const int i = static_cast<int>(w & 0xFFu);
             const double x = static_cast<double>(w >> 11) * 0x1p-53 * z.x[i];
             s.skip(at[l] + 2);
@@ -560,8 +562,8 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
         }
         // The lanes left to the scalar variates: the count, then the read noise, from the stream.
         // A Tukey-lambda read noise: every lane's drawn so.
-        for (uint32_t todo = tukey ? mine : scalarLanes; todo; todo &= todo - 1) {
-          const int l = std::countr_zero(todo);
+        for (uint32_t lanes = tukey ? mine : scalarLanes; lanes; lanes &= lanes - 1) {
+          const int l = std::countr_zero(lanes);
           PrefetchedStream s(frameSeed, rowKey + static_cast<uint64_t>(x0 + l), kTemporalStream, b0, b1, l);
           if (scalarLanes >> l & 1u) e0[l] = poissonVariate(total[l], s);
           else s.skip(at[l]);

@@ -373,17 +373,27 @@ class SweepRun {
   }
 
  private:
+  // Point i's config: the one validate() kept (taken out of the cache when `take`: its point's
+  // run is its last use), else parsed again.
+  std::shared_ptr<const Config> configOf(size_t i, uint64_t renderSeed, bool take) {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (auto it = configs_.find(i); it != configs_.end()) {
+        std::shared_ptr<const Config> c = it->second;
+        if (take) configs_.erase(it);
+        return c;
+      }
+    }
+    return std::make_shared<const Config>(pointConfig(sw_, sw_.points[i], renderSeed));
+  }
+
   // One group: its shared render (unless a noise budget ties each point's render to its own
   // sensor), the render saved when asked, then its points, in parallel when `parallelPoints`.
   void runGroup(const GroupWork& gw, int renderThreads, int pointThreads, bool parallelPoints) {
     const uint64_t renderSeed = fnv1a(gw.key) & 0x7FFFFFFFFFFFFFFFull;
     const size_t front = gw.pending.front();
-    std::shared_ptr<const Config> kept;
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      if (auto it = configs_.find(front); it != configs_.end()) kept = it->second;
-    }
-    const Config& first = kept ? *kept : *(kept = std::make_shared<const Config>(pointConfig(sw_, sw_.points[front], renderSeed)));
+    const std::shared_ptr<const Config> kept = configOf(front, renderSeed, /*take=*/false);
+    const Config& first = *kept;
     std::shared_ptr<const Rendered> rd;
     if (first.render.noiseBudget == 0.0) rd = render(first, renderThreads);
     saveRender(gw, rd, renderThreads, first);
@@ -420,12 +430,8 @@ class SweepRun {
   // One point: two sensor passes on the group's render (or its own, under a noise budget).
   void runPoint(size_t i, uint64_t renderSeed, std::shared_ptr<const Rendered> shared, int threads) {
     const Point& pt = sw_.points[i];
-    std::shared_ptr<const Config> kept;
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      if (auto it = configs_.find(i); it != configs_.end()) kept = std::move(it->second), configs_.erase(it);
-    }
-    const Config& cfg = kept ? *kept : *(kept = std::make_shared<const Config>(pointConfig(sw_, pt, renderSeed)));
+    const std::shared_ptr<const Config> kept = configOf(i, renderSeed, /*take=*/true);
+    const Config& cfg = *kept;
     std::shared_ptr<const Rendered> rd = shared ? shared : render(cfg, threads);
     json row = rowOf(sw_, pt);
     OutputDir pdir((outDir_ / "points" / pt.id).string());

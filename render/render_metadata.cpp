@@ -57,6 +57,12 @@ json adaptiveMetadata(const FrameJob& job, const RenderedFrame& frame) {
           {"spp_map", "irradiance.exr channel spp"}};
 }
 
+int selectableLights(const Scene& scene) {
+  int n = 0;
+  for (const Light& l : scene.lights()) n += l.selectable();
+  return n;
+}
+
 }  // namespace
 
 json samplingMetadata(const FrameJob& job, const RenderedFrame& frame, int threads, int requested) {
@@ -83,6 +89,14 @@ json samplingMetadata(const FrameJob& job, const RenderedFrame& frame, int threa
                                                         "beyond (its quotas assume errors falling as 1/sqrt(n))"
                                                       : "pixel, lens and time strata, independent draws beyond"},
                                     {"variance", "the sample variance"}}},
+            {"light_selection",
+             s.integrator.selectLights
+                 ? json{{"mode", "contribution"},
+                        {"selectable_lights", selectableLights(*job.scene)},
+                        {"means", "at each vertex one of the still point, spot, sphere and rectangle lights, picked in "
+                                  "proportion to its intensity toward the point over the squared distance times the "
+                                  "receiver's greatest cosine over the light; every other light sampled once"}}
+                 : json{{"mode", "all"}, {"means", "one sample of every light at each vertex"}}},
             {"max_bounces", s.integrator.maxBounces},
             {"mis", job.scene->hasSampledEmitters()},
             {"indirect", s.integrator.maxBounces > 0}};

@@ -145,7 +145,35 @@ BandValues PathIntegrator::shadowTransmittance(glm::dvec3 p, const glm::dvec3& w
 PathIntegrator::PathIntegrator(const Scene& scene, IntegratorSettings settings)
     : scene_(scene),
       settings_(settings),
-      needEmissionRays_(scene.hasSampledEmitters() || scene.hasEmissiveSurfaces()) {}
+      needEmissionRays_(scene.hasSampledEmitters() || scene.hasEmissiveSurfaces()) {
+  const auto& lights = scene.lights();
+  for (int i = 0; i < static_cast<int>(lights.size()); ++i)
+    (settings_.selectLights && lights[i].selectable() ? selectable_ : always_).push_back(i);
+}
+
+int PathIntegrator::selectLight(const glm::dvec3& x, const Receiver* receiver, double t_s, double u, double& prob,
+                                double& total) const {
+  const auto& lights = scene_.lights();
+  thread_local std::vector<double> w;
+  w.resize(selectable_.size());
+  double sum = 0.0;
+  for (size_t k = 0; k < selectable_.size(); ++k) sum += w[k] = lights[selectable_[k]].selectionWeight(x, receiver, t_s);
+  total = sum;
+  if (!(sum > 0.0)) return -1;
+  // The first light whose running sum passes u·sum (the last one that can reach x, whatever
+  // rounding leaves of the sum).
+  const double target = u * sum;
+  double acc = 0.0;
+  size_t pick = selectable_.size();
+  for (size_t k = 0; k < selectable_.size(); ++k) {
+    if (!(w[k] > 0.0)) continue;
+    pick = k;
+    acc += w[k];
+    if (target < acc) break;
+  }
+  prob = w[pick] / sum;
+  return selectable_[pick];
+}
 
 BandValues PathIntegrator::radiance(const glm::dvec3& o, const glm::dvec3& d, Sampler& sampler,
                                     RayCounts& counts, float time) const {
@@ -169,6 +197,14 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
   Receiver prevReceiver;
   bool prevOnSurface = false;
   bool emissionOnly = false;
+  // Where the last vertex picked a light by its weight (render.light_selection), for the MIS
+  // weight of an emitter its BSDF sample finds: the point, its receiver, the weights' sum.
+  struct {
+    glm::dvec3 at{0.0};
+    Receiver receiver{glm::dvec3(0.0, 0.0, 1.0), false};
+    bool onSurface = false;
+    double total = 0.0;
+  } picked;
   int heroBand = -1;  // the one band a dispersive refraction left the path carrying, or −1
   const auto& lights = scene_.lights();
   // Participating media: only a scene with one runs any of their code. `rayO` is where the
@@ -220,22 +256,32 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
           const glm::dvec3 ps = rayO + d * tScatter;
           coneWidth += spread * tScatter;
           const bool traceBsdf = depth < settings_.maxBounces || needEmissionRays_;
-          // Direct light at the scattering point: one sample of every light, its shadow ray
-          // attenuated on its way out, MIS against phase-function sampling.
-          for (size_t li = 0; li < lights.size(); ++li) {
+          // Direct light at the scattering point: one sample of every light (or of the lights
+          // selection leaves, and one picked from the rest), its shadow ray attenuated on its
+          // way out, MIS against phase-function sampling.
+          auto oneLight = [&](int li, double pick) {
             const Light& l = lights[li];
             LightSample ls;
             const glm::dvec2 u = sampler.next2D();
             Pose place;
-            if (!l.sample(ps, u, ls, tAbs, placement(static_cast<int>(li), place))) continue;
-            if (ls.Li.isZero()) continue;
+            if (!l.sample(ps, u, ls, tAbs, placement(li, place))) return;
+            if (ls.Li.isZero()) return;
             const double ph = henyeyGreenstein(glm::dot(d, ls.wi), m.g());
             ++counts.shadow;
             const double reach = std::isinf(ls.distance) ? kInf : ls.distance - rayOffset(ls.pointErrorScale);
             const BandValues tr = shadowTransmittance(ps, ls.wi, reach, medium, time, sampler);
-            if (tr.isZero()) continue;
-            const double w = (ls.delta || !traceBsdf) ? 1.0 : powerHeuristic(ls.pdf, ph);
-            L += beta * tr * ls.Li * (static_cast<float>(ph * w / ls.pdf) * power(l));
+            if (tr.isZero()) return;
+            const double pdf = pick * ls.pdf;  // the light's pick times its own sample's density
+            const double w = (ls.delta || !traceBsdf) ? 1.0 : powerHeuristic(pdf, ph);
+            L += beta * tr * ls.Li * (static_cast<float>(ph * w / pdf) * power(l));
+          };
+          for (int li : always_) oneLight(li, 1.0);
+          if (!selectable_.empty()) {
+            double pick = 0.0;
+            const int li = selectLight(ps, nullptr, tAbs, sampler.next1D(), pick, picked.total);
+            picked.at = ps;
+            picked.onSurface = false;
+            if (li >= 0) oneLight(li, pick);
           }
           if (!traceBsdf) break;
           const glm::dvec3 wi = sampleHenyeyGreenstein(d, m.g(), sampler.next2D());
@@ -276,7 +322,16 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
       const Light& l = lights[hit->light];
       Pose place;
       const Pose* at = placement(hit->light, place);
-      const double w = prevBsdfPdf > 0.0 ? powerHeuristic(prevBsdfPdf, l.pdf(prevP, d, hit->p, at)) : 1.0;
+      double w = 1.0;
+      if (prevBsdfPdf > 0.0) {
+        double lightPdf = l.pdf(prevP, d, hit->p, at);
+        // A light picked by its weight: times the chance the last vertex had of picking it.
+        if (!selectable_.empty() && l.selectable())
+          lightPdf *= picked.total > 0.0
+                          ? l.selectionWeight(picked.at, picked.onSurface ? &picked.receiver : nullptr, tAbs) / picked.total
+                          : 0.0;
+        w = powerHeuristic(prevBsdfPdf, lightPdf);
+      }
       L += beta * l.radiance(d, at) * (static_cast<float>(w) * power(l));
       break;
     }
@@ -320,22 +375,23 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
     const bool traceBsdf = depth < settings_.maxBounces || needEmissionRays_;
     const Receiver receiver{ns, transmits};
 
-    // Direct light: one sample of every light, with a shadow ray (none for a mirror or a clear
-    // interface, which scatter into delta directions only).
-    for (size_t li = 0; li < lights.size() && !mat.deltaOnly(); ++li) {
+    // Direct light: one sample of every light (or of the lights selection leaves, and one picked
+    // from the rest), with a shadow ray (none for a mirror or a clear interface, which scatter
+    // into delta directions only).
+    auto oneLight = [&](int li, double pick) {
       const Light& l = lights[li];
       LightSample ls;
       const glm::dvec2 u = sampler.next2D();
       Pose place;
       // Geometry (direction, distance, falloff) at the true surface point; only the shadow ray
       // starts from the offset origin, so the offset never biases the inverse-square law.
-      if (!l.sample(hit->p, u, ls, tAbs, placement(static_cast<int>(li), place), &receiver)) continue;
+      if (!l.sample(hit->p, u, ls, tAbs, placement(li, place), &receiver)) return;
       const double cosS = glm::dot(ns, ls.wi), cosG = glm::dot(ng, ls.wi);
       // Above the surface; below it too for a dielectric (on the same side of both normals).
-      if (transmits ? !(cosS * cosG > 0.0) : (cosS <= 0.0 || cosG <= 0.0)) continue;
+      if (transmits ? !(cosS * cosG > 0.0) : (cosS <= 0.0 || cosG <= 0.0)) return;
       const glm::dvec3 wiL = frame.toLocal(ls.wi);
       const BandValues f = mat.eval(sh, woL, wiL, side);
-      if (f.isZero() || ls.Li.isZero()) continue;
+      if (f.isZero() || ls.Li.isZero()) return;
       // The shadow ray runs from the offset origin to the sampled point, stopping short of the
       // light's own surface by that surface's offset.
       ++counts.shadow;
@@ -343,23 +399,38 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
       glm::dvec3 toward = ls.wi;
       double reach = kInf;
       if (!std::isinf(ls.distance)) {
-        const glm::dvec3 toLight = ls.point - p;
+        // A sphere's: to the point lifted off its surface along the normal; the others': to
+        // the point, less its offset along the ray.
+        const bool lift = ls.normal != glm::dvec3(0.0);
+        const glm::dvec3 toLight = (lift ? ls.point + ls.normal * rayOffset(ls.pointErrorScale) : ls.point) - p;
         const double dist = glm::length(toLight);
         toward = toLight / dist;
-        reach = dist - rayOffset(ls.pointErrorScale);
+        reach = lift ? dist : dist - rayOffset(ls.pointErrorScale);
       }
       BandValues tr;
       if (media) {
         // Through the medium on the light's side: across the surface for a transmission.
         tr = shadowTransmittance(p, toward, reach, cosG > 0.0 ? medium : scene_.mediumBeyond(hit->object, hit->ng, ls.wi), time,
                                  sampler);
-        if (tr.isZero()) continue;
+        if (tr.isZero()) return;
       } else if (!scene_.unoccluded(p, toward, reach, time)) {
-        continue;
+        return;
       }
-      const double w = (ls.delta || !traceBsdf) ? 1.0 : powerHeuristic(ls.pdf, mat.pdf(sh, woL, wiL, side));
-      const BandValues c = beta * f * ls.Li * (static_cast<float>(std::abs(cosS) * w / ls.pdf) * power(l));
+      const double pdf = pick * ls.pdf;  // the light's pick times its own sample's density
+      const double w = (ls.delta || !traceBsdf) ? 1.0 : powerHeuristic(pdf, mat.pdf(sh, woL, wiL, side));
+      const BandValues c = beta * f * ls.Li * (static_cast<float>(std::abs(cosS) * w / pdf) * power(l));
       L += media ? c * tr : c;
+    };
+    if (!mat.deltaOnly()) {
+      for (int li : always_) oneLight(li, 1.0);
+      if (!selectable_.empty()) {
+        double pick = 0.0;
+        const int li = selectLight(hit->p, &receiver, tAbs, sampler.next1D(), pick, picked.total);
+        picked.at = hit->p;
+        picked.receiver = receiver;
+        picked.onSurface = true;
+        if (li >= 0) oneLight(li, pick);
+      }
     }
     if (!traceBsdf) break;
 

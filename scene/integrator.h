@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <glm/vec3.hpp>
+#include <vector>
 
 #include "core/sampler.h"
 #include "scene/scene.h"
@@ -26,6 +27,10 @@ struct RayCounts {
 struct IntegratorSettings {
   int maxBounces = 0;     ///< indirect bounces after the first hit; 0 = direct light only
   int rouletteDepth = 3;  ///< Russian roulette starts at this bounce
+  /// Direct light from one of the selectable lights (Light::selectable), picked at each vertex in
+  /// proportion to its Light::selectionWeight there, instead of one sample of each; the other
+  /// lights are still sampled at every vertex (render.light_selection).
+  bool selectLights = false;
 };
 
 class PathIntegrator {
@@ -66,9 +71,16 @@ class PathIntegrator {
   bool deltaTrack(const Medium& m, const glm::dvec3& o, const glm::dvec3& d, double tMax, int heroBand, Sampler& sampler,
                   BandValues& beta, double& t) const;
 
+  /// The light picked at x (receiver null: a point in a medium) by the uniform u in [0, 1) in
+  /// proportion to the selectable lights' weights, and its probability; −1 when none can reach x.
+  /// `total` gets the weights' sum.
+  int selectLight(const glm::dvec3& x, const Receiver* receiver, double t_s, double u, double& prob, double& total) const;
+
   const Scene& scene_;
   IntegratorSettings settings_;
   bool needEmissionRays_;
+  std::vector<int> always_;      ///< lights sampled at every vertex, in order
+  std::vector<int> selectable_;  ///< with selectLights, the lights one is picked from
 };
 
 }  // namespace camsim

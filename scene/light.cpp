@@ -411,6 +411,52 @@ double Light::power_W() const {
   }
 }
 
+namespace {
+// The greatest cosine with unit n over the cone of directions within the half angle α (sin α,
+// cos α given) of unit u; with `twoSided` of the absolute cosine. A margin of 10⁻⁹ keeps it
+// above 0 wherever rounding could hide a direction just above the horizon.
+double coneCosineBound(const glm::dvec3& n, const glm::dvec3& u, double sinA, double cosA, bool twoSided) {
+  double c = glm::dot(n, u);
+  if (twoSided) c = std::abs(c);
+  if (c >= cosA) return 1.0;
+  const double s = std::sqrt(std::max(0.0, 1.0 - c * c));
+  return std::max(0.0, c * cosA + s * sinA + 1e-9);
+}
+}  // namespace
+
+double Light::selectionWeight(const glm::dvec3& p, const Receiver* receiver, double t_s) const {
+  const glm::dvec3 toward = centre_ - p;
+  const double d2 = glm::dot(toward, toward);
+  const double d = std::sqrt(d2);
+  const glm::dvec3 u = d > 0.0 ? toward / d : glm::dvec3(0.0, 0.0, 1.0);
+  double intensity = value_.sum() * powerScale(t_s);  // W/sr: the band sum of I, or of L times an area
+  double r = 0.0;
+  switch (type_) {
+    case LightDesc::Type::Point: break;
+    case LightDesc::Type::Spot:
+      if (glm::dot(-u, direction_) < cosOuter_) return 0.0;  // outside the cone: I = 0
+      break;
+    case LightDesc::Type::SphereArea:
+      r = radius_;
+      intensity *= kPi * r * r;  // L times the projected area
+      break;
+    case LightDesc::Type::RectArea: {
+      if (!(glm::dot(p - corner_, normal_) > 0.0)) return 0.0;  // behind a one-sided emitter
+      r = 0.5 * glm::length(e0_ + e1_);
+      const double sinA = d > r ? r / d : 1.0, cosA = std::sqrt(std::max(0.0, 1.0 - sinA * sinA));
+      intensity *= area_m2_ * coneCosineBound(normal_, -u, sinA, cosA, false);
+      break;
+    }
+    default: return 0.0;
+  }
+  double w = intensity / std::max({d2, r * r, 1e-300});
+  if (receiver) {
+    const double sinA = d > r ? r / d : 1.0, cosA = std::sqrt(std::max(0.0, 1.0 - sinA * sinA));
+    w *= coneCosineBound(receiver->n, u, sinA, cosA, receiver->twoSided);
+  }
+  return w;
+}
+
 bool Light::sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t_s, const Pose* placed,
                    const Receiver* receiver) const {
   constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -525,6 +571,7 @@ bool Light::sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t
       const double disc = std::max(0.0, r2 - dist2 * sin2T);
       out.distance = dist * cosT - std::sqrt(disc);
       out.point = p + out.wi * out.distance;
+      out.normal = glm::normalize(out.point - at.centre);
       out.pointErrorScale = placed ? (maxAbsComponent(centre_) + radius_) * std::sqrt(3.0) + at.errorScale
                                    : maxAbsComponent(centre_) + radius_;
       out.pdf = 1.0 / (2.0 * kPi * oneMinusCosMax);

@@ -24,6 +24,10 @@ struct LightSample {
   double distance = 0.0;       ///< to the sampled point; +inf for directional and environment
   glm::dvec3 point{0.0};       ///< sampled point on the light (finite distance only)
   double pointErrorScale = 0;  ///< magnitude scale at that point, for the shadow-ray end
+  /// A sphere's outward normal at the sampled point (zero for the other lights): its shadow ray
+  /// ends off the surface along it, since one that ends short along itself can graze the sphere
+  /// before the point when the point lies near the silhouette.
+  glm::dvec3 normal{0.0};
   BandValues Li;               ///< radiance (area, env) or irradiance-at-normal (delta lights)
   double pdf = 1.0;            ///< solid-angle density; 1 for delta lights
   bool delta = false;
@@ -89,6 +93,18 @@ class Light {
   const glm::dvec3& normal() const { return normal_; }
   /// Radiant flux over the grid's range in W: for metadata and checks.
   double power_W() const;
+  /// True for the lights a path may pick one of by its contribution (render.light_selection):
+  /// still point, spot, spherical and rectangular lights. The rest are sampled at every vertex.
+  bool selectable() const {
+    return !moves() && (type_ == LightDesc::Type::Point || type_ == LightDesc::Type::Spot || isArea());
+  }
+  /// A selectable light's weight for a receiver at p (`receiver` null: a point in a medium) at
+  /// time t_s: its greatest intensity toward p (summed over the bands, times its flicker) over the
+  /// squared distance to its bounding sphere's centre (at least the sphere's radius), times the
+  /// greatest cosine at the receiver, and at a rectangle's face, over the cone the sphere fills.
+  /// 0 only where the light cannot reach p: behind a rectangle, outside a spot's cone, wholly
+  /// below an opaque receiver's horizon.
+  double selectionWeight(const glm::dvec3& p, const Receiver* receiver, double t_s) const;
   /// True when the light's power varies in time (LightDesc's flicker).
   bool flickers() const { return flickerOmega_ > 0.0 && flickerDepth_ > 0.0; }
   /// The power's factor at time t (s): 1 + depth·cos(ω·t + φ) ≥ 0.

@@ -42,7 +42,13 @@ struct RenderDesc {
   double memoryLimit_MiB = 8192.0;   ///< a frame whose estimated memory exceeds this is refused
   bool textureFootprint = true;      ///< render.texture_filter: footprint (true) or point
   bool sobol = true;                  ///< render.sampler: sobol (true) or stratified
+  /// render.light_selection: 0 auto (contribution above kAutoSelectLights selectable lights),
+  /// 1 all (one sample of every light at each vertex), 2 contribution (one picked by its weight).
+  int lightSelection = 0;
 };
+
+/// render.light_selection `auto` picks lights by contribution above this many selectable ones.
+inline constexpr int kAutoSelectLights = 16;
 
 /// Estimated peak memory of rendering and exposing `cfg`, in bytes (see docs/config.md).
 double estimatedMemoryBytes(const struct Config& cfg);

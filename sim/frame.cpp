@@ -1,5 +1,6 @@
 #include "sim/frame.h"
 
+#include <algorithm>
 #include <fmt/format.h>
 
 #include <stdexcept>
@@ -32,6 +33,11 @@ FrameJob buildJob(const Config& cfg, std::shared_ptr<const Scene> scene) {
   s.tileSize = cfg.render.tileSize_px;
   s.integrator.maxBounces = resolveMaxBounces(cfg);
   s.integrator.rouletteDepth = cfg.render.rouletteDepth;
+  {
+    const auto& lights = job.scene->lights();
+    const auto selectable = std::count_if(lights.begin(), lights.end(), [](const Light& l) { return l.selectable(); });
+    s.integrator.selectLights = cfg.render.lightSelection == 2 || (cfg.render.lightSelection == 0 && selectable > kAutoSelectLights);
+  }
   s.targetRelativeError = cfg.render.targetRelativeError;
   s.maxSpp = cfg.render.maxSpp;
   s.maxSeconds = cfg.render.maxSeconds;

@@ -19,6 +19,7 @@ add_executable(camsim_tests
   test_cpus.cpp
   test_frame_interface.cpp
   test_layers.cpp
+  test_light_selection.cpp
   test_light_units.cpp
   test_microfacet.cpp
   test_docs.cpp

@@ -17,18 +17,9 @@ double radianceAt(const test::Built& b, const glm::dvec3& q, int samples = 1, do
                   double eyeHeight = 0.005) {
   const PathIntegrator integ(*b.scene, {0, 3});
   const glm::dvec3 eye = q + glm::dvec3(0.3, -0.2, 1.0) * eyeHeight;
-  const glm::dvec3 d = glm::normalize(q - eye);
-  double sum = 0.0, sum2 = 0.0;
-  RayCounts c;
-  for (int i = 0; i < samples; ++i) {
-    Sampler s(3, 17, static_cast<uint32_t>(i));
-    const double L = integ.radiance(eye, d, s, c)[0];
-    sum += L;
-    sum2 += L * L;
-  }
-  const double mean = sum / samples;
-  if (stderrOut) *stderrOut = std::sqrt(std::max(0.0, sum2 / samples - mean * mean) / samples);
-  return mean;
+  const test::RadianceStats r = test::sampleRadiance(integ, eye, glm::normalize(q - eye), samples, 3, 17);
+  if (stderrOut) *stderrOut = r.se;
+  return r.mean;
 }
 
 std::string planeWith(const std::string& light, double rho = 0.6, double size_m = 1000.0) {
@@ -216,6 +207,26 @@ TEST(AreaLight, SolidAngleSamplingIsUnbiasedAndQuieterThanAreaBesideALargeEmitte
   EXPECT_NEAR(solid, expected, 4.0 * seSolid + 1e-4 * expected);
   EXPECT_NEAR(area, expected, 4.0 * seArea + 1e-4 * expected);
   EXPECT_GT(seArea, 3.0 * seSolid);
+}
+
+TEST(AreaLight, SmallSphereLampIsNeverShadowedByItself) {
+  // A 5 cm lamp 3.5 m up and 3 m aside from the lit point: every light sample lies on the cap the
+  // point sees, so no shadow ray may end on the lamp itself. Its shadow ray used to end short
+  // along the ray, from the origin lifted off the floor, and grazed the sphere before samples
+  // near its silhouette, which came back black (2 of these 10⁵ before the fix). Now none may; the mean
+  // meets E = π·L·(R/d)²·cosθ (wholly above the horizon) within 4 standard errors and 10⁻⁵.
+  const double R = 0.05, h = 3.5, x = 3.0, L = 2000.0, rho = 0.6;
+  const test::Built b = test::build(planeWith(
+      fmt::format("{{type: sphere, position_m: [{}, 0.4, {}], radius_m: {}, radiance_W_per_sr_m2: {}}}", x, h, R, L)));
+  const PathIntegrator integ(*b.scene, {0, 3});
+  const glm::dvec3 q(0.0, 0.4, 0.0), eye = q + glm::dvec3(0.003, -0.002, 0.01);
+  const glm::dvec3 dir = glm::normalize(q - eye);
+  const int n = 100000;
+  const test::RadianceStats r = test::sampleRadiance(integ, eye, dir, n, 11, 3);
+  EXPECT_EQ(r.zeros, 0) << "of " << n;
+  const double d2 = x * x + h * h;
+  const double expected = rho / kPi * kPi * L * R * R / d2 * (h / std::sqrt(d2));
+  EXPECT_NEAR(r.mean, expected, 4.0 * r.se + 1e-5 * expected) << "se " << r.se;
 }
 
 }  // namespace camsim

@@ -203,6 +203,31 @@ inline IrradianceImage renderBudgeted(const Built& b, double fraction, const Sen
   return render(job, 2);
 }
 
+/// The first band of the radiance an integrator estimates along one ray, over n independent
+/// samples (Philox draws keyed by seed, key and the sample index): mean, standard error of the
+/// mean, and how many samples were exactly 0.
+struct RadianceStats {
+  double mean = 0.0, se = 0.0;
+  int zeros = 0;
+};
+inline RadianceStats sampleRadiance(const PathIntegrator& integ, const glm::dvec3& eye, const glm::dvec3& dir, int n,
+                                    uint64_t seed, uint64_t key, RayCounts* counts = nullptr) {
+  double sum = 0.0, sum2 = 0.0;
+  RayCounts c;
+  RadianceStats r;
+  for (int i = 0; i < n; ++i) {
+    Sampler s(seed, key, static_cast<uint32_t>(i));
+    const double L = integ.radiance(eye, dir, s, c)[0];
+    r.zeros += L == 0.0;
+    sum += L;
+    sum2 += L * L;
+  }
+  r.mean = sum / n;
+  r.se = std::sqrt(std::max(0.0, sum2 / n - r.mean * r.mean) / n);
+  if (counts) *counts += c;
+  return r;
+}
+
 inline double meanSpp(const IrradianceImage& img) {
   double m = 0;
   for (uint32_t k : img.spp) m += k;

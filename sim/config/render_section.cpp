@@ -67,6 +67,10 @@ void parseRenderSection(const CNode& n, json& out, RenderDesc& d, ParseState& st
   st.memoryLimit_MiB = d.memoryLimit_MiB;
   d.textureFootprint = r.choice("texture_filter", d.textureFootprint ? "footprint" : "point", {"footprint", "point"}) == "footprint";
   d.sobol = r.choice("sampler", d.sobol ? "sobol" : "stratified", {"sobol", "stratified"}) == "sobol";
+  {
+    const std::string ls = r.choice("light_selection", "auto", {"auto", "all", "contribution"});
+    d.lightSelection = ls == "auto" ? 0 : ls == "all" ? 1 : 2;
+  }
   r.finish();
   st.ctx.minNm = d.wavelengthMin_nm;
   st.ctx.maxNm = d.referenceMax_nm;

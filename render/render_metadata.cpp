@@ -57,12 +57,6 @@ json adaptiveMetadata(const FrameJob& job, const RenderedFrame& frame) {
           {"spp_map", "irradiance.exr channel spp"}};
 }
 
-int selectableLights(const Scene& scene) {
-  int n = 0;
-  for (const Light& l : scene.lights()) n += l.selectable();
-  return n;
-}
-
 }  // namespace
 
 json samplingMetadata(const FrameJob& job, const RenderedFrame& frame, int threads, int requested) {
@@ -92,7 +86,7 @@ json samplingMetadata(const FrameJob& job, const RenderedFrame& frame, int threa
             {"light_selection",
              s.integrator.selectLights
                  ? json{{"mode", "contribution"},
-                        {"selectable_lights", selectableLights(*job.scene)},
+                        {"selectable_lights", job.scene->selectableLights()},
                         {"means", "at each vertex one of the still point, spot, sphere and rectangle lights, picked in "
                                   "proportion to its intensity toward the point over the squared distance times the "
                                   "receiver's greatest cosine over the light; every other light sampled once"}}

@@ -425,6 +425,9 @@ double coneCosineBound(const glm::dvec3& n, const glm::dvec3& u, double sinA, do
 }  // namespace
 
 double Light::selectionWeight(const glm::dvec3& p, const Receiver* receiver, double t_s) const {
+  // Below 1 pm² of squared distance the weight stops growing: a receiver practically on a point
+  // light would otherwise overflow it (∞, then NaN in the pick probability).
+  constexpr double kMinDistance2_m2 = 1e-24;
   const glm::dvec3 toward = centre_ - p;
   const double d2 = glm::dot(toward, toward);
   const double d = std::sqrt(d2);
@@ -440,21 +443,21 @@ double Light::selectionWeight(const glm::dvec3& p, const Receiver* receiver, dou
       r = radius_;
       intensity *= kPi * r * r;  // L times the projected area
       break;
-    case LightDesc::Type::RectArea: {
+    case LightDesc::Type::RectArea:
       if (!(glm::dot(p - corner_, normal_) > 0.0)) return 0.0;  // behind a one-sided emitter
       r = 0.5 * glm::length(e0_ + e1_);
-      const double sinA = d > r ? r / d : 1.0, cosA = std::sqrt(std::max(0.0, 1.0 - sinA * sinA));
-      intensity *= area_m2_ * coneCosineBound(normal_, -u, sinA, cosA, false);
+      intensity *= area_m2_;
       break;
-    }
     default: return 0.0;
   }
-  double w = intensity / std::max({d2, r * r, 1e-300});
-  if (receiver) {
-    const double sinA = d > r ? r / d : 1.0, cosA = std::sqrt(std::max(0.0, 1.0 - sinA * sinA));
-    w *= coneCosineBound(receiver->n, u, sinA, cosA, receiver->twoSided);
-  }
-  return w;
+  // The cone of half-angle α the light's bounding sphere fills as seen from p.
+  const double sinA = d > r ? r / d : 1.0, cosA = std::sqrt(std::max(0.0, 1.0 - sinA * sinA));
+  if (type_ == LightDesc::Type::RectArea) intensity *= coneCosineBound(normal_, -u, sinA, cosA, false);
+  double w = intensity / std::max({d2, r * r, kMinDistance2_m2});
+  if (receiver) w *= coneCosineBound(receiver->n, u, sinA, cosA, receiver->twoSided);
+  // Any positive finite weight keeps the pick unbiased; capping keeps the sum of many finite.
+  constexpr double kMaxWeight = 1e300;
+  return std::isnan(w) ? 0.0 : std::min(w, kMaxWeight);
 }
 
 bool Light::sample(const glm::dvec3& p, glm::dvec2 u, LightSample& out, double t_s, const Pose* placed,

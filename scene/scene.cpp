@@ -521,6 +521,12 @@ bool Scene::intersect(const glm::dvec3& o, const glm::dvec3& d, double tMax, Sur
   return true;
 }
 
+int Scene::selectableLights() const {
+  int n = 0;
+  for (const Light& l : lights_) n += l.selectable();
+  return n;
+}
+
 int Scene::mediumBeyond(int object, const glm::dvec3& ng, const glm::dvec3& d) const {
   const int inside = objects_[object].interior;
   if (inside < 0) return sceneMedium_;

@@ -59,6 +59,8 @@ class Scene {
   int bands() const { return grid_.bands(); }
   const EmbreeScene& embree() const { return *embree_; }
   const std::vector<Light>& lights() const { return lights_; }
+  /// How many lights render.light_selection may pick among (Light::selectable).
+  int selectableLights() const;
   const std::vector<Material>& materials() const { return materials_; }
   /// Index of the environment light, or -1.
   int environment() const { return environment_; }

@@ -42,9 +42,9 @@ struct RenderDesc {
   double memoryLimit_MiB = 8192.0;   ///< a frame whose estimated memory exceeds this is refused
   bool textureFootprint = true;      ///< render.texture_filter: footprint (true) or point
   bool sobol = true;                  ///< render.sampler: sobol (true) or stratified
-  /// render.light_selection: 0 auto (contribution above kAutoSelectLights selectable lights),
-  /// 1 all (one sample of every light at each vertex), 2 contribution (one picked by its weight).
-  int lightSelection = 0;
+  /// render.light_selection: auto (contribution above kAutoSelectLights selectable lights),
+  /// all (one sample of every light at each vertex), contribution (one picked by its weight).
+  enum class LightSelection { Auto, All, Contribution } lightSelection = LightSelection::Auto;
 };
 
 /// render.light_selection `auto` picks lights by contribution above this many selectable ones.

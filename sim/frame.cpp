@@ -34,9 +34,10 @@ FrameJob buildJob(const Config& cfg, std::shared_ptr<const Scene> scene) {
   s.integrator.maxBounces = resolveMaxBounces(cfg);
   s.integrator.rouletteDepth = cfg.render.rouletteDepth;
   {
-    const auto& lights = job.scene->lights();
-    const auto selectable = std::count_if(lights.begin(), lights.end(), [](const Light& l) { return l.selectable(); });
-    s.integrator.selectLights = cfg.render.lightSelection == 2 || (cfg.render.lightSelection == 0 && selectable > kAutoSelectLights);
+    using LS = RenderDesc::LightSelection;
+    const LS ls = cfg.render.lightSelection;
+    s.integrator.selectLights =
+        ls == LS::Contribution || (ls == LS::Auto && job.scene->selectableLights() > kAutoSelectLights);
   }
   s.targetRelativeError = cfg.render.targetRelativeError;
   s.maxSpp = cfg.render.maxSpp;

@@ -123,6 +123,12 @@ TEST(LightSelection, WeightIsZeroExactlyWhereALightCannotReach) {
   // A receiver facing the light weighs it as I/r² (the cosine's bound is 1 along the normal).
   const Receiver toward{glm::normalize(glm::dvec3(0.1, 0.3, -0.7)), false};
   EXPECT_NEAR(l[1].selectionWeight(q, &toward, 0.0), 300.0 / (0.01 + 0.09 + 0.49), 1e-8 * 300.0 / 0.59);
+  // A point in a medium on the light itself (d = 0), or 10⁻²⁰⁰ m off it (d² underflows to 0):
+  // the weight stops growing at 1 pm² rather than overflowing, I/(10⁻²⁴ m²).
+  EXPECT_DOUBLE_EQ(l[1].selectionWeight({0.1, 0.3, -0.7}, nullptr, 0.0), 300.0 / 1e-24);
+  const test::Built bright = test::build("lights: [{type: point, position_m: [0, 0, 0], intensity_W_per_sr: 1e15}]\n");
+  // (band values are floats: 10¹⁵ W/sr is held to 2⁻²⁴ relative)
+  EXPECT_NEAR(bright.scene->lights()[0].selectionWeight({1e-200, 0.0, 0.0}, nullptr, 0.0), 1e39, 1e39 * 0x1p-24);
 }
 
 TEST(LightSelection, AutoPicksByContributionAboveSixteenLights) {

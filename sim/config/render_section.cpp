@@ -69,7 +69,8 @@ void parseRenderSection(const CNode& n, json& out, RenderDesc& d, ParseState& st
   d.sobol = r.choice("sampler", d.sobol ? "sobol" : "stratified", {"sobol", "stratified"}) == "sobol";
   {
     const std::string ls = r.choice("light_selection", "auto", {"auto", "all", "contribution"});
-    d.lightSelection = ls == "auto" ? 0 : ls == "all" ? 1 : 2;
+    using LS = RenderDesc::LightSelection;
+    d.lightSelection = ls == "auto" ? LS::Auto : ls == "all" ? LS::All : LS::Contribution;
   }
   r.finish();
   st.ctx.minNm = d.wavelengthMin_nm;

@@ -138,7 +138,7 @@ void CameraRayGenerator::fill(const Tile& t, int k0, int s, const uint32_t* rota
   philox4x32x10Lanes(ctr, static_cast<uint32_t>(seed_), static_cast<uint32_t>(seed_ >> 32), cp.block);
   for (int i = 0; i < N; ++i) {
     const int k = std::min(k0 + i, npx - 1);
-    // Sample indices run past the strata (the adaptive pilot's second half starts at 2·max_spp):
+    // Sample indices may run past the strata (a caller sizing them for fewer samples than it takes):
     // they take the strata again, rotated by their own stream.
     const uint32_t cell = (static_cast<uint32_t>(s) % cells + rotation[k]) % cells;
     const double sx = (cellX_[cell] + cp.block[0][i] * 0x1p-32) * invStrataX_;

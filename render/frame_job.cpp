@@ -60,7 +60,6 @@ IrradianceImage renderIrradiance(const FrameJob& job, int threads, const TilePro
   const Scene& scene = *job.scene;
   const Camera& camera = *job.camera;
   SamplingSettings s = job.sampling;
-  s.sobol = rendersSobol(job.sampling, job.noiseBudget.enabled());
   IrradianceImage img = blankImage(camera, scene.bands());
   const std::vector<Tile> tiles = makeTiles(img.width, img.height, s.tileSize);
   const PathIntegrator integrator(scene, s.integrator);

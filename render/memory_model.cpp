@@ -6,7 +6,7 @@ namespace camsim {
 
 double estimatedFrameMemoryBytes(size_t pixels, int bands, bool adaptive) {
   double perPixel = (4.0 * bands + 32.0) + 24.0 + 4.0 + 2.0 + 4.0 + 15.0;
-  if (adaptive) perPixel += 3.0 * (8.0 * bands + 49.0) + 4.0;
+  if (adaptive) perPixel += 2.0 * (8.0 * bands + 49.0) + 8.0 + 4.0;
   return static_cast<double>(pixels) * perPixel;
 }
 

@@ -10,9 +10,9 @@ namespace camsim {
 /// `bands` bands, in bytes: the irradiance image (bands + variance, depth, normal ×3, two ids,
 /// spp: 4 bytes each), the replicates' variance terms and their window sums (24), the EXR
 /// writer's illuminance plane (4), the raw frame (2), the expected electrons (4) and the
-/// preview's float and 8-bit images (15). Adaptive sampling (`adaptive`) also holds three
-/// frame-wide accumulators (its own, the pilot's and the check's: 8 bytes per band, Welford's
-/// statistics of the total and of the electrons, 49) and the quotas (4); a fixed-spp render
+/// preview's float and 8-bit images (15). Adaptive sampling (`adaptive`) also holds two
+/// frame-wide accumulators (its own and the pilot's: 8 bytes per band, Welford's statistics of
+/// the total and of the electrons, 49), its own replicates' odd sums (8) and the quotas (4); a fixed-spp render
 /// accumulates per tile. The program itself (code, libraries, the scene and its BVH) comes on
 /// top: kProgramMemoryBytes.
 double estimatedFrameMemoryBytes(size_t pixels, int bands, bool adaptive = false);

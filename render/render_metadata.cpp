@@ -72,7 +72,7 @@ json samplingMetadata(const FrameJob& job, const RenderedFrame& frame, int threa
                       {"usable", cpu.usable},
                       {"means", "CPUs the process may use: its affinity mask and its cgroup's CPU quota; the default "
                                 "thread count, and the cap on --threads"}}},
-            {"sequence", rendersSobol(s, job.noiseBudget.enabled())
+            {"sequence", s.sobol
                              ? json{{"type", "sobol"},
                                     {"means", "Owen-scrambled Sobol points (Burley 2020) for the pixel, lens, time, light, "
                                               "BSDF and roulette draws, in two independent replicates (even and odd samples)"},
@@ -109,7 +109,7 @@ json raysMetadata(const RenderStats& stats) {
 
 json errorMetadata(const FrameJob& job, const RenderStats& stats) {
   json err = {{"quantity", "total focal-plane irradiance per pixel"},
-              {"estimator", rendersSobol(job.sampling, job.noiseBudget.enabled())
+              {"estimator", job.sampling.sobol
                                 ? "two independent replicates' difference, as a ratio to the sample variance pooled over 3x3 "
                                   "pixels, times the pixel's sample variance of the mean (sampling.sequence)"
                                 : "sample variance of the pixel mean (conservative for stratified samples)"},

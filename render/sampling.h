@@ -56,8 +56,8 @@ struct SamplingSettings {
   /// two independent replicates (true), or pixel, lens and time strata with independent
   /// (Philox) draws beyond them (false).
   bool sobol = true;
-  /// Adaptive sampling (when > 0): sample each pixel until its relative standard error is at
-  /// most this, starting with `spp` and doubling, up to maxSpp samples and maxSeconds (0: no cap).
+  /// Adaptive sampling (when > 0): each pixel takes the samples a pilot says bring its relative
+  /// standard error to this (render/adaptive.h), up to maxSpp samples and maxSeconds (0: no cap).
   /// A frame job's noise budget samples adaptively too, with the same caps.
   double targetRelativeError = 0.0;
   int maxSpp = 1024;
@@ -69,14 +69,6 @@ struct SamplingSettings {
   /// frame, every ray at time 0.
   std::shared_ptr<const FrameTiming> timing;
 };
-
-/// \brief Whether a render takes Sobol points: asked for, and not adaptive (with a target or a
-/// noise budget), whose quotas assume the error of independent samples, falling as 1/√n: a
-/// scrambled sequence's error falls faster, at a rate the pilot cannot tell, so adaptive
-/// sampling keeps the strata and independent draws.
-inline bool rendersSobol(const SamplingSettings& s, bool noiseBudget) {
-  return s.sobol && !(s.targetRelativeError > 0.0 || noiseBudget);
-}
 
 /// \brief Thrown out of a render whose SamplingSettings::interrupt was set.
 class RenderInterrupted : public std::runtime_error {

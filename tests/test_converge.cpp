@@ -119,11 +119,14 @@ TEST(Converge, EstimatedStandardErrorMatchesTheEmpiricalErrorOverTwentySeeds) {
 
 namespace camsim {
 
-TEST(Adaptive, ReachesTheTargetAndSpendsSamplesWhereTheVarianceIs) {
-  // A floor half in the open under a large soft light (low relative variance) and half under a
-  // small, dim, partly hidden light (high relative variance).
-  test::Built b = test::build(R"(
-render: {spp: 8, max_bounces: 0, target_relative_error: 0.04, max_spp: 4096}
+namespace {
+
+// A floor half in the open under a large soft light (low relative variance) and half in the
+// penumbra of a wall (high relative variance), with the given sampler.
+std::string adaptiveFloor(const std::string& sampler) {
+  return R"(
+render: {spp: 8, max_bounces: 0, target_relative_error: 0.04, max_spp: 4096, sampler: )" +
+         sampler + R"(}
 camera: {position_m: [0, -1, 1.5], look_at_m: [0, 0, 0], focal_length_mm: 8}
 sensor: {resolution_px: [24, 16], pixel_pitch_um: 100, enabled: false}
 materials: {m: {type: lambert, albedo: 0.5}}
@@ -132,20 +135,33 @@ objects:
   - {shape: box, size_m: [0.05, 2, 0.6], material: m, transform: {translate_m: [0.0, 0.0, 0.3]}}
 lights:
   - {type: rectangle, size_m: [2, 2], radiance_W_per_sr_m2: 5, transform: {rotate_deg: [180, 0, 0], translate_m: [-2.5, 0, 2]}}
-)");
+)";
+}
+
+// Each lit pixel's reported relative standard error over the target, sorted.
+std::vector<double> errorOverTarget(const IrradianceImage& img, double target) {
+  std::vector<double> ratio;
+  for (size_t p = 0; p < img.pixels(); ++p)
+    if (img.totalIrradiance(p) > 0) ratio.push_back(std::sqrt(img.variance[p]) / img.totalIrradiance(p) / target);
+  std::sort(ratio.begin(), ratio.end());
+  return ratio;
+}
+
+}  // namespace
+
+TEST(Adaptive, ReachesTheTargetAndSpendsSamplesWhereTheVarianceIs) {
+  // Independent samples (strata and Philox draws), whose error falls as 1/√n as the quotas assume.
+  test::Built b = test::build(adaptiveFloor("stratified"));
   ASSERT_EQ(b.job.sampling.targetRelativeError, 0.04);
   ASSERT_EQ(b.job.sampling.maxSpp, 4096);
   RenderStats st;
   const IrradianceImage img = test::render(b, 2, &st);
   ASSERT_EQ(img.spp.size(), img.pixels());
-  size_t reached = 0, lit = 0;
   double sppBright = 0, nBright = 0, sppNoisy = 0, nNoisy = 0;
   for (size_t p = 0; p < img.pixels(); ++p) {
     const double m = img.totalIrradiance(p);
     if (m <= 0) continue;
-    ++lit;
     const double rel = std::sqrt(img.variance[p]) / m;
-    if (rel <= 0.04) ++reached;
     // Classify by the variance a single sample has there: σ²₁/μ² = n·(relative error)².
     const double perSample = img.spp[p] * rel * rel;
     if (perSample < 0.4) {
@@ -157,13 +173,10 @@ lights:
     }
   }
   // The reported error (of the quota's fresh samples) sits about the target: their count comes
-  // from the pilot's variance, so half land a little above it, half below.
-  std::vector<double> ratio;
-  for (size_t p = 0; p < img.pixels(); ++p)
-    if (img.totalIrradiance(p) > 0) ratio.push_back(std::sqrt(img.variance[p]) / img.totalIrradiance(p) / 0.04);
-  std::sort(ratio.begin(), ratio.end());
+  // from the pilot's pooled variance, so half land a little above it, half below.
+  const std::vector<double> ratio = errorOverTarget(img, 0.04);
   const double median = ratio[ratio.size() / 2], p95 = ratio[ratio.size() * 95 / 100];
-  if (std::getenv("CAMSIM_VERBOSE")) std::printf("reached %zu of %zu; median %.3f p95 %.3f\n", reached, lit, median, p95);
+  if (std::getenv("CAMSIM_VERBOSE")) std::printf("stratified: median %.3f p95 %.3f\n", median, p95);
   EXPECT_NEAR(median, 1.0, 0.1) << st.adaptiveStop;
   EXPECT_LT(p95, 1.25) << st.adaptiveStop;
   ASSERT_GT(nBright, 0);
@@ -173,6 +186,17 @@ lights:
   const IrradianceImage one = test::render(b, 1);
   EXPECT_TRUE(one.E == img.E);
   EXPECT_TRUE(one.spp == img.spp);
+  // Sobol points (the default): the same quotas from the same kind of pilot, and an error that
+  // falls faster than 1/√n (here, direct light over a smooth floor, several times faster), so the
+  // target is a bound: no more than 5 % of pixels above 1.25 of it, and most well below.
+  test::Built bs = test::build(adaptiveFloor("sobol"));
+  const IrradianceImage sob = test::render(bs, 2, &st);
+  const std::vector<double> rs = errorOverTarget(sob, 0.04);
+  const double medianS = rs[rs.size() / 2], p95S = rs[rs.size() * 95 / 100];
+  if (std::getenv("CAMSIM_VERBOSE")) std::printf("sobol: median %.3f p95 %.3f\n", medianS, p95S);
+  EXPECT_LT(p95S, 1.25);
+  EXPECT_LT(medianS, 0.5);
+  EXPECT_TRUE(test::render(bs, 1).E == sob.E);
 }
 
 }  // namespace camsim

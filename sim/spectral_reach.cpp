@@ -33,7 +33,35 @@ struct Signal {
   }
 };
 
-Signal signalOf(const Spectrum& s, const Spectrum& qe, const Spectrum& irCut, const Spectrum& lens) {
+// A channel's response over the same 1 nm cells, λ·QE·IR-cut·lens at each midpoint (photons
+// per joule go as λ): the same for every emitter, so worked out once per channel.
+std::vector<double> responseOf(const Spectrum& qe, const Spectrum& irCut, const Spectrum& lens) {
+  const int cells = static_cast<int>(kReachMax_nm - kReachMin_nm);
+  std::vector<double> r(cells);
+  for (int i = 0; i < cells; ++i) {
+    const double nm = kReachMin_nm + i + 0.5;
+    r[i] = nm * qe.eval(nm) * irCut.eval(nm) * lens.eval(nm);
+  }
+  return r;
+}
+
+std::vector<std::vector<double>> responsesOf(const SensorDesc& sensor, const Spectrum& lens) {
+  std::vector<std::vector<double>> r;
+  for (const Spectrum& qe : sensor.qe) r.push_back(responseOf(qe, sensor.irCut, lens));
+  return r;
+}
+
+// An emitter's spectrum over the cells: evaluated once, whatever the channels.
+std::vector<double> emissionOf(const Spectrum& s) {
+  const int cells = static_cast<int>(kReachMax_nm - kReachMin_nm);
+  std::vector<double> e(cells, 0.0);
+  if (s.isMonochromatic()) return e;
+  for (int i = 0; i < cells; ++i) e[i] = s.eval(kReachMin_nm + i + 0.5);
+  return e;
+}
+
+Signal signalOf(const Spectrum& s, const std::vector<double>& emission, const std::vector<double>& response,
+                const Spectrum& qe, const Spectrum& irCut, const Spectrum& lens) {
   const int cells = static_cast<int>(kReachMax_nm - kReachMin_nm);
   Signal sig;
   sig.cumulative.assign(cells + 1, 0.0);
@@ -48,8 +76,7 @@ Signal signalOf(const Spectrum& s, const Spectrum& qe, const Spectrum& irCut, co
   }
   double acc = 0.0;
   for (int i = 0; i < cells; ++i) {
-    const double nm = kReachMin_nm + i + 0.5;
-    acc += nm * qe.eval(nm) * irCut.eval(nm) * lens.eval(nm) * s.eval(nm);
+    acc += response[i] * emission[i];
     sig.cumulative[i + 1] = acc;
   }
   return sig;
@@ -70,19 +97,27 @@ SignalOutside signalOutsideGrid(const SceneDesc& scene, const SensorDesc& sensor
   SignalOutside out;
   out.fraction.assign(sensor.qe.size(), 0.0);
   out.worst.assign(sensor.qe.size(), "");
-  for (const Emitter& e : emittersOf(scene))
+  const auto responses = responsesOf(sensor, lens);
+  for (const Emitter& e : emittersOf(scene)) {
+    const std::vector<double> emission = emissionOf(*e.spectrum);
     for (size_t c = 0; c < sensor.qe.size(); ++c) {
-      const double f = outsideShare(signalOf(*e.spectrum, sensor.qe[c], sensor.irCut, lens), *e.spectrum, lo_nm, hi_nm);
+      const double f =
+          outsideShare(signalOf(*e.spectrum, emission, responses[c], sensor.qe[c], sensor.irCut, lens), *e.spectrum, lo_nm, hi_nm);
       if (f > out.fraction[c]) out.fraction[c] = f, out.worst[c] = e.key;
     }
+  }
   return out;
 }
 
 double automaticWavelengthMax(const SceneDesc& scene, const SensorDesc& sensor, const Spectrum& lens,
                               double reference_max_nm, double step_nm, double limit_nm) {
   std::vector<std::pair<Signal, const Spectrum*>> signals;
-  for (const Emitter& e : emittersOf(scene))
-    for (const Spectrum& qe : sensor.qe) signals.emplace_back(signalOf(*e.spectrum, qe, sensor.irCut, lens), e.spectrum);
+  const auto responses = responsesOf(sensor, lens);
+  for (const Emitter& e : emittersOf(scene)) {
+    const std::vector<double> emission = emissionOf(*e.spectrum);
+    for (size_t c = 0; c < sensor.qe.size(); ++c)
+      signals.emplace_back(signalOf(*e.spectrum, emission, responses[c], sensor.qe[c], sensor.irCut, lens), e.spectrum);
+  }
   for (int k = 0;; ++k) {
     const double hi = reference_max_nm + k * step_nm;
     bool enough = true;

@@ -220,29 +220,35 @@ json rowOf(const Sweep& sw, const Point& pt) {
 json channelStats(const Sensor& sensor, const RawFrame& a, const RawFrame& b) {
   const SensorDesc& d = sensor.desc();
   const double maxDn = std::ldexp(1.0, d.adcBits) - 1.0;
-  json channels;
-  for (int c = 0; c < d.channels(); ++c) {
+  // One pass over the frame, each pixel into its channel's sums (in pixel order, per channel).
+  struct Sums {
     double sum = 0, sd = 0, sd2 = 0;
     size_t n = 0, sat = 0;
-    for (int y = 0; y < a.height; ++y)
-      for (int x = 0; x < a.width; ++x) {
-        if (sensor.channelAt(x, y) != c) continue;
-        const size_t p = static_cast<size_t>(y) * a.width + x;
-        sum += a.dn[p];
-        const double diff = static_cast<double>(a.dn[p]) - b.dn[p];
-        sd += diff;
-        sd2 += diff * diff;
-        sat += a.dn[p] >= maxDn;
-        ++n;
-      }
-    const double mean = sum / n, dm = sd / n;
-    const double temporal = std::sqrt(std::max(0.0, (sd2 / n - dm * dm) / 2.0));
+  };
+  std::vector<Sums> per(static_cast<size_t>(d.channels()));
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) {
+      Sums& s = per[static_cast<size_t>(sensor.channelAt(x, y))];
+      const size_t p = static_cast<size_t>(y) * a.width + x;
+      s.sum += a.dn[p];
+      const double diff = static_cast<double>(a.dn[p]) - b.dn[p];
+      s.sd += diff;
+      s.sd2 += diff * diff;
+      s.sat += a.dn[p] >= maxDn;
+      ++s.n;
+    }
+  json channels;
+  for (int c = 0; c < d.channels(); ++c) {
+    const Sums& s = per[static_cast<size_t>(c)];
+    const double n = static_cast<double>(s.n);
+    const double mean = s.sum / n, dm = s.sd / n;
+    const double temporal = std::sqrt(std::max(0.0, (s.sd2 / n - dm * dm) / 2.0));
     const double signal = mean - d.blackLevel_DN;
     channels[channelName(d.cfa, c)] = {
         {"mean_DN", mean},
         {"temporal_noise_DN", temporal},
         {"snr_dB", temporal > 0 && signal > 0 ? json(20.0 * std::log10(signal / temporal)) : json(nullptr)},
-        {"saturated_fraction", static_cast<double>(sat) / n}};
+        {"saturated_fraction", static_cast<double>(s.sat) / n}};
   }
   return channels;
 }

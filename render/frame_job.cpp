@@ -36,11 +36,17 @@ IrradianceImage blankImage(const Camera& camera, int bands) {
   // On huge pages when large: a first touch per 4 KiB page is expensive (core/huge_pages.h).
   assignOnHugePages(img.E, n * img.bands, 0.0f);
   assignOnHugePages(img.variance, n, 0.0f);
+  return img;
+}
+
+// The AOVs' buffers (depth, normal, ids: 24 bytes per pixel), allocated only once the sample
+// loop's accumulators and variance terms are gone, so that the two never add up in the peak.
+void allocateAovs(IrradianceImage& img) {
+  const size_t n = img.pixels();
   assignOnHugePages(img.depth_m, n, 0.0f);
   assignOnHugePages(img.normal, n * 3, 0.0f);
   assignOnHugePages(img.objectId, n, 0u);
   assignOnHugePages(img.materialId, n, 0u);
-  return img;
 }
 
 // Runs body(tile index) over every tile on `threads` threads.
@@ -77,10 +83,6 @@ IrradianceImage renderIrradiance(const FrameJob& job, int threads, const TilePro
     acc.resolve(img);
     img.spp.assign(img.pixels(), 0);
     for (size_t p = 0; p < img.pixels(); ++p) img.spp[p] = static_cast<uint32_t>(acc.welford[p].n);
-    forEachTile(tiles.size(), threads, [&](size_t i) {
-      checkInterrupt(s);
-      renderer.aovs(tiles[i], aov[i]);
-    });
   } else {
     // Each tile's samples in one pass: its own accumulator, resolved into the image when done
     // (the same arithmetic as a frame-wide one, without a frame of double sums: 8 bytes per
@@ -96,11 +98,16 @@ IrradianceImage renderIrradiance(const FrameJob& job, int threads, const TilePro
       acc.tileLocal = true;
       renderer.renderPass(tiles[i], 0, s.spp, acc, counts[i]);
       acc.resolveTile(tiles[i], img, rep, iid);
-      renderer.aovs(tiles[i], aov[i]);
       if (progress) progress(1, static_cast<uint64_t>(tiles[i].pixels()) * s.spp);
     });
     if (s.sobol) Accumulator::replicateVarianceOf(img.width, img.height, rep, iid, img.variance);
   }
+  // The AOVs (one chief ray per pixel centre, no sampling) after the accumulators are gone.
+  allocateAovs(img);
+  forEachTile(tiles.size(), threads, [&](size_t i) {
+    checkInterrupt(s);
+    renderer.aovs(tiles[i], aov[i]);
+  });
   stats = RenderStats{};
   for (size_t i = 0; i < tiles.size(); ++i) {
     stats.rays += counts[i];

@@ -253,6 +253,10 @@ RenderedFrame renderCameraInto(const Config& cfg, const FrameJob& job, std::shar
     outputs.push_back(prefix + "irradiance.exr");
   }
   if (cfg.sensorEnabled) {
+    // The AOVs are in irradiance.exr (or not asked for) and nothing after reads them: freed
+    // before the sensor's maps and frames are allocated, so that the two never add up in the peak.
+    for (std::vector<float>* v : {&frame.image.depth_m, &frame.image.normal}) std::vector<float>().swap(*v);
+    for (std::vector<uint32_t>* v : {&frame.image.objectId, &frame.image.materialId}) std::vector<uint32_t>().swap(*v);
     runSensorStage(cfg, img, grid, opts.threads, out, clock, meta, outputs, std::move(budgetSensor), prefix);
   } else if (cfg.output.previewPng) {
     clock.run("preview", [&] { writePreviewPng(out.stage(prefix + "preview.png"), img, grid); });

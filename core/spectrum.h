@@ -13,14 +13,24 @@ namespace camsim {
 inline constexpr int kMaxBands = 64;
 
 /// \brief One value per spectral band (radiance in W·sr⁻¹·m⁻² per band, a reflectance, ...).
-/// Only the first `n` entries are meaningful; arithmetic touches only those.
+/// Only the first `n` entries are meaningful; arithmetic touches only those, and so do copies
+/// (a copy's entries past n are unspecified): a path carries many of these, and copying all 64
+/// slots whatever the band count cost a 16-band render 12 % of its time (bench/RESULTS.md).
+/// A constructed value is zero past n.
 struct BandValues {
   int n = 1;
-  std::array<float, kMaxBands> v{};
+  std::array<float, kMaxBands> v;
 
-  BandValues() = default;
+  BandValues() { v.fill(0.0f); }
   explicit BandValues(int bands, float value = 0.0f) : n(bands) {
     for (int i = 0; i < n; ++i) v[i] = value;
+    for (int i = n; i < kMaxBands; ++i) v[i] = 0.0f;
+  }
+  BandValues(const BandValues& o) : n(o.n) { copyBands(o); }
+  BandValues& operator=(const BandValues& o) {
+    n = o.n;
+    copyBands(o);
+    return *this;
   }
   float& operator[](int i) { return v[i]; }
   float operator[](int i) const { return v[i]; }
@@ -44,6 +54,11 @@ struct BandValues {
   float maxValue() const;
   float sum() const;
   bool isZero() const;
+
+ private:
+  void copyBands(const BandValues& o) {
+    for (int i = 0; i < n; ++i) v[i] = o.v[i];
+  }
 };
 
 /// \brief The bands a render carries: n contiguous intervals [edge_i, edge_{i+1}] in nm, and

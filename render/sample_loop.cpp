@@ -1,6 +1,7 @@
 #include "render/sample_loop.h"
 
 #include <algorithm>
+#include <array>
 #include <limits>
 
 namespace camsim {
@@ -37,6 +38,11 @@ void TileRenderer::renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& 
   for (int k = 0; k < npx && !any; ++k) any = acc.active[slot(k)] != 0;
   if (!any) return;
   CameraPacket cp;
+  // Without media, the packet's paths leave their shadow rays to be traced together, in packets
+  // of the rays of one depth and light (PathIntegrator::resolveShadows).
+  const bool defer = integrator_.defersShadows();
+  std::array<DeferredPath, kPacketSize> paths;
+  std::array<BandValues, kPacketSize> radiance;
   for (int s = sBegin; s < sEnd; ++s) {
     for (int k0 = 0; k0 < npx; k0 += kPacketSize) {
       rays_.fill(t, k0, s, rotation.data(), cp, strataStream, indexBase);
@@ -51,7 +57,6 @@ void TileRenderer::renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& 
       counts.camera += static_cast<uint64_t>(live);
       for (int i = 0; i < cp.lanes; ++i) {
         if (!cp.valid[i]) continue;
-        const size_t p = slot(k0 + i);
         SurfaceHit hit;
         const bool found = rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
         const glm::dvec3 dir = cp.dir(i), org = cp.origin(i);
@@ -60,8 +65,20 @@ void TileRenderer::renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& 
                             rh.ray.tfar[i], cp.time[i], hit);
         Sampler sampler = cp.sampler(s_.seed, i, s);
         const double spread = s_.textureFootprint ? cp.spread[i] : 0.0;
-        const BandValues E = integrator_.radiance(org, dir, found ? &hit : nullptr, sampler, counts, cp.time[i], spread) *
-                             camera_.transmittance() * cp.weight[i];
+        if (defer) paths[i].clear();
+        radiance[i] = integrator_.radiance(org, dir, found ? &hit : nullptr, sampler, counts, cp.time[i], spread,
+                                           defer ? &paths[i] : nullptr);
+      }
+      // Invalid lanes hold no terms (cleared, or never filled): their radiance is zero, unused.
+      if (defer) {
+        for (int i = 0; i < cp.lanes; ++i)
+          if (!cp.valid[i]) paths[i].clear();
+        integrator_.resolveShadows(paths.data(), cp.lanes, radiance.data());
+      }
+      for (int i = 0; i < cp.lanes; ++i) {
+        if (!cp.valid[i]) continue;
+        const size_t p = slot(k0 + i);
+        const BandValues E = radiance[i] * camera_.transmittance() * cp.weight[i];
         double total = 0.0;
         for (int b = 0; b < nb; ++b) {
           acc.sum[p * nb + b] += E[b];

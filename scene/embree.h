@@ -56,6 +56,15 @@ class EmbreeScene {
     rtcOccluded1(scene_, &ctx, &r);
     return r.tfar < 0.0f;
   }
+  /// Any hits for a packet of 16 shadow rays (lanes with valid[i] = −1); sets tfar[i] to −inf
+  /// where occluded. `coherent` when the rays start near one another and head alike (the
+  /// shadow rays of a camera packet's first hits).
+  void occluded16(const int* valid, RTCRay16& r, bool coherent) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    ctx.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    rtcOccluded16(valid, scene_, &ctx, &r);
+  }
   /// Closest hits for a packet of 8 coherent rays (camera rays).
   void intersect8(const int* valid, RTCRayHit8& rh) const {
     RTCIntersectContext ctx;

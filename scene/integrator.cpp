@@ -4,7 +4,9 @@
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <limits>
+#include <stdexcept>
 
+#include "scene/embree.h"
 #include "scene/geometry.h"
 
 namespace camsim {
@@ -14,6 +16,11 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Medium boundaries a path or a shadow ray may cross before it is given up (a guard against
 // rays caught between coincident boundaries).
 constexpr int kMaxCrossings = 64;
+
+// Shadow rays toward one light, fewer than this in a packet, are traced one by one: a
+// packet's traversal costs more than a few single rays'
+// (2 to 8 here made no difference: bench/RESULTS.md, shadow rays in packets).
+constexpr int kLeastPacket = 4;
 
 // Veach's power heuristic (β = 2) for one sample from each of two strategies.
 inline double powerHeuristic(double pa, double pb) {
@@ -185,9 +192,15 @@ BandValues PathIntegrator::radiance(const glm::dvec3& o, const glm::dvec3& d, Sa
 
 BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& dir,
                                     const SurfaceHit* firstHit, Sampler& sampler,
-                                    RayCounts& counts, float time, double spread) const {
+                                    RayCounts& counts, float time, double spread, DeferredPath* defer) const {
   const int nb = scene_.bands();
   BandValues L(nb), beta(nb, 1.0f);
+  if (defer && !defersShadows()) throw std::logic_error("PathIntegrator::radiance: shadow rays deferred in a scene with media or motion");
+  // Light found without a shadow ray (an emitter the path reaches): into L, or the path's next term.
+  auto emitted = [&](const BandValues& c) {
+    if (defer) defer->add(c, -1);
+    else L += c;
+  };
   SurfaceHit hitStore;
   const SurfaceHit* hit = firstHit;
   glm::dvec3 d = dir, prevP = origin;
@@ -303,7 +316,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
         const double w = prevBsdfPdf > 0.0
                              ? powerHeuristic(prevBsdfPdf, env.pdf(prevP, d, prevP, nullptr, prevOnSurface ? &prevReceiver : nullptr))
                              : 1.0;
-        L += beta * env.environmentRadiance(d) * (static_cast<float>(w) * power(env));
+        emitted(beta * env.environmentRadiance(d) * (static_cast<float>(w) * power(env)));
       }
       for (int li : scene_.discs()) {
         // A sun disc, found by this escaping ray: MIS against its cone sampling.
@@ -311,7 +324,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
         const double pl = sun.discPdf(d, tAbs);
         if (!(pl > 0.0)) continue;
         const double w = prevBsdfPdf > 0.0 ? powerHeuristic(prevBsdfPdf, pl) : 1.0;
-        L += beta * sun.discRadiance(d, tAbs) * (static_cast<float>(w) * power(sun));
+        emitted(beta * sun.discRadiance(d, tAbs) * (static_cast<float>(w) * power(sun)));
       }
       break;
     }
@@ -332,7 +345,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
                           : 0.0;
         w = powerHeuristic(prevBsdfPdf, lightPdf);
       }
-      L += beta * l.radiance(d, at) * (static_cast<float>(w) * power(l));
+      emitted(beta * l.radiance(d, at) * (static_cast<float>(w) * power(l)));
       break;
     }
     const Material& mat = scene_.materials()[hit->material];
@@ -348,7 +361,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
     }
     if (mat.emits()) {
       // Emissive surfaces are found by camera and BSDF rays only, so no MIS weight.
-      if (glm::dot(hit->ng, wo) > 0.0) L += beta * mat.emission();
+      if (glm::dot(hit->ng, wo) > 0.0) emitted(beta * mat.emission());
       break;
     }
     if (emissionOnly) break;
@@ -395,6 +408,10 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
       // The shadow ray runs from the offset origin to the sampled point, stopping short of the
       // light's own surface by that surface's offset.
       ++counts.shadow;
+      // Deferred, and traced with the other paths' toward the same light, where they run alike:
+      // from the first hits toward a light of one place or direction. An environment's are
+      // spread over the sky, and those from later vertices start apart.
+      const bool coherent = depth == 0 && l.type() != LightDesc::Type::Environment;
       const glm::dvec3 p = leave(cosG);
       glm::dvec3 toward = ls.wi;
       double reach = kInf;
@@ -413,12 +430,29 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
         tr = shadowTransmittance(p, toward, reach, cosG > 0.0 ? medium : scene_.mediumBeyond(hit->object, hit->ng, ls.wi), time,
                                  sampler);
         if (tr.isZero()) return;
-      } else if (!scene_.unoccluded(p, toward, reach, time)) {
+      } else if (!(defer && coherent) && !scene_.unoccluded(p, toward, reach, time)) {
         return;
       }
       const double pdf = pick * ls.pdf;  // the light's pick times its own sample's density
       const double w = (ls.delta || !traceBsdf) ? 1.0 : powerHeuristic(pdf, mat.pdf(sh, woL, wiL, side));
       const BandValues c = beta * f * ls.Li * (static_cast<float>(std::abs(cosS) * w / pdf) * power(l));
+      if (defer) {
+        // The term counts once its shadow ray, traced with other paths', is found unblocked; a
+        // ray that reaches nothing is unblocked, as Scene::unoccluded has it.
+        if (!coherent || !(reach > 0.0)) {
+          defer->add(c, -1);
+          return;
+        }
+        defer->add(c, static_cast<int>(defer->rays.size()));
+        const float tfar = reach >= std::numeric_limits<float>::max() ? std::numeric_limits<float>::infinity()
+                                                                       : static_cast<float>(reach);
+        defer->rays.push_back({{static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)},
+                               {static_cast<float>(toward.x), static_cast<float>(toward.y), static_cast<float>(toward.z)},
+                               tfar,
+                               time,
+                               li});
+        return;
+      }
       L += media ? c * tr : c;
     };
     if (!mat.deltaOnly()) {
@@ -462,6 +496,106 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
     hit = scene_.intersect(p, wi, kInf, hitStore, time) ? &hitStore : nullptr;
   }
   return L;
+}
+
+void PathIntegrator::resolveShadows(DeferredPath* paths, int n, BandValues* L) const {
+  // The rays grouped by key, those toward one light together, each group in path order: the keys in the order first met, then a counting sort by group.
+  thread_local std::vector<int> keys, groupOf, start;
+  thread_local std::vector<uint32_t> order;  // path << 28 | ray (at most 16 paths)
+  keys.clear();
+  groupOf.clear();
+  size_t total = 0;
+  for (int i = 0; i < n; ++i) {
+    DeferredPath& dp = paths[i];
+    dp.visible.assign(dp.rays.size(), 1);
+    for (const DeferredPath::ShadowRay& r : dp.rays) {
+      // The group of r's key: most packets see a few keys, found by looking back over them.
+      int g = static_cast<int>(keys.size()) - 1;
+      while (g >= 0 && keys[g] != r.key) --g;
+      if (g < 0) {
+        g = static_cast<int>(keys.size());
+        keys.push_back(r.key);
+      }
+      groupOf.push_back(g);
+    }
+    total += dp.rays.size();
+  }
+  start.assign(keys.size() + 1, 0);
+  for (int g : groupOf) ++start[g + 1];
+  for (size_t g = 0; g < keys.size(); ++g) start[g + 1] += start[g];
+  order.resize(total);
+  {
+    size_t k = 0;
+    for (int i = 0; i < n; ++i)
+      for (size_t j = 0; j < paths[i].rays.size(); ++j)
+        order[static_cast<size_t>(start[groupOf[k++]]++)] = static_cast<uint32_t>(i) << 28 | static_cast<uint32_t>(j);
+  }
+  // start[g] is now where group g + 1 begins: walk the groups in key order of first meeting.
+  const EmbreeScene& embree = scene_.embree();
+  alignas(64) RTCRay16 r;
+  alignas(64) int valid[16];
+  auto rayOf = [&](uint32_t e) -> const DeferredPath::ShadowRay& { return paths[e >> 28].rays[e & 0xFFFFFFFu]; };
+  auto setVisible = [&](uint32_t e, bool v) { paths[e >> 28].visible[e & 0xFFFFFFFu] = v; };
+  size_t a = 0;
+  for (size_t g = 0; g < keys.size(); ++g) {
+    const size_t end = static_cast<size_t>(start[g]);
+    while (a < end) {
+      const int m = static_cast<int>(std::min<size_t>(16, end - a));
+      if (m < kLeastPacket) {
+        for (int l = 0; l < m; ++l) {
+          const DeferredPath::ShadowRay& sr = rayOf(order[a + l]);
+          RTCRay one;
+          one.org_x = sr.o[0];
+          one.org_y = sr.o[1];
+          one.org_z = sr.o[2];
+          one.dir_x = sr.d[0];
+          one.dir_y = sr.d[1];
+          one.dir_z = sr.d[2];
+          one.tnear = 0.0f;
+          one.tfar = sr.tfar;
+          one.mask = 0xFFFFFFFFu;
+          one.time = sr.time;
+          one.id = 0;
+          one.flags = 0;
+          setVisible(order[a + l], !embree.occluded1(one));
+        }
+      } else {
+        for (int l = 0; l < 16; ++l) {
+          valid[l] = l < m ? -1 : 0;
+          // Lanes past the group hold the group's first ray, masked off: Embree's kernels may
+          // still read them (a time step of a moving instance from garbage would never end).
+          const DeferredPath::ShadowRay& sr = rayOf(order[a + (l < m ? l : 0)]);
+          r.org_x[l] = sr.o[0];
+          r.org_y[l] = sr.o[1];
+          r.org_z[l] = sr.o[2];
+          r.dir_x[l] = sr.d[0];
+          r.dir_y[l] = sr.d[1];
+          r.dir_z[l] = sr.d[2];
+          r.tnear[l] = 0.0f;
+          r.tfar[l] = sr.tfar;
+          r.mask[l] = 0xFFFFFFFFu;
+          r.time[l] = sr.time;
+          r.id[l] = static_cast<unsigned>(l);
+          r.flags[l] = 0;
+        }
+        embree.occluded16(valid, r, true);
+        for (int l = 0; l < m; ++l) setVisible(order[a + l], !(r.tfar[l] < 0.0f));
+      }
+      a += static_cast<size_t>(m);
+    }
+  }
+  // Each path's terms in its own order: the sum radiance would have made.
+  const int nb = scene_.bands();
+  for (int i = 0; i < n; ++i) {
+    BandValues& sum = L[i];
+    sum = BandValues(nb);
+    const float* c = paths[i].values.data();
+    for (int t : paths[i].terms) {
+      if (t < 0 || paths[i].visible[static_cast<size_t>(t)])
+        for (int b = 0; b < nb; ++b) sum.v[b] += c[b];
+      c += nb;
+    }
+  }
 }
 
 }  // namespace camsim

@@ -33,6 +33,31 @@ struct IntegratorSettings {
   bool selectLights = false;
 };
 
+/// \brief One path's light as its terms in the order the path found them, its shadow rays
+/// left to be traced later, with other paths' (PathIntegrator::resolveShadows): a term counts
+/// unless its shadow ray is blocked. Summed in order, the terms give the radiance bit for bit
+/// as the path traced at once would.
+struct DeferredPath {
+  /// A shadow ray as Embree takes it (the floats Scene::unoccluded would make of it).
+  struct ShadowRay {
+    float o[3], d[3], tfar, time;
+    int key;  ///< the light, so that rays alike are traced together
+  };
+  std::vector<ShadowRay> rays;
+  std::vector<float> values;  ///< the terms' band values, term after term
+  std::vector<int> terms;     ///< per term, its shadow ray in `rays`, or −1 for none (an emitter found)
+  std::vector<uint8_t> visible;  ///< per ray, filled by resolveShadows
+  void clear() {
+    rays.clear();
+    values.clear();
+    terms.clear();
+  }
+  void add(const BandValues& c, int ray) {
+    values.insert(values.end(), c.v.begin(), c.v.begin() + c.n);
+    terms.push_back(ray);
+  }
+};
+
 class PathIntegrator {
  public:
   PathIntegrator(const Scene& scene, IntegratorSettings settings);
@@ -42,8 +67,21 @@ class PathIntegrator {
   /// whole path lives at ray time `time` (motion blur: the scene as it is at that instant).
   /// `spread` is the ray's cone angle (rad): the width of the image region the sample stands for
   /// per metre along the ray, which filtered textures are averaged over (0: point lookups).
+  /// With `defer` (only where defersShadows()), the light goes to its terms and shadow rays
+  /// instead, and the returned value is zero: resolveShadows gives the radiance.
   BandValues radiance(const glm::dvec3& o, const glm::dvec3& d, const SurfaceHit* firstHit,
-                      Sampler& sampler, RayCounts& counts, float time = 0.0f, double spread = 0.0) const;
+                      Sampler& sampler, RayCounts& counts, float time = 0.0f, double spread = 0.0,
+                      DeferredPath* defer = nullptr) const;
+  /// Whether radiance can defer its shadow rays: in a scene without participating media, where
+  /// a shadow ray's answer changes nothing but whether its term counts, and without moving
+  /// objects or lights (Embree instances with motion blur), which Embree 3.13.5's packet
+  /// occlusion did not finish on (configs/examples/sequence.yaml: rtcOccluded16 never returned).
+  bool defersShadows() const { return !scene_.hasMedia() && !scene_.hasMovingObjects() && !scene_.hasMovingLights(); }
+  /// Traces the shadow rays of paths[0 … n − 1] (n ≤ 16) together, those toward one light in
+  /// packets of 16 where there are enough of them, and writes each path's radiance to L[i].
+  /// Only the first hits' rays toward lights other than the environment are deferred: those
+  /// start side by side and run alike; the others are traced where they are made.
+  void resolveShadows(DeferredPath* paths, int n, BandValues* L) const;
   /// Same, tracing the first hit itself.
   BandValues radiance(const glm::dvec3& o, const glm::dvec3& d, Sampler& sampler,
                       RayCounts& counts, float time = 0.0f) const;

@@ -40,6 +40,7 @@ add_executable(camsim_tests
   test_sensor_pipeline.cpp
   test_sequence.cpp
   test_sfr.cpp
+  test_shadow_packets.cpp
   test_spectrum.cpp
   test_sweep.cpp
   test_textures.cpp

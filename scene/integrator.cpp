@@ -587,6 +587,8 @@ void PathIntegrator::resolveShadows(DeferredPath* paths, int n, BandValues* L) c
   // Each path's terms in its own order: the sum radiance would have made.
   const int nb = scene_.bands();
   for (int i = 0; i < n; ++i) {
+    if (paths[i].values.size() != paths[i].terms.size() * static_cast<size_t>(nb))
+      throw std::logic_error("PathIntegrator::resolveShadows: a term of another band count");
     BandValues& sum = L[i];
     sum = BandValues(nb);
     const float* c = paths[i].values.data();

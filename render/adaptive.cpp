@@ -59,7 +59,9 @@ double samplesNeeded(const Accumulator& pilot, size_t p, int width, int height, 
     const double allowed = budget->fraction * budget->fraction * (std::max(0.0, own) + budget->darkElectrons + budget->readVariance_e2);
     return allowed > 0.0 ? var / allowed : (var > 0.0 ? 1e30 : 0.0);
   }
-  if (!(own > 0.0)) return var > 0.0 ? 1e30 : 0.0;  // no signal in the pilot: the least quota
+  // No signal in the pilot: the least quota where it saw nothing at all, the most (1e30, capped
+  // at max_spp) where it saw spread around a mean ≤ 0 (not radiance: it cannot be negative).
+  if (!(own > 0.0)) return var > 0.0 ? 1e30 : 0.0;
   const double t = settings.targetRelativeError;
   return var / (mean2Sum / pooled) / (t * t);
 }

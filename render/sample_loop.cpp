@@ -38,8 +38,8 @@ void TileRenderer::renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& 
   for (int k = 0; k < npx && !any; ++k) any = acc.active[slot(k)] != 0;
   if (!any) return;
   CameraPacket cp;
-  // Without media, the packet's paths leave their shadow rays to be traced together, in packets
-  // of the rays of one depth and light (PathIntegrator::resolveShadows).
+  // Without media or motion, the packet's paths leave their first hits' shadow rays to be traced
+  // together, those toward one light in packets (PathIntegrator::resolveShadows).
   const bool defer = integrator_.defersShadows();
   std::array<DeferredPath, kPacketSize> paths;
   std::array<BandValues, kPacketSize> radiance;

@@ -55,6 +55,8 @@ void TileRenderer::renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& 
       CameraRayGenerator::trace(scene_, cp);
       const CameraPacketHit& rh = cp.rh;
       counts.camera += static_cast<uint64_t>(live);
+      if (defer)
+        for (DeferredPath& dp : paths) dp.clear();  // an invalid lane's stays empty: zero radiance, unused
       for (int i = 0; i < cp.lanes; ++i) {
         if (!cp.valid[i]) continue;
         SurfaceHit hit;
@@ -65,16 +67,10 @@ void TileRenderer::renderPass(const Tile& t, int sBegin, int sEnd, Accumulator& 
                             rh.ray.tfar[i], cp.time[i], hit);
         Sampler sampler = cp.sampler(s_.seed, i, s);
         const double spread = s_.textureFootprint ? cp.spread[i] : 0.0;
-        if (defer) paths[i].clear();
         radiance[i] = integrator_.radiance(org, dir, found ? &hit : nullptr, sampler, counts, cp.time[i], spread,
                                            defer ? &paths[i] : nullptr);
       }
-      // Invalid lanes hold no terms (cleared, or never filled): their radiance is zero, unused.
-      if (defer) {
-        for (int i = 0; i < cp.lanes; ++i)
-          if (!cp.valid[i]) paths[i].clear();
-        integrator_.resolveShadows(paths.data(), cp.lanes, radiance.data());
-      }
+      if (defer) integrator_.resolveShadows(paths.data(), cp.lanes, radiance.data());
       for (int i = 0; i < cp.lanes; ++i) {
         if (!cp.valid[i]) continue;
         const size_t p = slot(k0 + i);

@@ -5,10 +5,16 @@
 
 #include <cstddef>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 
 namespace camsim {
+
+/// A ray's far end as Embree takes it: tMax in float, ∞ where float cannot hold it.
+inline float rayTfar(double tMax) {
+  return tMax >= std::numeric_limits<float>::max() ? std::numeric_limits<float>::infinity() : static_cast<float>(tMax);
+}
 
 /// \brief Owns an RTCDevice and an RTCScene; every Embree call in camsim goes through here.
 /// Errors reported by Embree are routed to the logger and, for build-time calls, thrown.
@@ -56,13 +62,13 @@ class EmbreeScene {
     rtcOccluded1(scene_, &ctx, &r);
     return r.tfar < 0.0f;
   }
-  /// Any hits for a packet of 16 shadow rays (lanes with valid[i] = −1); sets tfar[i] to −inf
-  /// where occluded. `coherent` when the rays start near one another and head alike (the
-  /// shadow rays of a camera packet's first hits).
-  void occluded16(const int* valid, RTCRay16& r, bool coherent) const {
+  /// Any hits for a packet of 16 coherent shadow rays (lanes with valid[i] = −1: rays that start
+  /// near one another and head alike, as a camera packet's first hits' toward one light); sets
+  /// tfar[i] to −inf where occluded.
+  void occluded16(const int* valid, RTCRay16& r) const {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
-    ctx.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     rtcOccluded16(valid, scene_, &ctx, &r);
   }
   /// Closest hits for a packet of 8 coherent rays (camera rays).

@@ -444,13 +444,7 @@ BandValues PathIntegrator::radiance(const glm::dvec3& origin, const glm::dvec3& 
           return;
         }
         defer->add(c, static_cast<int>(defer->rays.size()));
-        const float tfar = reach >= std::numeric_limits<float>::max() ? std::numeric_limits<float>::infinity()
-                                                                       : static_cast<float>(reach);
-        defer->rays.push_back({{static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)},
-                               {static_cast<float>(toward.x), static_cast<float>(toward.y), static_cast<float>(toward.z)},
-                               tfar,
-                               time,
-                               li});
+        defer->rays.push_back({p, toward, reach, time, li});
         return;
       }
       L += media ? c * tr : c;
@@ -531,7 +525,6 @@ void PathIntegrator::resolveShadows(DeferredPath* paths, int n, BandValues* L) c
         order[static_cast<size_t>(start[groupOf[k++]]++)] = static_cast<uint32_t>(i) << 28 | static_cast<uint32_t>(j);
   }
   // start[g] is now where group g + 1 begins: walk the groups in key order of first meeting.
-  const EmbreeScene& embree = scene_.embree();
   alignas(64) RTCRay16 r;
   alignas(64) int valid[16];
   auto rayOf = [&](uint32_t e) -> const DeferredPath::ShadowRay& { return paths[e >> 28].rays[e & 0xFFFFFFFu]; };
@@ -544,41 +537,28 @@ void PathIntegrator::resolveShadows(DeferredPath* paths, int n, BandValues* L) c
       if (m < kLeastPacket) {
         for (int l = 0; l < m; ++l) {
           const DeferredPath::ShadowRay& sr = rayOf(order[a + l]);
-          RTCRay one;
-          one.org_x = sr.o[0];
-          one.org_y = sr.o[1];
-          one.org_z = sr.o[2];
-          one.dir_x = sr.d[0];
-          one.dir_y = sr.d[1];
-          one.dir_z = sr.d[2];
-          one.tnear = 0.0f;
-          one.tfar = sr.tfar;
-          one.mask = 0xFFFFFFFFu;
-          one.time = sr.time;
-          one.id = 0;
-          one.flags = 0;
-          setVisible(order[a + l], !embree.occluded1(one));
+          setVisible(order[a + l], scene_.unoccluded(sr.o, sr.d, sr.reach, sr.time));
         }
       } else {
+        // The same float rays as Scene::unoccluded makes. Lanes past the group hold the group's
+        // first ray, masked off: Embree's kernels may still read them.
         for (int l = 0; l < 16; ++l) {
           valid[l] = l < m ? -1 : 0;
-          // Lanes past the group hold the group's first ray, masked off: Embree's kernels may
-          // still read them (a time step of a moving instance from garbage would never end).
           const DeferredPath::ShadowRay& sr = rayOf(order[a + (l < m ? l : 0)]);
-          r.org_x[l] = sr.o[0];
-          r.org_y[l] = sr.o[1];
-          r.org_z[l] = sr.o[2];
-          r.dir_x[l] = sr.d[0];
-          r.dir_y[l] = sr.d[1];
-          r.dir_z[l] = sr.d[2];
+          r.org_x[l] = static_cast<float>(sr.o.x);
+          r.org_y[l] = static_cast<float>(sr.o.y);
+          r.org_z[l] = static_cast<float>(sr.o.z);
+          r.dir_x[l] = static_cast<float>(sr.d.x);
+          r.dir_y[l] = static_cast<float>(sr.d.y);
+          r.dir_z[l] = static_cast<float>(sr.d.z);
           r.tnear[l] = 0.0f;
-          r.tfar[l] = sr.tfar;
+          r.tfar[l] = rayTfar(sr.reach);
           r.mask[l] = 0xFFFFFFFFu;
           r.time[l] = sr.time;
           r.id[l] = static_cast<unsigned>(l);
           r.flags[l] = 0;
         }
-        embree.occluded16(valid, r, true);
+        scene_.embree().occluded16(valid, r);
         for (int l = 0; l < m; ++l) setVisible(order[a + l], !(r.tfar[l] < 0.0f));
       }
       a += static_cast<size_t>(m);

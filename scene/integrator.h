@@ -38,9 +38,11 @@ struct IntegratorSettings {
 /// unless its shadow ray is blocked. Summed in order, the terms give the radiance bit for bit
 /// as the path traced at once would.
 struct DeferredPath {
-  /// A shadow ray as Embree takes it (the floats Scene::unoccluded would make of it).
+  /// A shadow ray, as Scene::unoccluded takes it.
   struct ShadowRay {
-    float o[3], d[3], tfar, time;
+    glm::dvec3 o, d;
+    double reach;
+    float time;
     int key;  ///< the light, so that rays alike are traced together
   };
   std::vector<ShadowRay> rays;

@@ -501,8 +501,7 @@ void setRay(RTCRay& r, const glm::dvec3& o, const glm::dvec3& d, double tMax, fl
   r.dir_y = static_cast<float>(d.y);
   r.dir_z = static_cast<float>(d.z);
   r.tnear = 0.0f;
-  r.tfar = tMax >= std::numeric_limits<float>::max() ? std::numeric_limits<float>::infinity()
-                                                      : static_cast<float>(tMax);
+  r.tfar = rayTfar(tMax);
   r.mask = 0xFFFFFFFFu;
   r.time = time;
   r.id = 0;

@@ -46,11 +46,7 @@ TEST(ShadowPackets, EachRayIsBlockedExactlyWhereItMeetsTheSphere) {
     const bool visible = miss > 0.3;
     const float value = static_cast<float>(k + 1);
     dp.add(BandValues(1, value), static_cast<int>(dp.rays.size()));
-    dp.rays.push_back({{static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)},
-                       {static_cast<float>(toward.x), static_cast<float>(toward.y), static_cast<float>(toward.z)},
-                       static_cast<float>(reach),
-                       0.0f,
-                       key});
+    dp.rays.push_back({p, toward, reach, 0.0f, key});
     if (visible) expected[k % 16] += value;
     blocked += !visible;
     ++rays;
@@ -128,13 +124,12 @@ TEST(ShadowPackets, ScenesWithMediaOrMotionTraceTheirShadowRaysAtOnce) {
   // A medium's transmittance draws from the path's stream only where the ray runs free, and
   // Embree's packet occlusion did not finish on moving instances: neither defers.
   const std::string fog = std::string(kScene) + "media: {fog: {sigma_s_per_m: 0.1, fills_scene: true}}\n";
-  const std::string moving = std::string(kScene) + R"(
-sequence: {frames: 2, fps: 30, motion_blur: true}
-)";
-  std::string rolling = moving;
-  rolling.replace(rolling.find("transform: {translate_m: [0, 0, 1]}"), std::string("transform: {translate_m: [0, 0, 1]}").size(),
-                  "motion: [{t_s: 0.0, translate_m: [0, 0, 1]}, {t_s: 1.0, translate_m: [0.3, 0, 1]}]");
-  const test::Built a = test::build(fog), b = test::build(rolling), c = test::build(kScene);
+  // The sphere moving 0.3 m over a two-frame sequence with motion blur.
+  std::string moving = std::string(kScene) + "sequence: {frames: 2, fps: 30, motion_blur: true}\n";
+  const std::string placed = "transform: {translate_m: [0, 0, 1]}";
+  moving.replace(moving.find(placed), placed.size(),
+                 "motion: [{t_s: 0.0, translate_m: [0, 0, 1]}, {t_s: 1.0, translate_m: [0.3, 0, 1]}]");
+  const test::Built a = test::build(fog), b = test::build(moving), c = test::build(kScene);
   ASSERT_TRUE(a.scene->hasMedia());
   ASSERT_TRUE(b.scene->hasMovingObjects());
   EXPECT_FALSE(PathIntegrator(*a.scene, {0, 3}).defersShadows());

@@ -131,7 +131,6 @@ uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4]
                       const uint32_t (&b1)[4][kPoissonLanes], const LaneStreams& streams, double (&k)[kPoissonLanes],
                       int (&used)[kPoissonLanes]) {
 #if CAMSIM_POISSON_LANES
-  uint32_t decided = 0;
   // Blocks 2 … kPoissonLanesTrials − 1 of every lane's stream, computed the first time a trial needs them.
   uint32_t later[kPoissonLanesTrials > 2 ? kPoissonLanesTrials - 2 : 1][4][kPoissonLanes];
   int laterMade = 0;
@@ -153,119 +152,168 @@ uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4]
     return later[t - 2];
   };
   const __m512d zero = _mm512_setzero_pd(), one = set1(1.0);
-  for (int o = 0; o < kPoissonLanes; o += 8) {
-    const __m512d m = _mm512_loadu_pd(mu + o);
-    const __m512i W01 = words64(b0[0] + o, b0[1] + o), W23 = words64(b0[2] + o, b0[3] + o);
-    const __mmask8 pos = _mm512_cmp_pd_mask(m, zero, _CMP_GT_OQ);
-    const __mmask8 small = pos & _mm512_cmp_pd_mask(m, set1(12.0), _CMP_LT_OQ);
-    const __mmask8 large = _mm512_cmp_pd_mask(m, set1(12.0), _CMP_GE_OQ) &
-                           _mm512_cmp_pd_mask(m, set1(kPoissonExactLimit), _CMP_LE_OQ);
-    __m512d kk = zero;
-    __m512i usedv = _mm512_setzero_si512();
-    __mmask8 done = static_cast<__mmask8>(~pos);  // a mean ≤ 0 or NaN: 0, from no words
-    if (small) {
-      // The full-resolution uniform of its first two words (Sampler::nextOpenFine), where they
-      // hold 53 bits below the leading one (leading zeros ≤ 11; else that lane falls back).
-      const __m512i lz = _mm512_lzcnt_epi64(W01);
-      const __mmask8 fine = small & _mm512_cmple_epu64_mask(lz, _mm512_set1_epi64(11));
-      const __m512i mant = _mm512_srli_epi64(_mm512_sllv_epi64(W01, lz), 11);
-      const __m512d u = _mm512_scalef_pd(
-          _mm512_cvtepu64_pd(mant), _mm512_cvtepi64_pd(_mm512_sub_epi64(_mm512_set1_epi64(-53), lz)));
+  // The two halves of the 16 lanes go through each step side by side: their chains of dependent
+  // operations (the inversion's recurrence, the logs' series) overlap, and a loop whose length
+  // depends on the draws ends once per group, not once per half. Every lane's arithmetic is
+  // what it would be alone (masked operations leave the other lanes as they are).
+  constexpr int H = kPoissonLanes / 8;
+  __m512d m[H], kk[H];
+  __m512i W01[H], W23[H], usedv[H];
+  __mmask8 small[H], large[H], done[H];
+  for (int h = 0; h < H; ++h) {
+    const int o = 8 * h;
+    m[h] = _mm512_loadu_pd(mu + o);
+    W01[h] = words64(b0[0] + o, b0[1] + o);
+    W23[h] = words64(b0[2] + o, b0[3] + o);
+    const __mmask8 pos = _mm512_cmp_pd_mask(m[h], zero, _CMP_GT_OQ);
+    small[h] = pos & _mm512_cmp_pd_mask(m[h], set1(kPoissonRejectionFrom), _CMP_LT_OQ);
+    large[h] = _mm512_cmp_pd_mask(m[h], set1(kPoissonRejectionFrom), _CMP_GE_OQ) &
+               _mm512_cmp_pd_mask(m[h], set1(kPoissonExactLimit), _CMP_LE_OQ);
+    kk[h] = zero;
+    usedv[h] = _mm512_setzero_si512();
+    done[h] = static_cast<__mmask8>(~pos);  // a mean ≤ 0 or NaN: 0, from no words
+  }
+  if (small[0] | small[1]) {
+    // The full-resolution uniform of its first two words (Sampler::nextOpenFine), where they
+    // hold 53 bits below the leading one (leading zeros ≤ 11; else that lane falls back).
+    __mmask8 fine[H], act[H];
+    __m512d w[H], p[H], cdf[H], kf[H];
+    for (int h = 0; h < H; ++h) {
+      const __m512i lz = _mm512_lzcnt_epi64(W01[h]);
+      fine[h] = small[h] & _mm512_cmple_epu64_mask(lz, _mm512_set1_epi64(11));
+      const __m512i mant = _mm512_srli_epi64(_mm512_sllv_epi64(W01[h], lz), 11);
+      const __m512d u = _mm512_scalef_pd(_mm512_cvtepu64_pd(mant),
+                                         _mm512_cvtepi64_pd(_mm512_sub_epi64(_mm512_set1_epi64(-53), lz)));
       // The inversion of poissonVariate: k = 0 when u ≥ P(k ≥ 1), else the zero-truncated pmf.
-      const __m512d x = _mm512_sub_pd(zero, m);
+      const __m512d x = _mm512_sub_pd(zero, m[h]);
       const __m512d e0 = vexp(x);
-      const __mmask8 tiny = _mm512_cmp_pd_mask(m, set1(0.5), _CMP_LT_OQ);
+      const __mmask8 tiny = _mm512_cmp_pd_mask(m[h], set1(0.5), _CMP_LT_OQ);
       const __m512d tail = _mm512_mask_blend_pd(tiny, _mm512_sub_pd(one, e0), _mm512_sub_pd(zero, vexpm1(x)));
-      const __mmask8 none = fine & _mm512_cmp_pd_mask(u, tail, _CMP_GE_OQ);
-      __mmask8 act = fine & static_cast<__mmask8>(~none);
+      const __mmask8 none = fine[h] & _mm512_cmp_pd_mask(u, tail, _CMP_GE_OQ);
+      act[h] = fine[h] & static_cast<__mmask8>(~none);
       const __m512d invTail = _mm512_div_pd(one, tail);
-      const __m512d w = _mm512_sub_pd(one, _mm512_mul_pd(u, invTail));
-      __m512d p = _mm512_mul_pd(_mm512_mul_pd(m, e0), invTail), cdf = p, kf = one;
-      for (int j = 2; j <= 200; ++j) {
-        act &= _mm512_cmp_pd_mask(w, cdf, _CMP_GT_OQ);
-        if (!act) break;
-        kf = _mm512_mask_add_pd(kf, act, kf, one);
-        p = _mm512_mask_mul_pd(p, act, p, _mm512_mul_pd(m, set1(kReciprocals[j])));
-        cdf = _mm512_mask_add_pd(cdf, act, cdf, p);
-      }
-      kk = _mm512_mask_blend_pd(fine & static_cast<__mmask8>(~none), kk, kf);
-      usedv = _mm512_mask_blend_epi64(fine, usedv, _mm512_set1_epi64(2));
-      done |= fine;
+      w[h] = _mm512_sub_pd(one, _mm512_mul_pd(u, invTail));
+      p[h] = _mm512_mul_pd(_mm512_mul_pd(m[h], e0), invTail);
+      cdf[h] = p[h];
+      kf[h] = one;
     }
-    if (large) {
-      // PTRS (poissonVariate) trial by trial, each from four words: U and V from two 53-bit
-      // uniforms, accepted by the squeeze or else by the test against the log pmf (as
-      // poissonLogPmf computes it), rejected outright when
-      // k < 0 or (us < 0.013 and V > us). One trial per block of the stream; a lane still
-      // undecided after kPoissonLanesTrials is left to the scalar draw.
-      const __m512d scale = set1(0x1p-53);
-      const __m512d b = _mm512_add_pd(set1(0.931), _mm512_mul_pd(set1(2.53), _mm512_sqrt_pd(m)));
-      const __m512d a = _mm512_add_pd(set1(-0.059), _mm512_mul_pd(set1(0.02483), b));
-      const __m512d vr = _mm512_sub_pd(set1(0.9277), _mm512_div_pd(set1(3.6224), _mm512_sub_pd(b, set1(2.0))));
-      __m512d logInvAlpha = zero;
-      bool haveLogInvAlpha = false;
-      const __m512d invM = _mm512_div_pd(one, m);
-      __mmask8 pending = large;
-      for (int t = 0; t < kPoissonLanesTrials && pending; ++t) {
-        const auto& bt = block(t);
-        const __m512i WU = t == 0 ? W01 : words64(bt[0] + o, bt[1] + o);
-        const __m512i WV = t == 0 ? W23 : words64(bt[2] + o, bt[3] + o);
-        const __m512d U = _mm512_sub_pd(_mm512_mul_pd(_mm512_cvtepu64_pd(_mm512_srli_epi64(WU, 11)), scale), set1(0.5));
-        const __m512d V = _mm512_mul_pd(_mm512_cvtepu64_pd(_mm512_srli_epi64(WV, 11)), scale);
-        const __m512d us = _mm512_sub_pd(set1(0.5), _mm512_abs_pd(U));
-        const __m512d tt = _mm512_add_pd(_mm512_div_pd(_mm512_add_pd(a, a), us), b);
-        const __m512d kr = _mm512_roundscale_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(tt, U), m), set1(0.43)),
-                                                _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
-        const __mmask8 squeeze = pending & _mm512_cmp_pd_mask(us, set1(0.07), _CMP_GE_OQ) & _mm512_cmp_pd_mask(V, vr, _CMP_LE_OQ);
-        const __mmask8 reject = pending & static_cast<__mmask8>(~squeeze) &
-                                (_mm512_cmp_pd_mask(kr, zero, _CMP_LT_OQ) |
-                                 (_mm512_cmp_pd_mask(us, set1(0.013), _CMP_LT_OQ) & _mm512_cmp_pd_mask(V, us, _CMP_GT_OQ)));
-        const __mmask8 test = pending & static_cast<__mmask8>(~(squeeze | reject));
-        __mmask8 accepted = squeeze;
-        if (test) {
-          if (!haveLogInvAlpha) {
-            logInvAlpha = vlog(_mm512_add_pd(set1(1.1239), _mm512_div_pd(set1(1.1328), _mm512_sub_pd(b, set1(3.4)))));
-            haveLogInvAlpha = true;
-          }
-          // poissonVariate's test log V + log(1/α) − log(a/us² + b) ≤ poissonLogPmf(k, μ), its
-          // logs gathered into one (the comparison is all that is kept, and it moves by a few
-          // ulps of its terms): below k = 10 poissonLogPmf is −μ + k·log μ − lgamma(k + 1)
-          // (lgamma from a table of its own values), from 10 on (k − μ) − k·log1p((k − μ)/μ) −
-          // ½·log(2πk) − δ(k), whose ½·log(2πk) joins the left side as a factor √(2πk).
-          const __mmask8 smallK = test & _mm512_cmp_pd_mask(kr, set1(10.0), _CMP_LT_OQ);
-          const __mmask8 largeK = test & static_cast<__mmask8>(~smallK);
-          const __m512d us2 = _mm512_mul_pd(us, us);
-          const __m512d kk1 = _mm512_mask_blend_pd(largeK, set1(10.0), kr);  // else any k ≥ 10
-          // V/(a/us² + b) = V·us²/(a + b·us²), times √(2πk) where k ≥ 10.
-          __m512d arg = _mm512_div_pd(_mm512_mul_pd(V, us2), _mm512_fmadd_pd(b, us2, a));
-          arg = _mm512_mask_mul_pd(arg, largeK, arg, _mm512_sqrt_pd(_mm512_mul_pd(set1(6.283185307179586), kk1)));
-          const __m512d lhs = _mm512_add_pd(vlog(arg), logInvAlpha);
-          __m512d rhs = zero;
-          if (smallK) {
-            const __m512i ki = _mm512_cvttpd_epi64(_mm512_mask_blend_pd(smallK, zero, kr));
-            const __m512d lg = _mm512_mask_i64gather_pd(zero, smallK, ki, logFactorials().data(), 8);
-            rhs = _mm512_sub_pd(_mm512_fmadd_pd(kr, vlog(m), _mm512_sub_pd(zero, m)), lg);
-          }
-          if (largeK) {
-            const __m512d d = _mm512_sub_pd(kk1, m);
-            const __m512d ik = _mm512_div_pd(one, kk1), ik2 = _mm512_mul_pd(ik, ik);
-            const __m512d delta = _mm512_mul_pd(
-                ik, _mm512_sub_pd(set1(1.0 / 12.0), _mm512_mul_pd(ik2, _mm512_fnmadd_pd(ik2, set1(1.0 / 1260.0), set1(1.0 / 360.0)))));
-            const __m512d large = _mm512_sub_pd(_mm512_fnmadd_pd(kk1, vlog1p(_mm512_mul_pd(d, invM)), d), delta);
-            rhs = _mm512_mask_blend_pd(largeK, rhs, large);
-          }
-          accepted |= test & _mm512_cmp_pd_mask(lhs, rhs, _CMP_LE_OQ);
+    const __mmask8 drawn[H] = {act[0], act[1]};  // the lanes with k ≥ 1
+    for (int j = 2; j <= 200; ++j) {
+      for (int h = 0; h < H; ++h) act[h] &= _mm512_cmp_pd_mask(w[h], cdf[h], _CMP_GT_OQ);
+      if (!(act[0] | act[1])) break;
+      const __m512d r = set1(kReciprocals[j]);
+      for (int h = 0; h < H; ++h) {
+        kf[h] = _mm512_mask_add_pd(kf[h], act[h], kf[h], one);
+        p[h] = _mm512_mask_mul_pd(p[h], act[h], p[h], _mm512_mul_pd(m[h], r));
+        cdf[h] = _mm512_mask_add_pd(cdf[h], act[h], cdf[h], p[h]);
+      }
+    }
+    for (int h = 0; h < H; ++h) {
+      kk[h] = _mm512_mask_blend_pd(drawn[h], kk[h], kf[h]);
+      usedv[h] = _mm512_mask_blend_epi64(fine[h], usedv[h], _mm512_set1_epi64(2));
+      done[h] |= fine[h];
+    }
+  }
+  if (large[0] | large[1]) {
+    // PTRS (poissonVariate) trial by trial, each from four words: U and V from two 53-bit
+    // uniforms, accepted by the squeeze or else by the test against the log pmf (as
+    // poissonLogPmf computes it), rejected outright when
+    // k < 0 or (us < 0.013 and V > us). One trial per block of the stream; a lane still
+    // undecided after kPoissonLanesTrials is left to the scalar draw. A half without such lanes
+    // goes through the steps too, all its lanes masked off.
+    const __m512d scale = set1(0x1p-53);
+    __m512d b[H], a[H], vr[H], invM[H], logInvAlpha[H];
+    __mmask8 pending[H];
+    for (int h = 0; h < H; ++h) {
+      b[h] = _mm512_add_pd(set1(0.931), _mm512_mul_pd(set1(2.53), _mm512_sqrt_pd(m[h])));
+      a[h] = _mm512_add_pd(set1(-0.059), _mm512_mul_pd(set1(0.02483), b[h]));
+      vr[h] = _mm512_sub_pd(set1(0.9277), _mm512_div_pd(set1(3.6224), _mm512_sub_pd(b[h], set1(2.0))));
+      invM[h] = _mm512_div_pd(one, m[h]);
+      logInvAlpha[h] = zero;
+      pending[h] = large[h];
+    }
+    bool haveLogInvAlpha = false;
+    for (int t = 0; t < kPoissonLanesTrials && (pending[0] | pending[1]); ++t) {
+      const auto& bt = block(t);
+      __m512d U[H], V[H], us[H], kr[H];
+      __mmask8 test[H], accepted[H];
+      for (int h = 0; h < H; ++h) {
+        const int o = 8 * h;
+        const __m512i WU = t == 0 ? W01[h] : words64(bt[0] + o, bt[1] + o);
+        const __m512i WV = t == 0 ? W23[h] : words64(bt[2] + o, bt[3] + o);
+        U[h] = _mm512_sub_pd(_mm512_mul_pd(_mm512_cvtepu64_pd(_mm512_srli_epi64(WU, 11)), scale), set1(0.5));
+        V[h] = _mm512_mul_pd(_mm512_cvtepu64_pd(_mm512_srli_epi64(WV, 11)), scale);
+        us[h] = _mm512_sub_pd(set1(0.5), _mm512_abs_pd(U[h]));
+        const __m512d tt = _mm512_add_pd(_mm512_div_pd(_mm512_add_pd(a[h], a[h]), us[h]), b[h]);
+        kr[h] = _mm512_roundscale_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(tt, U[h]), m[h]), set1(0.43)),
+                                     _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+        const __mmask8 squeeze = pending[h] & _mm512_cmp_pd_mask(us[h], set1(0.07), _CMP_GE_OQ) &
+                                 _mm512_cmp_pd_mask(V[h], vr[h], _CMP_LE_OQ);
+        const __mmask8 reject =
+            pending[h] & static_cast<__mmask8>(~squeeze) &
+            (_mm512_cmp_pd_mask(kr[h], zero, _CMP_LT_OQ) |
+             (_mm512_cmp_pd_mask(us[h], set1(0.013), _CMP_LT_OQ) & _mm512_cmp_pd_mask(V[h], us[h], _CMP_GT_OQ)));
+        test[h] = pending[h] & static_cast<__mmask8>(~(squeeze | reject));
+        accepted[h] = squeeze;
+      }
+      if (test[0] | test[1]) {
+        if (!haveLogInvAlpha) {
+          for (int h = 0; h < H; ++h)
+            logInvAlpha[h] =
+                vlog(_mm512_add_pd(set1(1.1239), _mm512_div_pd(set1(1.1328), _mm512_sub_pd(b[h], set1(3.4)))));
+          haveLogInvAlpha = true;
         }
-        kk = _mm512_mask_blend_pd(accepted, kk, kr);
-        usedv = _mm512_mask_blend_epi64(accepted, usedv, _mm512_set1_epi64(4 * (t + 1)));
-        done |= accepted;
+        // poissonVariate's test log V + log(1/α) − log(a/us² + b) ≤ poissonLogPmf(k, μ), its
+        // logs gathered into one (the comparison is all that is kept, and it moves by a few
+        // ulps of its terms): below k = 10 poissonLogPmf is −μ + k·log μ − lgamma(k + 1)
+        // (lgamma from a table of its own values), from 10 on (k − μ) − k·log1p((k − μ)/μ) −
+        // ½·log(2πk) − δ(k), whose ½·log(2πk) joins the left side as a factor √(2πk).
+        __mmask8 smallK[H], largeK[H];
+        __m512d kk1[H], lhs[H], rhs[H];
+        for (int h = 0; h < H; ++h) {
+          smallK[h] = test[h] & _mm512_cmp_pd_mask(kr[h], set1(10.0), _CMP_LT_OQ);
+          largeK[h] = test[h] & static_cast<__mmask8>(~smallK[h]);
+          const __m512d us2 = _mm512_mul_pd(us[h], us[h]);
+          kk1[h] = _mm512_mask_blend_pd(largeK[h], set1(10.0), kr[h]);  // else any k ≥ 10
+          // V/(a/us² + b) = V·us²/(a + b·us²), times √(2πk) where k ≥ 10.
+          __m512d arg = _mm512_div_pd(_mm512_mul_pd(V[h], us2), _mm512_fmadd_pd(b[h], us2, a[h]));
+          arg = _mm512_mask_mul_pd(arg, largeK[h], arg, _mm512_sqrt_pd(_mm512_mul_pd(set1(6.283185307179586), kk1[h])));
+          lhs[h] = _mm512_add_pd(vlog(arg), logInvAlpha[h]);
+          rhs[h] = zero;
+        }
+        if (smallK[0] | smallK[1])
+          for (int h = 0; h < H; ++h) {
+            const __m512i ki = _mm512_cvttpd_epi64(_mm512_mask_blend_pd(smallK[h], zero, kr[h]));
+            const __m512d lg = _mm512_mask_i64gather_pd(zero, smallK[h], ki, logFactorials().data(), 8);
+            rhs[h] = _mm512_sub_pd(_mm512_fmadd_pd(kr[h], vlog(m[h]), _mm512_sub_pd(zero, m[h])), lg);
+          }
+        if (largeK[0] | largeK[1])
+          for (int h = 0; h < H; ++h) {
+            const __m512d d = _mm512_sub_pd(kk1[h], m[h]);
+            const __m512d ik = _mm512_div_pd(one, kk1[h]), ik2 = _mm512_mul_pd(ik, ik);
+            const __m512d delta = _mm512_mul_pd(
+                ik, _mm512_sub_pd(set1(1.0 / 12.0),
+                                  _mm512_mul_pd(ik2, _mm512_fnmadd_pd(ik2, set1(1.0 / 1260.0), set1(1.0 / 360.0)))));
+            const __m512d big = _mm512_sub_pd(_mm512_fnmadd_pd(kk1[h], vlog1p(_mm512_mul_pd(d, invM[h])), d), delta);
+            rhs[h] = _mm512_mask_blend_pd(largeK[h], rhs[h], big);
+          }
+        for (int h = 0; h < H; ++h) accepted[h] |= test[h] & _mm512_cmp_pd_mask(lhs[h], rhs[h], _CMP_LE_OQ);
+      }
+      for (int h = 0; h < H; ++h) {
+        kk[h] = _mm512_mask_blend_pd(accepted[h], kk[h], kr[h]);
+        usedv[h] = _mm512_mask_blend_epi64(accepted[h], usedv[h], _mm512_set1_epi64(4 * (t + 1)));
+        done[h] |= accepted[h];
         // On to the next trial: the rejected lanes and those the log test refused.
-        pending &= static_cast<__mmask8>(~accepted);
+        pending[h] &= static_cast<__mmask8>(~accepted[h]);
       }
     }
-    _mm512_storeu_pd(k + o, kk);
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(used + o), _mm512_cvtepi64_epi32(usedv));
-    decided |= static_cast<uint32_t>(done) << o;
+  }
+  uint32_t decided = 0;
+  for (int h = 0; h < H; ++h) {
+    const int o = 8 * h;
+    _mm512_storeu_pd(k + o, kk[h]);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(used + o), _mm512_cvtepi64_epi32(usedv[h]));
+    decided |= static_cast<uint32_t>(done[h]) << o;
   }
   return decided;
 #else

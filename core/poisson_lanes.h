@@ -26,7 +26,8 @@ struct LaneStreams {
 /// two sides of that test agree to a few ulps, about one draw in 10¹⁵ at moderate means); a mean
 /// ≤ 0 (or NaN) gives 0 from no words. The other lanes (bit clear): the caller draws
 /// poissonVariate(mu[l], stream) from the lane's first word, as if no lane had been tried.
-/// Without AVX-512 no lane is decided (0).
+/// Without AVX-512 no lane is decided (0). b1 is read only when some lane's mean is at least
+/// kPoissonRejectionFrom (its second trial): below that, b1 may be left unset.
 inline constexpr int kPoissonLanesTrials = 3;
 uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4][kPoissonLanes],
                       const uint32_t (&b1)[4][kPoissonLanes], const LaneStreams& streams, double (&k)[kPoissonLanes],

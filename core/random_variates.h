@@ -31,6 +31,8 @@ inline constexpr std::array<double, 201> kReciprocals = [] {
 
 /// The largest mean camsim samples exactly: integers stay exact in a double below 2⁵³.
 inline constexpr double kPoissonExactLimit = 0x1p52;
+/// Below this mean poissonVariate inverts the CDF (one uniform); from it on, PTRS (trials).
+inline constexpr double kPoissonRejectionFrom = 12.0;
 
 /// \brief A Poisson variate of mean mu ≥ 0, as a double.
 /// mu < 12: inversion of the CDF with one uniform of full resolution near 0 (Sampler::nextOpenFine),
@@ -46,7 +48,7 @@ inline constexpr double kPoissonExactLimit = 0x1p52;
 template <class S>
 double poissonVariate(double mu, S& s) {
   if (!(mu > 0.0)) return 0.0;
-  if (mu < 12.0) {
+  if (mu < kPoissonRejectionFrom) {
     const double u = s.nextOpenFine();
     // P(k ≥ 1) = 1 − e^−μ: by expm1 for small μ, where 1 − e^−μ would lose digits (from μ = ½
     // on it loses under one ulp, and e^−μ is needed anyway).

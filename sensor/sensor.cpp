@@ -32,38 +32,73 @@ constexpr uint32_t kDefectStream = 0x53450005u;
 
 constexpr int kLanes = kPoissonLanes;
 
+// The first two Philox blocks of 16 consecutive pixels' streams, Sampler(seed, key0 + l, tag) for
+// lane l: word w of lane l at b0[w][l] (block 0) and b1[w][l] (block 1). Block 1 is computed only
+// when asked for (second()): many pixels draw everything from block 0.
+struct GroupBlocks {
+  // b1 starts zeroed and then holds the last group's block 1 until asked for again: what a
+  // select reads from it is always a determinate value.
+  uint32_t b0[4][kLanes], b1[4][kLanes] = {};
+  uint32_t ctr[4][kLanes];
+  uint32_t seedLo, seedHi;
+  bool haveSecond = false;
+  const uint32_t (&second())[4][kLanes] {
+    if (!haveSecond) {
+      for (int l = 0; l < kLanes; ++l) ctr[3][l] = 1u;
+      philox4x32x10Lanes(ctr, seedLo, seedHi, b1);
+      haveSecond = true;
+    }
+    return b1;
+  }
+};
+
 // For x = 0 … count − 1 the stream of Sampler(seed, firstKey + x, tag) (a frame row's pixel
-// keys are consecutive), its first two blocks computed by Philox for 16 pixels at once in vector
-// lanes: g(x0, n, b0, b1) for the n ≤ 16 pixels from x0, word w of pixel x0 + l at b0[w][l]
-// (block 0) and b1[w][l] (block 1).
+// keys are consecutive), its first block computed by Philox for 16 pixels at once in vector
+// lanes: g(x0, n, blocks) for the n ≤ 16 pixels from x0, lane l being pixel x0 + l.
 template <class G>
 void forEachGroup(uint64_t seed, uint32_t tag, uint64_t firstKey, int count, G&& g) {
-  uint32_t ctr[4][kLanes], b0[4][kLanes], b1[4][kLanes];
-  const uint32_t seedLo = static_cast<uint32_t>(seed), seedHi = static_cast<uint32_t>(seed >> 32);
+  GroupBlocks blocks;
+  blocks.seedLo = static_cast<uint32_t>(seed);
+  blocks.seedHi = static_cast<uint32_t>(seed >> 32);
   for (int x0 = 0; x0 < count; x0 += kLanes) {
     for (int l = 0; l < kLanes; ++l) {
       const uint64_t k = firstKey + static_cast<uint64_t>(x0 + l);
-      ctr[0][l] = static_cast<uint32_t>(k);
-      ctr[1][l] = static_cast<uint32_t>(k >> 32);
-      ctr[2][l] = tag;
-      ctr[3][l] = 0u;
+      blocks.ctr[0][l] = static_cast<uint32_t>(k);
+      blocks.ctr[1][l] = static_cast<uint32_t>(k >> 32);
+      blocks.ctr[2][l] = tag;
+      blocks.ctr[3][l] = 0u;
     }
-    philox4x32x10Lanes(ctr, seedLo, seedHi, b0);
-    for (int l = 0; l < kLanes; ++l) ctr[3][l] = 1u;
-    philox4x32x10Lanes(ctr, seedLo, seedHi, b1);
-    g(x0, std::min(kLanes, count - x0), b0, b1);
+    philox4x32x10Lanes(blocks.ctr, blocks.seedLo, blocks.seedHi, blocks.b0);
+    blocks.haveSecond = false;
+    g(x0, std::min(kLanes, count - x0), blocks);
   }
+}
+
+// Lane l's stream of a group, as a PrefetchedStream of its two blocks.
+PrefetchedStream laneStream(uint64_t seed, uint64_t firstKey, uint32_t tag, GroupBlocks& blocks, int l) {
+  return PrefetchedStream(seed, firstKey + static_cast<uint64_t>(l), tag, blocks.b0, blocks.second(), l);
 }
 
 // The same pixel by pixel: f(x, stream), the stream a PrefetchedStream of those blocks.
 template <class F>
 void forEachStream(uint64_t seed, uint32_t tag, uint64_t firstKey, int count, F&& f) {
-  forEachGroup(seed, tag, firstKey, count, [&](int x0, int n, const auto& b0, const auto& b1) {
+  forEachGroup(seed, tag, firstKey, count, [&](int x0, int n, GroupBlocks& blocks) {
     for (int l = 0; l < n; ++l) {
-      PrefetchedStream s(seed, firstKey + static_cast<uint64_t>(x0 + l), tag, b0, b1, l);
+      PrefetchedStream s = laneStream(seed, firstKey + static_cast<uint64_t>(x0), tag, blocks, l);
       f(x0 + l, s);
     }
   });
+}
+
+// A row's values at a group's 16 lanes from x0: for a group of n < 16 pixels (a row's last),
+// the lanes past them repeat its last pixel.
+template <class T, class U>
+void loadLanes(const T* row, int x0, int n, U (&lanes)[kLanes]) {
+  if (n == kLanes) {
+    for (int l = 0; l < kLanes; ++l) lanes[l] = static_cast<U>(row[x0 + l]);
+  } else {
+    for (int l = 0; l < kLanes; ++l) lanes[l] = static_cast<U>(row[x0 + std::min(l, n - 1)]);
+  }
 }
 
 // The smallest mean μ whose Poisson count is below k with probability under 2⁻¹¹⁰, by the
@@ -160,7 +195,8 @@ std::shared_ptr<const Sensor::FixedPattern> Sensor::fixedPattern(double prnuRms,
       // Each pixel's two normals (zigguratNormal twice), the first from its words 0–1, the
       // second from 2–3: the ziggurat's common case in lanes; a lane outside a layer's rectangle
       // draws from its stream what the scalar variate would.
-      forEachGroup(desc_.seed, kFpnStream, rowKey, width_, [&](int x0, int n, const auto& b0, const auto& b1) {
+      forEachGroup(desc_.seed, kFpnStream, rowKey, width_, [&](int x0, int n, GroupBlocks& blocks) {
+        const auto& b0 = blocks.b0;
         double z[2][kLanes];
         uint32_t outside[2] = {0, 0};
         for (int v = 0; v < 2; ++v)
@@ -174,7 +210,7 @@ std::shared_ptr<const Sensor::FixedPattern> Sensor::fixedPattern(double prnuRms,
         const uint32_t mine = (1u << n) - 1u;
         for (uint32_t lanes = (outside[0] | outside[1]) & mine; lanes; lanes &= lanes - 1) {
           const int l = std::countr_zero(lanes);
-          PrefetchedStream s(desc_.seed, rowKey + static_cast<uint64_t>(x0 + l), kFpnStream, b0, b1, l);
+          PrefetchedStream s = laneStream(desc_.seed, rowKey + static_cast<uint64_t>(x0), kFpnStream, blocks, l);
           if (outside[0] >> l & 1u) {  // the first from its stream, then the second after it
             z[0][l] = zigguratNormal(s, zig);
             z[1][l] = zigguratNormal(s, zig);
@@ -429,7 +465,9 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
       const float* const wEven = weights_[channelAt(0, y)].v.data();
       const float* const wOdd = weights_[channelAt(1, y)].v.data();
       const double rowOffset = rowCol ? rowOff[y] : 0.0;
-      forEachGroup(frameSeed, kTemporalStream, rowKey, width_, [&](int x0, int n, const auto& b0, const auto& b1) {
+      forEachGroup(frameSeed, kTemporalStream, rowKey, width_, [&](int x0, int n, GroupBlocks& blocks) {
+        const auto& b0 = blocks.b0;
+        const auto& b1 = blocks.b1;  // block 1 as far as blocks.second() has made it
         // Phases over the group's 16 pixels, each a loop over lanes: their means; their
         // Poisson counts in vector lanes where poissonLanes decides them; the read noise's normal
         // from the word after the count (the ziggurat's common case in lanes); the rest of the
@@ -440,32 +478,37 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
         float dsnuL[kLanes], colL[kLanes], prnuL[kLanes];  // each lane's DSNU, column offset, PRNU
         int64_t hot[kLanes], stuck[kLanes], dead[kLanes];   // 64-bit flags beside the doubles, for the vectoriser
         // Lanes past the row repeat its last pixel and are not written.
-        auto pixelOf = [&](int l) { return x0 + std::min(l, n - 1); };
-        for (int l = 0; l < kLanes; ++l) {
-          const uint8_t defect = defects ? defects[pixelOf(l)] : uint8_t{kNoDefect};
-          hot[l] = defect == kHot;
-          stuck[l] = defect == kStuck;
-          dead[l] = defect == kDead;
-          dsnuL[l] = dsnu ? dsnu[pixelOf(l)] : 0.0f;
-          colL[l] = rowCol ? colOff[pixelOf(l)] : 0.0f;
-          prnuL[l] = prnu ? prnu[pixelOf(l)] : 1.0f;
-        }
-        // Each pixel's own mean (meanPhotoElectrons), or with crosstalk what it collects.
-        if (!collected.empty()) {
-          for (int l = 0; l < kLanes; ++l) own[l] = collected[row + static_cast<size_t>(pixelOf(l))];
-        } else if (bands == 1) {
-          const double wE = wEven[0], wO = wOdd[0];
+        if (defects) {
+          uint8_t defectL[kLanes];
+          loadLanes(defects, x0, n, defectL);
           for (int l = 0; l < kLanes; ++l) {
-            const int x = pixelOf(l);
-            own[l] = static_cast<double>(Erow[x]) * ((x & 1) ? wO : wE);
+            hot[l] = defectL[l] == kHot;
+            stuck[l] = defectL[l] == kStuck;
+            dead[l] = defectL[l] == kDead;
           }
         } else {
-          // Band by band, each lane's sum in the order meanPhotoElectrons takes (x0 is even, so a
-          // lane's parity is its pixel's).
+          for (int l = 0; l < kLanes; ++l) hot[l] = stuck[l] = dead[l] = 0;
+        }
+        if (dsnu) loadLanes(dsnu, x0, n, dsnuL);
+        else std::fill(dsnuL, dsnuL + kLanes, 0.0f);
+        if (rowCol) loadLanes(colOff.data(), x0, n, colL);
+        else std::fill(colL, colL + kLanes, 0.0f);
+        if (prnu) loadLanes(prnu, x0, n, prnuL);
+        else std::fill(prnuL, prnuL + kLanes, 1.0f);
+        // Each pixel's own mean (meanPhotoElectrons), or with crosstalk what it collects; x0 is
+        // even, so a lane's parity is its pixel's.
+        if (!collected.empty()) {
+          loadLanes(collected.data() + row, x0, n, own);
+        } else if (bands == 1) {
+          const double wE = wEven[0], wO = wOdd[0];
+          loadLanes(Erow, x0, n, own);
+          for (int l = 0; l < kLanes; ++l) own[l] *= (l & 1) ? wO : wE;
+        } else {
+          // Band by band, each lane's sum in the order meanPhotoElectrons takes.
           int xl[kLanes];
           for (int l = 0; l < kLanes; ++l) {
             own[l] = 0.0;
-            xl[l] = pixelOf(l) * bands;
+            xl[l] = (x0 + std::min(l, n - 1)) * bands;
           }
           for (int b = 0; b < bands; ++b) {
             const double wE = wEven[b], wO = wOdd[b];
@@ -496,6 +539,11 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
         int used[kLanes] = {};  // poissonLanes writes every lane with AVX-512, none without
         double count[kLanes] = {};
         const LaneStreams streams{frameSeed, rowKey + static_cast<uint64_t>(x0), kTemporalStream};
+        if (shot) {  // block 1 holds PTRS's second trial (poissonLanes reads it only for such lanes)
+          bool rejection = false;
+          for (int l = 0; l < kLanes; ++l) rejection |= drawMean[l] >= kPoissonRejectionFrom;
+          if (rejection) blocks.second();
+        }
         const uint32_t decided = shot ? poissonLanes(drawMean, b0, b1, streams, count, used) : 0u;
         // Each lane's electrons before the fixed pattern, whether the well is certainly full, and
         // where its stream stands (the words a decided count took: 0 when none was drawn).
@@ -545,7 +593,7 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
           outside &= ~scalarLanes & mine;
           for (; outside; outside &= outside - 1) {
             const int l = std::countr_zero(outside);
-            PrefetchedStream s(frameSeed, rowKey + static_cast<uint64_t>(x0 + l), kTemporalStream, b0, b1, l);
+            PrefetchedStream s = laneStream(frameSeed, rowKey + static_cast<uint64_t>(x0), kTemporalStream, blocks, l);
             if (at[l] > 4) {  // the count took both blocks: the normal from the stream's next one
               s.skip(at[l]);
               noise[l] = sigma * zigguratNormal(s, z);
@@ -564,7 +612,7 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
         // A Tukey-lambda read noise: every lane's drawn so.
         for (uint32_t lanes = tukey ? mine : scalarLanes; lanes; lanes &= lanes - 1) {
           const int l = std::countr_zero(lanes);
-          PrefetchedStream s(frameSeed, rowKey + static_cast<uint64_t>(x0 + l), kTemporalStream, b0, b1, l);
+          PrefetchedStream s = laneStream(frameSeed, rowKey + static_cast<uint64_t>(x0), kTemporalStream, blocks, l);
           if (scalarLanes >> l & 1u) e0[l] = poissonVariate(total[l], s);
           else s.skip(at[l]);
           if (tukey) {

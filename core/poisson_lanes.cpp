@@ -1,5 +1,6 @@
 #include "core/poisson_lanes.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -117,6 +118,121 @@ inline __m512d vlog1p(__m512d y) {
   return _mm512_mask_blend_pd(inside, viaLog, direct);
 }
 
+// Single precision for the PTRS test's first pass (ptrsTestInFloat), 16 lanes at once.
+inline __m512 set1f(float v) { return _mm512_set1_ps(v); }
+
+// log(1 + f) for f in [√½ − 1, √2 − 1] in single precision: 2·atanh(s), s = f/(2 + f),
+// |s| ≤ 0.1716, by the series to s⁹ (the first term left out, 2s¹¹/11, is below 2⁻²⁸ of 2s).
+// Within a few units of 2⁻²⁴ of the result.
+inline __m512 vlog1pKernelF(__m512 f) {
+  const __m512 s = _mm512_div_ps(f, _mm512_add_ps(set1f(2.0f), f));
+  const __m512 z = _mm512_mul_ps(s, s);
+  __m512 R = set1f(1.0f / 9.0f);
+  R = _mm512_fmadd_ps(R, z, set1f(1.0f / 7.0f));
+  R = _mm512_fmadd_ps(R, z, set1f(1.0f / 5.0f));
+  R = _mm512_fmadd_ps(R, z, set1f(1.0f / 3.0f));
+  R = _mm512_fmadd_ps(R, z, set1f(1.0f));
+  return _mm512_mul_ps(_mm512_add_ps(s, s), R);
+}
+
+// log x for x > 0 finite and normal, single precision: x = 2^E·m, m in [√½, √2), E·ln 2 +
+// log(1 + (m − 1)); within a few units of 2⁻²⁴ of max(1, |log x|).
+inline __m512 vlogF(__m512 x) {
+  const __m512 m0 = _mm512_getmant_ps(x, _MM_MANT_NORM_1_2, _MM_MANT_SIGN_zero);  // [1, 2)
+  __m512 E = _mm512_getexp_ps(x);
+  const __mmask16 big = _mm512_cmp_ps_mask(m0, set1f(1.41421356f), _CMP_GE_OQ);
+  const __m512 m = _mm512_mask_mul_ps(m0, big, m0, set1f(0.5f));
+  E = _mm512_mask_add_ps(E, big, E, set1f(1.0f));
+  return _mm512_fmadd_ps(E, set1f(0.693147181f), vlog1pKernelF(_mm512_sub_ps(m, set1f(1.0f))));
+}
+
+// log(1 + y) for y > −1, single precision: the kernel on y itself inside its range, else
+// log(1 + y) (the rounding of 1 + y moves the result by at most 2⁻²⁴, and outside the kernel's
+// range |log(1 + y)| ≥ 0.34).
+inline __m512 vlog1pF(__m512 y) {
+  const __mmask16 inside = _mm512_cmp_ps_mask(y, set1f(-0.292893219f), _CMP_GE_OQ) &
+                           _mm512_cmp_ps_mask(y, set1f(0.414213562f), _CMP_LE_OQ);
+  const __m512 direct = vlog1pKernelF(y);
+  if (inside == 0xFFFF) return direct;
+  return _mm512_mask_blend_ps(inside, vlogF(_mm512_add_ps(set1f(1.0f), y)), direct);
+}
+
+// Two halves of 8 doubles as 16 floats.
+inline __m512 toFloats(__m512d lo, __m512d hi) {
+  return _mm512_insertf32x8(_mm512_castps256_ps512(_mm512_cvtpd_ps(lo)), _mm512_cvtpd_ps(hi), 1);
+}
+
+// lgamma(k + 1) for k = 0 … 9 in single precision (the rest 0), for a table lookup in lanes.
+const std::array<float, 16>& logFactorialsF() {
+  static const std::array<float, 16> t = [] {
+    std::array<float, 16> v{};
+    for (int k = 0; k < 10; ++k) v[k] = static_cast<float>(logFactorials()[k]);
+    return v;
+  }();
+  return t;
+}
+
+// The PTRS test of poissonLanes in single precision for the lanes of `test` (two halves of 8,
+// k < 10 in smallK, k ≥ 10 in largeK): returns the lanes it is sure of, and adds those it
+// accepts to `accepted`. It is sure of a lane when its two sides differ by more than 2⁻¹⁷ (128
+// units of 2⁻²⁴) of S, the sum of the magnitudes of their terms (plus 1). Each single-precision
+// side is within about 15·2⁻²⁴·S of the exact one: each input is rounded once, each operation
+// once, the logs are within a few units of 2⁻²⁴ of max(1, |log|), and k·log1p(x) moves by at
+// most 2⁻²⁴·|k − μ| as x = (k − μ)/μ is rounded (k·|x|/(1 + x) = |k − μ|). The double sides
+// are within 10⁻¹⁴·S of exact, so where this pass is sure the test in doubles answers alike;
+// the rest (two sides that close, an argument below 2⁻¹⁰⁰) are left to it.
+[[gnu::always_inline]] inline __mmask16 ptrsTestInFloat(const __mmask8 (&test)[2], const __mmask8 (&smallK)[2], const __mmask8 (&largeK)[2],
+                                 const __m512d (&V)[2], const __m512d (&us)[2], const __m512d (&a)[2],
+                                 const __m512d (&b)[2], const __m512d (&kr)[2], const __m512d (&kk1)[2],
+                                 const __m512d (&m)[2], __mmask8 (&accepted)[2]) {
+  auto both = [](const __mmask8 (&x)[2]) { return static_cast<__mmask16>(x[0] | x[1] << 8); };
+  // Beyond a mean of 2²² (4·10⁶) the bound, which grows with |k − μ| ~ √μ, would leave most
+  // lanes undecided: those go straight to the test in doubles.
+  const __m512 mf = toFloats(m[0], m[1]);
+  __mmask16 usable = both(test) & _mm512_cmp_ps_mask(mf, set1f(0x1p22f), _CMP_LE_OQ);
+  if (!usable) return 0;
+  const __mmask16 large = both(largeK) & usable, small = both(smallK) & usable;
+  const __m512 Vf = toFloats(V[0], V[1]), usf = toFloats(us[0], us[1]), af = toFloats(a[0], a[1]),
+               bf = toFloats(b[0], b[1]), k1f = toFloats(kk1[0], kk1[1]);
+  // log(1/α) = log(1.1239 + 1.1328/(b − 3.4)), b − 3.4 ≥ 6.3 (μ ≥ 12): about 0.1–0.3.
+  const __m512 lia = vlogF(_mm512_add_ps(set1f(1.1239f), _mm512_div_ps(set1f(1.1328f), _mm512_sub_ps(bf, set1f(3.4f)))));
+  const __m512 us2 = _mm512_mul_ps(usf, usf);
+  __m512 arg = _mm512_div_ps(_mm512_mul_ps(Vf, us2), _mm512_fmadd_ps(bf, us2, af));
+  arg = _mm512_mask_mul_ps(arg, large, arg, _mm512_sqrt_ps(_mm512_mul_ps(set1f(6.28318531f), k1f)));
+  usable &= _mm512_cmp_ps_mask(arg, set1f(0x1p-100f), _CMP_GE_OQ);
+  const __m512 logArg = vlogF(arg);
+  const __m512 lhs = _mm512_add_ps(logArg, lia);
+  __m512 rhs = _mm512_setzero_ps();
+  __m512 mag = _mm512_add_ps(_mm512_add_ps(_mm512_abs_ps(logArg), _mm512_abs_ps(lia)), set1f(1.0f));
+  if (large & usable) {
+    const __m512 d = toFloats(_mm512_sub_pd(kk1[0], m[0]), _mm512_sub_pd(kk1[1], m[1]));
+    const __m512 x = _mm512_div_ps(d, mf);  // (k − μ)/μ
+    const __m512 kL = _mm512_mul_ps(k1f, vlog1pF(x));
+    const __m512 ik = _mm512_div_ps(set1f(1.0f), k1f), ik2 = _mm512_mul_ps(ik, ik);
+    const __m512 delta = _mm512_mul_ps(
+        ik, _mm512_sub_ps(set1f(1.0f / 12.0f),
+                          _mm512_mul_ps(ik2, _mm512_fnmadd_ps(ik2, set1f(1.0f / 1260.0f), set1f(1.0f / 360.0f)))));
+    rhs = _mm512_mask_blend_ps(large, rhs, _mm512_sub_ps(_mm512_sub_ps(d, kL), delta));
+    mag = _mm512_mask_add_ps(mag, large, mag,
+                             _mm512_add_ps(_mm512_add_ps(_mm512_abs_ps(d), _mm512_abs_ps(kL)), delta));
+  }
+  if (small & usable) {
+    const __m512 kf = toFloats(kr[0], kr[1]);
+    const __m512 klm = _mm512_mul_ps(kf, vlogF(mf));
+    const __m512i idx = _mm512_cvttps_epi32(_mm512_maskz_mov_ps(small, kf));  // 0 … 9
+    const __m512 lg = _mm512_permutexvar_ps(idx, _mm512_loadu_ps(logFactorialsF().data()));
+    rhs = _mm512_mask_blend_ps(small, rhs, _mm512_sub_ps(_mm512_sub_ps(klm, mf), lg));
+    mag = _mm512_mask_add_ps(mag, small, mag, _mm512_add_ps(_mm512_add_ps(_mm512_abs_ps(klm), mf), lg));
+  }
+  const __m512 diff = _mm512_sub_ps(lhs, rhs);
+  const __mmask16 sure =
+      usable & _mm512_cmp_ps_mask(_mm512_abs_ps(diff), _mm512_mul_ps(mag, set1f(0x1p-17f)), _CMP_GT_OQ);
+  const __mmask16 acc = sure & _mm512_cmp_ps_mask(diff, _mm512_setzero_ps(), _CMP_LT_OQ);
+  accepted[0] |= static_cast<__mmask8>(acc);
+  accepted[1] |= static_cast<__mmask8>(acc >> 8);
+  return sure;
+}
+
 // 8 lanes' 64-bit words from their 32-bit halves (the first word high, as Sampler::nextU64).
 inline __m512i words64(const uint32_t* hi, const uint32_t* lo) {
   const __m512i H = _mm512_cvtepu32_epi64(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(hi)));
@@ -228,8 +344,7 @@ uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4]
       b[h] = _mm512_add_pd(set1(0.931), _mm512_mul_pd(set1(2.53), _mm512_sqrt_pd(m[h])));
       a[h] = _mm512_add_pd(set1(-0.059), _mm512_mul_pd(set1(0.02483), b[h]));
       vr[h] = _mm512_sub_pd(set1(0.9277), _mm512_div_pd(set1(3.6224), _mm512_sub_pd(b[h], set1(2.0))));
-      invM[h] = _mm512_div_pd(one, m[h]);
-      logInvAlpha[h] = zero;
+      invM[h] = logInvAlpha[h] = zero;
       pending[h] = large[h];
     }
     bool haveLogInvAlpha = false;
@@ -257,12 +372,6 @@ uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4]
         accepted[h] = squeeze;
       }
       if (test[0] | test[1]) {
-        if (!haveLogInvAlpha) {
-          for (int h = 0; h < H; ++h)
-            logInvAlpha[h] =
-                vlog(_mm512_add_pd(set1(1.1239), _mm512_div_pd(set1(1.1328), _mm512_sub_pd(b[h], set1(3.4)))));
-          haveLogInvAlpha = true;
-        }
         // poissonVariate's test log V + log(1/α) − log(a/us² + b) ≤ poissonLogPmf(k, μ), its
         // logs gathered into one (the comparison is all that is kept, and it moves by a few
         // ulps of its terms): below k = 10 poissonLogPmf is −μ + k·log μ − lgamma(k + 1)
@@ -273,8 +382,28 @@ uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4]
         for (int h = 0; h < H; ++h) {
           smallK[h] = test[h] & _mm512_cmp_pd_mask(kr[h], set1(10.0), _CMP_LT_OQ);
           largeK[h] = test[h] & static_cast<__mmask8>(~smallK[h]);
-          const __m512d us2 = _mm512_mul_pd(us[h], us[h]);
           kk1[h] = _mm512_mask_blend_pd(largeK[h], set1(10.0), kr[h]);  // else any k ≥ 10
+        }
+        // First the same test in single precision, all 16 lanes at once: where its two sides
+        // differ by more than a bound on its error, the test in doubles decides the same way.
+        const __mmask16 sure = ptrsTestInFloat(test, smallK, largeK, V, us, a, b, kr, kk1, m, accepted);
+        for (int h = 0; h < H; ++h) {
+          const __mmask8 s = static_cast<__mmask8>(sure >> (8 * h));
+          test[h] &= static_cast<__mmask8>(~s);
+          smallK[h] &= static_cast<__mmask8>(~s);
+          largeK[h] &= static_cast<__mmask8>(~s);
+        }
+        if (test[0] | test[1]) {
+        if (!haveLogInvAlpha) {  // 1/μ and log(1/α), once per group
+          for (int h = 0; h < H; ++h) {
+            invM[h] = _mm512_div_pd(one, m[h]);
+            logInvAlpha[h] =
+                vlog(_mm512_add_pd(set1(1.1239), _mm512_div_pd(set1(1.1328), _mm512_sub_pd(b[h], set1(3.4)))));
+          }
+          haveLogInvAlpha = true;
+        }
+        for (int h = 0; h < H; ++h) {
+          const __m512d us2 = _mm512_mul_pd(us[h], us[h]);
           // V/(a/us² + b) = V·us²/(a + b·us²), times √(2πk) where k ≥ 10.
           __m512d arg = _mm512_div_pd(_mm512_mul_pd(V[h], us2), _mm512_fmadd_pd(b[h], us2, a[h]));
           arg = _mm512_mask_mul_pd(arg, largeK[h], arg, _mm512_sqrt_pd(_mm512_mul_pd(set1(6.283185307179586), kk1[h])));
@@ -298,6 +427,7 @@ uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4]
             rhs[h] = _mm512_mask_blend_pd(largeK[h], rhs[h], big);
           }
         for (int h = 0; h < H; ++h) accepted[h] |= test[h] & _mm512_cmp_pd_mask(lhs[h], rhs[h], _CMP_LE_OQ);
+        }
       }
       for (int h = 0; h < H; ++h) {
         kk[h] = _mm512_mask_blend_pd(accepted[h], kk[h], kr[h]);
@@ -318,6 +448,36 @@ uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4]
   return decided;
 #else
   (void)mu, (void)b0, (void)b1, (void)streams, (void)k, (void)used;
+  return 0u;
+#endif
+}
+
+uint32_t ptrsFloatTestLanes(const double* mu, const double* k, const double* U, const double* V, int n,
+                            uint32_t* accept) {
+#if CAMSIM_POISSON_LANES
+  // As poissonLanes sets up its trial, for n lanes (the rest masked off).
+  __mmask8 test[2], smallK[2], largeK[2], accepted[2] = {0, 0};
+  __m512d m[2], kr[2], kk1[2], Uv[2], Vv[2], us[2], a[2], b[2];
+  for (int h = 0; h < 2; ++h) {
+    const int left = std::max(0, std::min(8, n - 8 * h));
+    test[h] = static_cast<__mmask8>((1u << left) - 1u);
+    m[h] = _mm512_mask_loadu_pd(set1(12.0), test[h], mu + 8 * h);
+    kr[h] = _mm512_maskz_loadu_pd(test[h], k + 8 * h);
+    Uv[h] = _mm512_maskz_loadu_pd(test[h], U + 8 * h);
+    Vv[h] = _mm512_maskz_loadu_pd(test[h], V + 8 * h);
+    us[h] = _mm512_sub_pd(set1(0.5), _mm512_abs_pd(Uv[h]));
+    b[h] = _mm512_add_pd(set1(0.931), _mm512_mul_pd(set1(2.53), _mm512_sqrt_pd(m[h])));
+    a[h] = _mm512_add_pd(set1(-0.059), _mm512_mul_pd(set1(0.02483), b[h]));
+    smallK[h] = test[h] & _mm512_cmp_pd_mask(kr[h], set1(10.0), _CMP_LT_OQ);
+    largeK[h] = test[h] & static_cast<__mmask8>(~smallK[h]);
+    kk1[h] = _mm512_mask_blend_pd(largeK[h], set1(10.0), kr[h]);
+  }
+  const __mmask16 sure = ptrsTestInFloat(test, smallK, largeK, Vv, us, a, b, kr, kk1, m, accepted);
+  *accept = static_cast<uint32_t>(accepted[0]) | static_cast<uint32_t>(accepted[1]) << 8;
+  return sure;
+#else
+  (void)mu, (void)k, (void)U, (void)V, (void)n;
+  *accept = 0u;
   return 0u;
 #endif
 }

@@ -33,6 +33,13 @@ uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4]
                       const uint32_t (&b1)[4][kPoissonLanes], const LaneStreams& streams, double (&k)[kPoissonLanes],
                       int (&used)[kPoissonLanes]);
 
+/// The first pass of poissonLanes' PTRS test, in single precision, for tests of its error
+/// bound: n ≤ 16 lanes of mean mu[l] ≥ 12, candidate count k[l] ≥ 0 (an integer), the trial's
+/// uniforms U[l] in [−½, ½) and V[l] in [0, 1). Bit l of the result is set where the pass is
+/// sure of the test's answer, and bit l of *accept where it accepts. 0 without AVX-512.
+uint32_t ptrsFloatTestLanes(const double* mu, const double* k, const double* U, const double* V, int n,
+                            uint32_t* accept);
+
 /// e^x and e^x − 1 in vector lanes as poissonLanes computes them (x ≤ 0; e^x − 1 for |x| ≤ ½),
 /// n values; std::exp and std::expm1 without AVX-512. For tests of their accuracy.
 void expLanes(const double* x, double* out, int n);

@@ -36,19 +36,27 @@ constexpr int kLanes = kPoissonLanes;
 // lane l: word w of lane l at b0[w][l] (block 0) and b1[w][l] (block 1). Block 1 is computed only
 // when asked for (second()): many pixels draw everything from block 0.
 struct GroupBlocks {
-  // b1 starts zeroed and then holds the last group's block 1 until asked for again: what a
-  // select reads from it is always a determinate value.
-  uint32_t b0[4][kLanes], b1[4][kLanes] = {};
-  uint32_t ctr[4][kLanes];
+  // b1 and b2 start zeroed and then hold the last group's blocks until asked for again: what a
+  // select reads from them is always a determinate value.
+  alignas(64) uint32_t b0[4][kLanes];
+  alignas(64) uint32_t b1[4][kLanes] = {};
+  alignas(64) uint32_t b2[4][kLanes] = {};
+  alignas(64) uint32_t ctr[4][kLanes];
   uint32_t seedLo, seedHi;
-  bool haveSecond = false;
+  bool haveSecond = false, haveThird = false;
   const uint32_t (&second())[4][kLanes] {
-    if (!haveSecond) {
-      for (int l = 0; l < kLanes; ++l) ctr[3][l] = 1u;
-      philox4x32x10Lanes(ctr, seedLo, seedHi, b1);
-      haveSecond = true;
-    }
+    if (!haveSecond) make(1, b1), haveSecond = true;
     return b1;
+  }
+  // Block 2 (words 8–11), for what follows a count of two PTRS trials.
+  const uint32_t (&third())[4][kLanes] {
+    if (!haveThird) make(2, b2), haveThird = true;
+    return b2;
+  }
+  // Out of line: inlined into the expose loop, it costs every group ~10 %.
+  [[gnu::noinline]] void make(uint32_t block, uint32_t (&out)[4][kLanes]) {
+    for (int l = 0; l < kLanes; ++l) ctr[3][l] = block;
+    philox4x32x10Lanes(ctr, seedLo, seedHi, out);
   }
 };
 
@@ -69,7 +77,7 @@ void forEachGroup(uint64_t seed, uint32_t tag, uint64_t firstKey, int count, G&&
       blocks.ctr[3][l] = 0u;
     }
     philox4x32x10Lanes(blocks.ctr, blocks.seedLo, blocks.seedHi, blocks.b0);
-    blocks.haveSecond = false;
+    blocks.haveSecond = blocks.haveThird = false;
     g(x0, std::min(kLanes, count - x0), blocks);
   }
 }
@@ -465,7 +473,7 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
       const float* const wEven = weights_[channelAt(0, y)].v.data();
       const float* const wOdd = weights_[channelAt(1, y)].v.data();
       const double rowOffset = rowCol ? rowOff[y] : 0.0;
-      forEachGroup(frameSeed, kTemporalStream, rowKey, width_, [&](int x0, int n, GroupBlocks& blocks) {
+      forEachGroup(frameSeed, kTemporalStream, rowKey, width_, [&](int x0, int n, GroupBlocks& blocks) __attribute__((noinline)) {
         const auto& b0 = blocks.b0;
         const auto& b1 = blocks.b1;  // block 1 as far as blocks.second() has made it
         // Phases over the group's 16 pixels, each a loop over lanes: their means; their
@@ -593,15 +601,26 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
           outside &= ~scalarLanes & mine;
           for (; outside; outside &= outside - 1) {
             const int l = std::countr_zero(outside);
-            PrefetchedStream s = laneStream(frameSeed, rowKey + static_cast<uint64_t>(x0), kTemporalStream, blocks, l);
-            if (at[l] > 4) {  // the count took both blocks: the normal from the stream's next one
+            auto stream = [&] { return laneStream(frameSeed, rowKey + static_cast<uint64_t>(x0), kTemporalStream, blocks, l); };
+            uint64_t w;
+            if (at[l] == 8) {  // two PTRS trials: the normal from block 2, made for the group in lanes
+              const auto& b2 = blocks.third();
+              w = static_cast<uint64_t>(b2[0][l]) << 32 | b2[1][l];
+            } else if (at[l] > 4) {  // the count took three blocks: the normal from the stream's next one
+              PrefetchedStream s = stream();
               s.skip(at[l]);
               noise[l] = sigma * zigguratNormal(s, z);
               continue;
+            } else {
+              w = wordAt(at[l], l);
             }
-            const uint64_t w = wordAt(at[l], l);
             const int i = static_cast<int>(w & 0xFFu);
             const double x = static_cast<double>(w >> 11) * 0x1p-53 * z.x[i];
+            if (x < z.x[i + 1]) {  // the ziggurat's common case (the vector loop's, for block 2's word)
+              noise[l] = sigma * ((w & 0x100u) ? -x : x);
+              continue;
+            }
+            PrefetchedStream s = stream();
             s.skip(at[l] + 2);
             noise[l] = sigma * zigguratOutside(s, z, i, (w & 0x100u) ? -1.0 : 1.0, x);
           }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <boost/math/special_functions/gamma.hpp>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <cstdint>
@@ -314,7 +315,7 @@ TEST(PoissonLanes, DecidedLanesAreTheScalarDrawOfTheSameWords) {
   // Lanes of many means across both branches: where the lanes decide, the count and the words
   // consumed are those of poissonVariate on a Sampler of the same stream.
   constexpr int N = kPoissonLanes;
-  const double means[] = {0.0, 1e-9, 0.3, 0.5, 2.0, 7.0, 11.99, 12.0, 50.0, 3000.0, 2e6, 1e17};
+  const double means[] = {0.0, 1e-9, 0.3, 0.5, 2.0, 7.0, 11.99, 12.0, 20.0, 50.0, 300.0, 3000.0, 9000.0, 1e5, 2e6, 5e6, 1e17};
   int decidedCount = 0, lanesCount = 0;
   for (double mu0 : means)
     for (int g = 0; g < 4000; ++g) {
@@ -348,10 +349,64 @@ TEST(PoissonLanes, DecidedLanesAreTheScalarDrawOfTheSameWords) {
     }
   if (std::getenv("CAMSIM_VERBOSE")) std::printf("decided %d of %d lanes\n", decidedCount, lanesCount);
 #if defined(__AVX512F__) && defined(__AVX512DQ__) && defined(__AVX512CD__)
-  // Most lanes are decided: all but the 1e17 ones (1/12), the few of PTRS's that its first
-  // kPoissonLanesTrials trials do not settle and 2⁻¹² of the inversion's (measured: 0.914 with
-  // three trials, of at most 11/12 = 0.9167).
-  EXPECT_GT(decidedCount, 0.91 * lanesCount);
+  // Most lanes are decided: all but the 1e17 ones (1/17), the few of PTRS's that its first
+  // kPoissonLanesTrials trials do not settle and 2⁻¹² of the inversion's (at most 16/17 = 0.941).
+  EXPECT_GT(decidedCount, 0.935 * lanesCount);
+#endif
+}
+
+TEST(PoissonLanes, TheTestsSinglePrecisionPassIsSureOnlyWhereTheExactTestAgrees) {
+  // PTRS's test, log V + log(1/α) − log(a/us² + b) ≤ log pmf(k; μ), against the same in long
+  // double with lgammal (the exact test, independently written), at uniforms V placed a relative
+  // δ from the test's boundary V*: wherever the single-precision pass says it is sure, its answer
+  // must be the exact one; it must be sure well away from the boundary (δ = 1 %, μ ≤ 10⁴) and never within
+  // 10⁻⁹ of it (its bound is 2⁻¹⁷ of the terms' magnitudes).
+#if defined(__AVX512F__) && defined(__AVX512DQ__) && defined(__AVX512CD__)
+  std::vector<double> mu, k, U, V, delta;
+  std::vector<long double> margin;  // exact lhs − rhs
+  for (double m : {12.0, 12.5, 20.0, 50.0, 300.0, 3000.0, 1e4, 1e5, 1e6, 1e8})
+    for (double z = -5.0; z <= 5.0; z += 0.5)
+      for (double u : {-0.49, -0.3, -0.1, 0.05, 0.2, 0.45})
+        for (double d : {-1e-2, -1e-4, -1e-5, -1e-6, -1e-9, 1e-9, 1e-6, 1e-5, 1e-4, 1e-2}) {
+          const double kk = std::floor(m + z * std::sqrt(m));
+          if (kk < 0.0) continue;
+          // a and b as the draw computes them (doubles): the test's inputs.
+          const double b = 0.931 + 2.53 * std::sqrt(m), a = -0.059 + 0.02483 * b, us = 0.5 - std::abs(u);
+          const long double logInvAlpha = std::log(1.1239L + 1.1328L / (b - 3.4L));
+          const long double logPmf = kk * std::log(static_cast<long double>(m)) - m - std::lgamma(kk + 1.0L);
+          const long double shape = std::log(static_cast<long double>(a) / (static_cast<long double>(us) * us) + b);
+          const long double logVStar = logPmf - logInvAlpha + shape;
+          const double v = static_cast<double>(std::exp(logVStar) * (1.0L + d));
+          if (!(v > 0.0 && v < 1.0)) continue;
+          mu.push_back(m), k.push_back(kk), U.push_back(u), V.push_back(v), delta.push_back(d);
+          margin.push_back(std::log(static_cast<long double>(v)) + logInvAlpha - shape - logPmf);
+        }
+  int sureCount = 0, wideSure = 0, wide = 0, narrowSure = 0;
+  for (size_t i0 = 0; i0 < mu.size(); i0 += 16) {
+    const int n = static_cast<int>(std::min<size_t>(16, mu.size() - i0));
+    uint32_t accept = 0;
+    const uint32_t sure = ptrsFloatTestLanes(&mu[i0], &k[i0], &U[i0], &V[i0], n, &accept);
+    for (int l = 0; l < n; ++l) {
+      const size_t i = i0 + l;
+      const bool isSure = sure >> l & 1u, exactAccepts = margin[i] <= 0;
+      if (isSure) {
+        ++sureCount;
+        ASSERT_EQ(static_cast<bool>(accept >> l & 1u), exactAccepts)
+            << "mu " << mu[i] << " k " << k[i] << " U " << U[i] << " delta " << delta[i];
+      }
+      if (std::abs(delta[i]) == 1e-2 && mu[i] <= 1e4) ++wide, wideSure += isSure;
+      if (std::abs(delta[i]) == 1e-9) narrowSure += isSure;
+    }
+  }
+  if (std::getenv("CAMSIM_VERBOSE"))
+    std::printf("%zu lanes, %d sure; 1e-2 from the boundary: %d of %d sure\n", mu.size(), sureCount, wideSure, wide);
+  // 1 % from the boundary is beyond the bound up to μ = 10⁴ (5σ from μ, 2⁻¹⁷ of ~10³ is 0.8 %);
+  // from 10⁵ on the pass leaves more and more lanes to the test in doubles.
+  EXPECT_GT(wide, 1000);
+  EXPECT_EQ(wideSure, wide);
+  EXPECT_EQ(narrowSure, 0);
+#else
+  GTEST_SKIP() << "no AVX-512: poissonLanes decides no lane";
 #endif
 }
 

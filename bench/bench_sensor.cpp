@@ -1,7 +1,9 @@
 // Sensor-stage throughput on a 12-megapixel Bayer frame with every noise term on, against a
 // plain memory copy of the same input frame, in one run.
 //
-//   build/bench/bench_sensor [--bands B] [--threads T] [--repeats R]
+//   build/bench/bench_sensor [--bands B] [--threads T] [--repeats R] [--only TEXT]
+//
+// --only TEXT runs just the regimes whose name holds TEXT (not the ramp), for profiling one.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -16,10 +18,12 @@ using namespace camsim;
 
 int main(int argc, char** argv) {
   int bands = 1, threads = 2, repeats = 3;
+  const char* only = nullptr;
   for (int i = 1; i + 1 < argc; ++i) {
     if (!std::strcmp(argv[i], "--bands")) bands = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--repeats")) repeats = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--only")) only = argv[++i];
   }
   const int W = 4000, H = 3000;
   const WavelengthGrid grid(380.0, 730.0, bands);
@@ -62,16 +66,22 @@ int main(int argc, char** argv) {
   const double lo = sensor.meanPhotoElectrons(&E[1 * bands], 1), hi = sensor.meanPhotoElectrons(&E[(W - 1) * bands], 1);
   std::vector<float> copy(E.size());
   double bestSensor = 1e30, bestCopy = 1e30;
-  uint64_t check = 0;
+  // FNV-1a over every frame's codes (outside the timings): equal checksums, equal outputs.
+  uint64_t check = 0xcbf29ce484222325ull;
+  auto hashFrame = [&check](const RawFrame& f) {
+    for (uint16_t v : f.dn) check = (check ^ v) * 0x100000001b3ull;
+  };
   for (int r = 0; r < repeats; ++r) {
     auto t = std::chrono::steady_clock::now();
-    const RawFrame f = exposeFrame(sensor, image, 100 + r, threads).raw;
-    bestSensor = std::min(bestSensor, std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count());
-    check += f.dn[n / 2];
+    if (!only) {
+      const RawFrame f = exposeFrame(sensor, image, 100 + r, threads).raw;
+      bestSensor = std::min(bestSensor, std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count());
+      hashFrame(f);
+    }
     t = std::chrono::steady_clock::now();
     std::memcpy(copy.data(), E.data(), E.size() * sizeof(float));
     bestCopy = std::min(bestCopy, std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count());
-    check += static_cast<uint64_t>(copy[n / 3]);
+    check ^= static_cast<uint64_t>(copy[n / 3]);
   }
   // Each regime on its own: a flat frame of one mean, the same sensor (its fixed pattern is
   // shared, not drawn again), best of the repeats.
@@ -90,6 +100,7 @@ int main(int argc, char** argv) {
   std::vector<std::pair<const char*, double>> perRegime;
   IrradianceImage flat = image;
   for (const Regime& g : regimes) {
+    if (only && !std::strstr(g.name, only)) continue;
     SensorDesc dg = d;
     dg.noise.fullWell = g.fullWell;
     const Sensor sg(dg, pixels, grid);
@@ -99,7 +110,7 @@ int main(int argc, char** argv) {
       const auto t = std::chrono::steady_clock::now();
       const RawFrame f = exposeFrame(sg, flat, 200 + r, threads).raw;
       best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count());
-      check += f.dn[n / 2];
+      hashFrame(f);
     }
     perRegime.emplace_back(g.name, best);
   }
@@ -107,12 +118,12 @@ int main(int argc, char** argv) {
              bands == 1 ? "" : "s", threads, threads == 1 ? "" : "s", repeats);
   fmt::print("  ramp: column 0 dark, then {:.3g} to {:.3g} mean photo-electrons (green), full well {:g}\n", lo, hi, d.fullWell_e);
   fmt::print("  sensor setup (band weights, PRNU and DSNU maps drawn): {:.3f} s\n", setup);
-  fmt::print("  sensor expose, the ramp: {:.3f} s = {:.1f} Mpixel/s\n", bestSensor, n / bestSensor * 1e-6);
+  if (!only) fmt::print("  sensor expose, the ramp: {:.3f} s = {:.1f} Mpixel/s\n", bestSensor, n / bestSensor * 1e-6);
   fmt::print("  per regime (flat frames, green mean electrons):\n");
   for (const auto& [name, t] : perRegime)
     fmt::print("    {:<40} {:.3f} s = {:6.1f} Mpixel/s = {:.4f} of memcpy\n", name, t, n / t * 1e-6, bestCopy / t);
   fmt::print("  memcpy of the input frame ({:.0f} MB): {:.3f} s = {:.1f} Mpixel/s\n",
              E.size() * sizeof(float) / 1e6, bestCopy, n / bestCopy * 1e-6);
-  fmt::print("  ratio sensor / memcpy throughput: {:.4f}  (checksum {})\n", bestCopy / bestSensor, check);
+  if (!only) fmt::print("  ratio sensor / memcpy throughput: {:.4f}  (checksum {:016x})\n", bestCopy / bestSensor, check);
   return 0;
 }

@@ -8,6 +8,9 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 #include <mutex>
 #include <stdexcept>
 #include <tuple>
@@ -97,6 +100,80 @@ void forEachStream(uint64_t seed, uint32_t tag, uint64_t firstKey, int count, F&
     }
   });
 }
+
+// Each lane's mean photo-electrons Σ_b E_b·w_b over a row of `bands` bands per pixel, for the 16
+// pixels from x0 (lanes past the row's n pixels repeat its last), band by band in the order
+// meanPhotoElectrons takes; w is wEven's for even lanes, wOdd's for odd ones (x0 is even).
+// With AVX-512, 16 bands at a time: each pixel's bands are one load, the 16 × 16 block is
+// transposed in registers, and the sums run on its columns (the compiler's gathers by lane
+// cost ~4 ns per pixel at 16 bands where a sweep's small frames sit in cache).
+#if defined(__AVX512F__) && defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+// GCC 12 flags the _mm512_undefined_* inside its own AVX-512 intrinsics (a false positive).
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+void bandSums(const float* row, int bands, int x0, int n, const float* wEven, const float* wOdd, double (&own)[kLanes]) {
+#if defined(__AVX512F__)
+  __m512d sum[2] = {_mm512_setzero_pd(), _mm512_setzero_pd()};
+  for (int b0 = 0; b0 < bands; b0 += kLanes) {
+    const int count = std::min(kLanes, bands - b0);
+    const __mmask16 m = static_cast<__mmask16>((1u << count) - 1u);
+    __m512 r[kLanes];
+    // (A masked load only for a partial block of bands: on this machine kind one that crosses
+    // a cache line costs far more than a plain load.)
+    for (int l = 0; l < kLanes; ++l) {
+      const float* p = row + static_cast<size_t>(x0 + std::min(l, n - 1)) * bands + b0;
+      r[l] = count == kLanes ? _mm512_loadu_ps(p) : _mm512_maskz_loadu_ps(m, p);
+    }
+    // Rows to columns in four steps: pairs of rows interleaved, then pairs of pairs, then the
+    // 128-bit quarters twice (r[l] holds pixel l's bands; col[b] holds band b's pixels).
+    __m512 t[kLanes], u[kLanes], col[kLanes];
+    for (int i = 0; i < kLanes; i += 2) {
+      t[i] = _mm512_unpacklo_ps(r[i], r[i + 1]);
+      t[i + 1] = _mm512_unpackhi_ps(r[i], r[i + 1]);
+    }
+    for (int i = 0; i < kLanes; i += 4) {
+      u[i] = _mm512_shuffle_ps(t[i], t[i + 2], 0x44);
+      u[i + 1] = _mm512_shuffle_ps(t[i], t[i + 2], 0xEE);
+      u[i + 2] = _mm512_shuffle_ps(t[i + 1], t[i + 3], 0x44);
+      u[i + 3] = _mm512_shuffle_ps(t[i + 1], t[i + 3], 0xEE);
+    }
+    // u[4q + j]: bands j, 4 + j, 8 + j, 12 + j (one per quarter) of pixels 4q … 4q + 3.
+    for (int j = 0; j < 4; ++j) {
+      const __m512 v0 = _mm512_shuffle_f32x4(u[j], u[4 + j], 0x88), v1 = _mm512_shuffle_f32x4(u[j], u[4 + j], 0xDD);
+      const __m512 v2 = _mm512_shuffle_f32x4(u[8 + j], u[12 + j], 0x88), v3 = _mm512_shuffle_f32x4(u[8 + j], u[12 + j], 0xDD);
+      col[j] = _mm512_shuffle_f32x4(v0, v2, 0x88);
+      col[8 + j] = _mm512_shuffle_f32x4(v0, v2, 0xDD);
+      col[4 + j] = _mm512_shuffle_f32x4(v1, v3, 0x88);
+      col[12 + j] = _mm512_shuffle_f32x4(v1, v3, 0xDD);
+    }
+    // sum += E·w, fused as the compiler fuses meanPhotoElectrons' e += E[b]·w[b].
+    for (int b = 0; b < count; ++b) {
+      const __m512d w = _mm512_mask_blend_pd(0xAA, _mm512_set1_pd(wEven[b0 + b]), _mm512_set1_pd(wOdd[b0 + b]));
+      const __m256 lo = _mm512_castps512_ps256(col[b]);
+      const __m256 hi = _mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(col[b]), 1));
+      sum[0] = _mm512_fmadd_pd(_mm512_cvtps_pd(lo), w, sum[0]);
+      sum[1] = _mm512_fmadd_pd(_mm512_cvtps_pd(hi), w, sum[1]);
+    }
+  }
+  _mm512_storeu_pd(own, sum[0]);
+  _mm512_storeu_pd(own + 8, sum[1]);
+#else
+  int xl[kLanes];
+  for (int l = 0; l < kLanes; ++l) {
+    own[l] = 0.0;
+    xl[l] = (x0 + std::min(l, n - 1)) * bands;
+  }
+  for (int b = 0; b < bands; ++b) {
+    const double wE = wEven[b], wO = wOdd[b];
+    const float* const Eb = row + b;
+    for (int l = 0; l < kLanes; ++l) own[l] += static_cast<double>(Eb[xl[l]]) * ((l & 1) ? wO : wE);
+  }
+#endif
+}
+#if defined(__AVX512F__) && defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
 // A row's values at a group's 16 lanes from x0: for a group of n < 16 pixels (a row's last),
 // the lanes past them repeat its last pixel.
@@ -512,17 +589,7 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
           loadLanes(Erow, x0, n, own);
           for (int l = 0; l < kLanes; ++l) own[l] *= (l & 1) ? wO : wE;
         } else {
-          // Band by band, each lane's sum in the order meanPhotoElectrons takes.
-          int xl[kLanes];
-          for (int l = 0; l < kLanes; ++l) {
-            own[l] = 0.0;
-            xl[l] = (x0 + std::min(l, n - 1)) * bands;
-          }
-          for (int b = 0; b < bands; ++b) {
-            const double wE = wEven[b], wO = wOdd[b];
-            const float* const Eb = Erow + b;
-            for (int l = 0; l < kLanes; ++l) own[l] += static_cast<double>(Eb[xl[l]]) * ((l & 1) ? wO : wE);
-          }
+          bandSums(Erow, bands, x0, n, wEven, wOdd, own);
         }
         {
           const double darkE = darkElectrons_, hotE = hotElectrons, above = clipAbove;

@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <mutex>
+#include <type_traits>
+#include <variant>
 
 namespace camsim {
 
@@ -109,8 +113,62 @@ SignalOutside signalOutsideGrid(const SceneDesc& scene, const SensorDesc& sensor
   return out;
 }
 
+namespace {
+
+// Everything a spectrum is, as numbers: its kind, then its parameters (a table's samples).
+void appendKey(std::vector<double>& key, const Spectrum& s) {
+  key.push_back(static_cast<double>(s.kind().index()));
+  std::visit(
+      [&key](const auto& k) {
+        using K = std::decay_t<decltype(k)>;
+        if constexpr (std::is_same_v<K, Spectrum::Constant>) {
+          key.insert(key.end(), {k.value, k.from_nm, k.to_nm});
+        } else if constexpr (std::is_same_v<K, Spectrum::Tabulated>) {
+          key.push_back(static_cast<double>(k.nm.size()));
+          key.insert(key.end(), k.nm.begin(), k.nm.end());
+          key.insert(key.end(), k.value.begin(), k.value.end());
+        } else if constexpr (std::is_same_v<K, Spectrum::Blackbody>) {
+          key.push_back(k.temperature_K);
+        } else if constexpr (std::is_same_v<K, Spectrum::Monochromatic>) {
+          key.push_back(k.wavelength_nm);
+        }
+      },
+      s.kind());
+}
+
+double searchWavelengthMax(const SceneDesc& scene, const SensorDesc& sensor, const Spectrum& lens,
+                           double reference_max_nm, double step_nm, double limit_nm);
+
+}  // namespace
+
 double automaticWavelengthMax(const SceneDesc& scene, const SensorDesc& sensor, const Spectrum& lens,
                               double reference_max_nm, double step_nm, double limit_nm) {
+  // A pure function of these numbers, remembered: a sweep's configs differ in their exposure or
+  // gain, not in their spectra, and the search costs each of them ~1 ms (2300 cells per channel
+  // and emitter, and their first touch of fresh memory).
+  std::vector<double> key = {reference_max_nm, step_nm, limit_nm};
+  for (const Emitter& e : emittersOf(scene)) appendKey(key, *e.spectrum);
+  key.push_back(-1.0);  // the emitters end here
+  for (const Spectrum& qe : sensor.qe) appendKey(key, qe);
+  appendKey(key, sensor.irCut);
+  appendKey(key, lens);
+  static std::mutex mutex;
+  static std::map<std::vector<double>, double> known;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (auto it = known.find(key); it != known.end()) return it->second;
+  }
+  const double edge = searchWavelengthMax(scene, sensor, lens, reference_max_nm, step_nm, limit_nm);
+  std::lock_guard<std::mutex> lock(mutex);
+  if (known.size() >= 64) known.clear();  // a bound on what a long-lived caller keeps
+  known.emplace(std::move(key), edge);
+  return edge;
+}
+
+namespace {
+
+double searchWavelengthMax(const SceneDesc& scene, const SensorDesc& sensor, const Spectrum& lens,
+                           double reference_max_nm, double step_nm, double limit_nm) {
   std::vector<std::pair<Signal, const Spectrum*>> signals;
   const auto responses = responsesOf(sensor, lens);
   for (const Emitter& e : emittersOf(scene)) {
@@ -135,5 +193,7 @@ double automaticWavelengthMax(const SceneDesc& scene, const SensorDesc& sensor, 
     if (enough || hi + step_nm > limit_nm + 1e-9) return hi;
   }
 }
+
+}  // namespace
 
 }  // namespace camsim

@@ -120,6 +120,26 @@ TEST(NearInfrared, AnIrCutFilterOrAConstantLightKeepsTheGridVisible) {
   EXPECT_EQ(bandsOf(flat), 1);
 }
 
+TEST(NearInfrared, EachConfigGetsTheGridOfItsOwnSpectraWithinOneProcess) {
+  // The automatic grid's search is remembered by its inputs (a sweep's points share their
+  // spectra): configs that differ only in their IR-cut, parsed in turn in one process, each get
+  // their own edge — no cut reaches furthest, a cut at 900 nm less far, one at 700 nm none.
+  auto edge = [](const std::string& cut) {
+    std::vector<Override> ov;
+    if (!cut.empty()) ov.push_back({"sensor.ir_cut", cut, "--set sensor.ir_cut"});
+    return test::configFrom(scene(""), ov).render.wavelengthMax_nm;
+  };
+  const std::string cut700 = "{tabulated: [[380, 0.9], [650, 0.9], [700, 0]]}";
+  const std::string cut900 = "{tabulated: [[380, 0.9], [850, 0.9], [900, 0]]}";
+  const double none = edge(""), at700 = edge(cut700), at900 = edge(cut900);
+  EXPECT_DOUBLE_EQ(at700, 730.0);
+  EXPECT_GT(at900, 730.0);
+  EXPECT_GT(none, at900);
+  EXPECT_DOUBLE_EQ(edge(""), none);
+  EXPECT_DOUBLE_EQ(edge(cut900), at900);
+  EXPECT_DOUBLE_EQ(edge(cut700), 730.0);
+}
+
 TEST(NearInfrared, AReflectanceTableMustCoverTheGrid) {
   const std::string msg = test::configError(scene("") + "materials: {m: {type: lambert, albedo: {tabulated: [[380, 0.2], [730, 0.8]]}}}\n"
                                                         "objects: [{shape: sphere, radius_m: 0.1, material: m, transform: {translate_m: [0, 1, 0]}}]\n");

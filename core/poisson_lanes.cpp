@@ -304,7 +304,8 @@ uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4]
       const __m512d x = _mm512_sub_pd(zero, m[h]);
       const __m512d e0 = vexp(x);
       const __mmask8 tiny = _mm512_cmp_pd_mask(m[h], set1(0.5), _CMP_LT_OQ);
-      const __m512d tail = _mm512_mask_blend_pd(tiny, _mm512_sub_pd(one, e0), _mm512_sub_pd(zero, vexpm1(x)));
+      const __m512d oneMinus = _mm512_sub_pd(one, e0);  // (e^x − 1 only where a lane needs it)
+      const __m512d tail = tiny ? _mm512_mask_blend_pd(tiny, oneMinus, _mm512_sub_pd(zero, vexpm1(x))) : oneMinus;
       const __mmask8 none = fine[h] & _mm512_cmp_pd_mask(u, tail, _CMP_GE_OQ);
       act[h] = fine[h] & static_cast<__mmask8>(~none);
       const __m512d invTail = _mm512_div_pd(one, tail);

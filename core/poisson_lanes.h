@@ -28,7 +28,9 @@ struct LaneStreams {
 /// poissonVariate(mu[l], stream) from the lane's first word, as if no lane had been tried.
 /// Without AVX-512 no lane is decided (0). b1 is read only when some lane's mean is at least
 /// kPoissonRejectionFrom (its second trial): below that, b1 may be left unset.
-inline constexpr int kPoissonLanesTrials = 3;
+/// Two trials: a third (for the ~1.5 % of lanes two leave undecided) ran for the whole group
+/// in a fifth of groups and cost more than drawing those lanes one by one (bench/RESULTS.md).
+inline constexpr int kPoissonLanesTrials = 2;
 uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4][kPoissonLanes],
                       const uint32_t (&b1)[4][kPoissonLanes], const LaneStreams& streams, double (&k)[kPoissonLanes],
                       int (&used)[kPoissonLanes]);

@@ -349,9 +349,10 @@ TEST(PoissonLanes, DecidedLanesAreTheScalarDrawOfTheSameWords) {
     }
   if (std::getenv("CAMSIM_VERBOSE")) std::printf("decided %d of %d lanes\n", decidedCount, lanesCount);
 #if defined(__AVX512F__) && defined(__AVX512DQ__) && defined(__AVX512CD__)
-  // Most lanes are decided: all but the 1e17 ones (1/17), the few of PTRS's that its first
-  // kPoissonLanesTrials trials do not settle and 2⁻¹² of the inversion's (at most 16/17 = 0.941).
-  EXPECT_GT(decidedCount, 0.935 * lanesCount);
+  // Most lanes are decided: all but the 1e17 ones (1/17), PTRS's that its first
+  // kPoissonLanesTrials = 2 trials do not settle (~1.5 % of them: each trial accepts ~0.88) and
+  // 2⁻¹² of the inversion's (at most 16/17 = 0.941; measured 0.927).
+  EXPECT_GT(decidedCount, 0.92 * lanesCount);
 #endif
 }
 

@@ -117,13 +117,18 @@ void bandSums(const float* row, int bands, int x0, int n, const float* wEven, co
   __m512d sum[2] = {_mm512_setzero_pd(), _mm512_setzero_pd()};
   for (int b0 = 0; b0 < bands; b0 += kLanes) {
     const int count = std::min(kLanes, bands - b0);
-    const __mmask16 m = static_cast<__mmask16>((1u << count) - 1u);
     __m512 r[kLanes];
-    // (A masked load only for a partial block of bands: on this machine kind one that crosses
-    // a cache line costs far more than a plain load.)
+    // A partial block of bands through a zeroed copy: a masked load that crosses a cache line
+    // costs far more than a plain one on this machine kind, and a copy reads only the image.
     for (int l = 0; l < kLanes; ++l) {
       const float* p = row + static_cast<size_t>(x0 + std::min(l, n - 1)) * bands + b0;
-      r[l] = count == kLanes ? _mm512_loadu_ps(p) : _mm512_maskz_loadu_ps(m, p);
+      if (count == kLanes) {
+        r[l] = _mm512_loadu_ps(p);
+      } else {
+        float part[kLanes] = {};
+        std::copy(p, p + count, part);
+        r[l] = _mm512_loadu_ps(part);
+      }
     }
     // Rows to columns in four steps: pairs of rows interleaved, then pairs of pairs, then the
     // 128-bit quarters twice (r[l] holds pixel l's bands; col[b] holds band b's pixels).

@@ -35,9 +35,10 @@ constexpr uint32_t kDefectStream = 0x53450005u;
 
 constexpr int kLanes = kPoissonLanes;
 
-// The first two Philox blocks of 16 consecutive pixels' streams, Sampler(seed, key0 + l, tag) for
-// lane l: word w of lane l at b0[w][l] (block 0) and b1[w][l] (block 1). Block 1 is computed only
-// when asked for (second()): many pixels draw everything from block 0.
+// The first Philox blocks of 16 consecutive pixels' streams, Sampler(seed, key0 + l, tag) for
+// lane l: word w of lane l at b0[w][l] (block 0), b1[w][l] (block 1) and b2[w][l] (block 2).
+// Blocks 1 and 2 are computed only when asked for (second(), third()): many pixels draw
+// everything from block 0.
 struct GroupBlocks {
   // b1 and b2 start zeroed and then hold the last group's blocks until asked for again: what a
   // select reads from them is always a determinate value.
@@ -56,7 +57,7 @@ struct GroupBlocks {
     if (!haveThird) make(2, b2), haveThird = true;
     return b2;
   }
-  // Out of line: inlined into the expose loop, it costs every group ~10 %.
+  // Out of line: called for some groups only.
   [[gnu::noinline]] void make(uint32_t block, uint32_t (&out)[4][kLanes]) {
     for (int l = 0; l < kLanes; ++l) ctr[3][l] = block;
     philox4x32x10Lanes(ctr, seedLo, seedHi, out);
@@ -555,6 +556,8 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
       const float* const wEven = weights_[channelAt(0, y)].v.data();
       const float* const wOdd = weights_[channelAt(1, y)].v.data();
       const double rowOffset = rowCol ? rowOff[y] : 0.0;
+      // (The group's body out of line: inlined into the row loop, GCC 12 spilled more and every
+      // regime ran 10–15 % slower, bench/RESULTS.md of 2026-12-24.)
       forEachGroup(frameSeed, kTemporalStream, rowKey, width_, [&](int x0, int n, GroupBlocks& blocks) __attribute__((noinline)) {
         const auto& b0 = blocks.b0;
         const auto& b1 = blocks.b1;  // block 1 as far as blocks.second() has made it

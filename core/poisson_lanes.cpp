@@ -244,29 +244,9 @@ inline __m512i words64(const uint32_t* hi, const uint32_t* lo) {
 #endif
 
 uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4][kPoissonLanes],
-                      const uint32_t (&b1)[4][kPoissonLanes], const LaneStreams& streams, double (&k)[kPoissonLanes],
-                      int (&used)[kPoissonLanes]) {
+                      const uint32_t (&b1)[4][kPoissonLanes], double (&k)[kPoissonLanes], int (&used)[kPoissonLanes]) {
 #if CAMSIM_POISSON_LANES
-  // Blocks 2 … kPoissonLanesTrials − 1 of every lane's stream, computed the first time a trial needs them.
-  uint32_t later[kPoissonLanesTrials > 2 ? kPoissonLanesTrials - 2 : 1][4][kPoissonLanes];
-  int laterMade = 0;
-  auto block = [&](int t) -> const uint32_t(&)[4][kPoissonLanes] {
-    if (t == 0) return b0;
-    if (t == 1) return b1;
-    while (laterMade < t - 1) {
-      uint32_t ctr[4][kPoissonLanes];
-      for (int l = 0; l < kPoissonLanes; ++l) {
-        const uint64_t key = streams.firstKey + static_cast<uint64_t>(l);
-        ctr[0][l] = static_cast<uint32_t>(key);
-        ctr[1][l] = static_cast<uint32_t>(key >> 32);
-        ctr[2][l] = streams.tag;
-        ctr[3][l] = static_cast<uint32_t>(laterMade + 2);
-      }
-      philox4x32x10Lanes(ctr, static_cast<uint32_t>(streams.seed), static_cast<uint32_t>(streams.seed >> 32), later[laterMade]);
-      ++laterMade;
-    }
-    return later[t - 2];
-  };
+  static_assert(kPoissonLanesTrials == 2, "a trial per block: b0, then b1");
   const __m512d zero = _mm512_setzero_pd(), one = set1(1.0);
   // The two halves of the 16 lanes go through each step side by side: their chains of dependent
   // operations (the inversion's recurrence, the logs' series) overlap, and a loop whose length
@@ -350,7 +330,7 @@ uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4]
     }
     bool haveLogInvAlpha = false;
     for (int t = 0; t < kPoissonLanesTrials && (pending[0] | pending[1]); ++t) {
-      const auto& bt = block(t);
+      const auto& bt = t == 0 ? b0 : b1;
       __m512d U[H], V[H], us[H], kr[H];
       __mmask8 test[H], accepted[H];
       for (int h = 0; h < H; ++h) {
@@ -448,7 +428,7 @@ uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4]
   }
   return decided;
 #else
-  (void)mu, (void)b0, (void)b1, (void)streams, (void)k, (void)used;
+  (void)mu, (void)b0, (void)b1, (void)k, (void)used;
   return 0u;
 #endif
 }

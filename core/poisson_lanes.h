@@ -9,15 +9,8 @@ namespace camsim {
 
 inline constexpr int kPoissonLanes = 16;
 
-/// The stream of lane l is Sampler(seed, firstKey + l, tag): its first two blocks are given
-/// (word w of lane l at b0[w][l], block 0, and b1[w − 4][l], block 1), the next ones computed
-/// when a lane needs them.
-struct LaneStreams {
-  uint64_t seed = 0, firstKey = 0;
-  uint32_t tag = 0;
-};
-
-/// \brief For each lane l with mean mu[l]: where a vector fast path decides it, its count in
+/// \brief Lane l's stream is given by its first two Philox blocks: word w of block 0 at
+/// b0[w][l], of block 1 at b1[w][l]. For each lane l with mean mu[l]: where a vector fast path decides it, its count in
 /// k[l], the words of its stream it consumed in used[l] (at most 4·kPoissonLanesTrials), and bit
 /// l set in the result. The fast paths are poissonVariate's own: below a mean of 12 the inversion
 /// (when the full-resolution uniform needs no more than its first two words), from 12 to 2⁵²
@@ -30,10 +23,10 @@ struct LaneStreams {
 /// kPoissonRejectionFrom (its second trial): below that, b1 may be left unset.
 /// Two trials: a third (for the ~1.5 % of lanes two leave undecided) ran for the whole group
 /// in a fifth of groups and cost more than drawing those lanes one by one (bench/RESULTS.md).
+/// A trial takes one block, so two trials are what b0 and b1 hold.
 inline constexpr int kPoissonLanesTrials = 2;
 uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4][kPoissonLanes],
-                      const uint32_t (&b1)[4][kPoissonLanes], const LaneStreams& streams, double (&k)[kPoissonLanes],
-                      int (&used)[kPoissonLanes]);
+                      const uint32_t (&b1)[4][kPoissonLanes], double (&k)[kPoissonLanes], int (&used)[kPoissonLanes]);
 
 /// The first pass of poissonLanes' PTRS test, in single precision, for tests of its error
 /// bound: n ≤ 16 lanes of mean mu[l] ≥ 12, candidate count k[l] ≥ 0 (an integer), the trial's

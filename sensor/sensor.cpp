@@ -621,15 +621,16 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
           }
         int used[kLanes] = {};  // poissonLanes writes every lane with AVX-512, none without
         double count[kLanes] = {};
-        const LaneStreams streams{frameSeed, rowKey + static_cast<uint64_t>(x0), kTemporalStream};
         if (shot) {  // block 1 holds PTRS's second trial (poissonLanes reads it only for such lanes)
           bool rejection = false;
           for (int l = 0; l < kLanes; ++l) rejection |= drawMean[l] >= kPoissonRejectionFrom;
           if (rejection) blocks.second();
         }
-        const uint32_t decided = shot ? poissonLanes(drawMean, b0, b1, streams, count, used) : 0u;
+        const uint32_t decided = shot ? poissonLanes(drawMean, b0, b1, count, used) : 0u;
         // Each lane's electrons before the fixed pattern, whether the well is certainly full, and
-        // where its stream stands (the words a decided count took: 0 when none was drawn).
+        // where its stream stands (the words a decided count took: 0 when none was drawn; 2, 4 or
+        // 8 when drawn, so the normal's word is in block 0, 1 or 2).
+        static_assert(kPoissonLanesTrials == 2, "a decided count takes at most blocks 0 and 1");
         double e0[kLanes], noise[kLanes];
         int64_t full[kLanes];
         int at[kLanes];
@@ -681,11 +682,6 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
             if (at[l] == 8) {  // two PTRS trials: the normal from block 2, made for the group in lanes
               const auto& b2 = blocks.third();
               w = static_cast<uint64_t>(b2[0][l]) << 32 | b2[1][l];
-            } else if (at[l] > 4) {  // the count took three blocks: the normal from the stream's next one
-              PrefetchedStream s = stream();
-              s.skip(at[l]);
-              noise[l] = sigma * zigguratNormal(s, z);
-              continue;
             } else {
               w = wordAt(at[l], l);
             }

@@ -333,7 +333,7 @@ TEST(PoissonLanes, DecidedLanesAreTheScalarDrawOfTheSameWords) {
       philox4x32x10Lanes(ctr, 5u, 6u, b0);
       for (int l = 0; l < N; ++l) ctr[3][l] = 1u;
       philox4x32x10Lanes(ctr, 5u, 6u, b1);
-      const uint32_t decided = poissonLanes(mu, b0, b1, LaneStreams{0x0000000600000005ull, static_cast<uint64_t>(g) * N, 9u}, k, used);
+      const uint32_t decided = poissonLanes(mu, b0, b1, k, used);
       for (int l = 0; l < N; ++l) {
         ++lanesCount;
         if (!(decided >> l & 1u)) continue;

@@ -192,6 +192,19 @@ void loadLanes(const T* row, int x0, int n, U (&lanes)[kLanes]) {
   }
 }
 
+// Each lane's own photo-electron mean (meanPhotoElectrons): its band irradiance weighted by its
+// channel's band weights (w is wEven's for even lanes, wOdd's for odd ones; x0 is even).
+[[gnu::always_inline]] inline void ownMeans(const float* Erow, int bands, int x0, int n, const float* wEven,
+                                            const float* wOdd, double (&own)[kLanes]) {
+  if (bands == 1) {
+    const double wE = wEven[0], wO = wOdd[0];
+    loadLanes(Erow, x0, n, own);
+    for (int l = 0; l < kLanes; ++l) own[l] *= (l & 1) ? wO : wE;
+  } else {
+    bandSums(Erow, bands, x0, n, wEven, wOdd, own);
+  }
+}
+
 // The smallest mean μ whose Poisson count is below k with probability under 2⁻¹¹⁰, by the
 // Chernoff bound P(X ≤ k) ≤ exp(−(μ − k − k·ln(μ/k))) for k < μ (0 for k ≤ 0: e^−μ). Two 53-bit
 // uniforms, the most a Poisson draw of PTRS consumes per trial, resolve no event below 2⁻¹⁰⁶:
@@ -436,15 +449,50 @@ NoiseBudget Sensor::noiseBudget(double fraction) const {
   return b;
 }
 
+std::string Sensor::meansKey() const {
+  std::string k;
+  auto put = [&k](const auto& v) { k.append(reinterpret_cast<const char*>(&v), sizeof v); };
+  put(width_), put(height_), put(bands_);
+  for (int y = 0; y < 2; ++y)
+    for (int x = 0; x < 2; ++x) put(channelAt(x, y));
+  for (const BandValues& w : weights_)
+    for (int b = 0; b < bands_; ++b) put(w[b]);
+  return k;
+}
+
+PhotoMeans Sensor::photoMeans(const float* E, int threads) const {
+  PhotoMeans m;
+  m.E = E;
+  m.key = meansKey();
+  m.e.resize(static_cast<size_t>(width_) * height_);
+  tbb::task_arena arena(usableThreads(threads));
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<int>(0, height_, 8), [&](const tbb::blocked_range<int>& r) {
+      for (int y = r.begin(); y != r.end(); ++y) {
+        const size_t row = static_cast<size_t>(y) * width_;
+        const float* const wEven = weights_[channelAt(0, y)].v.data();
+        const float* const wOdd = weights_[channelAt(1, y)].v.data();
+        for (int x0 = 0; x0 < width_; x0 += kLanes) {
+          const int n = std::min(kLanes, width_ - x0);
+          double own[kLanes];
+          ownMeans(E + row * bands_, bands_, x0, n, wEven, wOdd, own);
+          std::copy(own, own + n, m.e.data() + row + x0);
+        }
+      }
+    });
+  });
+  return m;
+}
+
 ExposedFrame exposeFrame(const Sensor& sensor, const IrradianceImage& image, uint64_t frameSeed, int threads,
-                         bool electrons) {
+                         bool electrons, const PhotoMeans* means) {
   if (image.width != sensor.width() || image.height != sensor.height() || image.bands != sensor.bands() ||
       image.E.size() != image.pixels() * static_cast<size_t>(image.bands))
     throw std::invalid_argument("exposeFrame: the irradiance image does not fit the sensor");
   // The irradiance is checked where it is made (renderFrame) or read (readIrradianceInput), not
   // again for every exposure of it (a sweep exposes each render twice per point).
   ExposedFrame f;
-  f.raw = sensor.expose(image.E.data(), frameSeed, threads, electrons ? &f.electrons : nullptr);
+  f.raw = sensor.expose(image.E.data(), frameSeed, threads, electrons ? &f.electrons : nullptr, means);
   if (electrons)
     requireFinite(f.electrons, image.width, 1, "sensor", "the expected electrons",
                   "the irradiance times the pixel area (sensor.pixel_pitch_um) and exposure (sensor.exposure_time_ms) "
@@ -452,7 +500,11 @@ ExposedFrame exposeFrame(const Sensor& sensor, const IrradianceImage& image, uin
   return f;
 }
 
-RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::vector<float>* meanElectrons) const {
+RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::vector<float>* meanElectrons,
+                        const PhotoMeans* means) const {
+  if (means && (means->E != E || means->e.size() != static_cast<size_t>(width_) * height_ || means->key != meansKey()))
+    throw std::invalid_argument("Sensor::expose: the photo-electron means are of another irradiance or sensor");
+  const double* const ownOf = means ? means->e.data() : nullptr;  // the means per pixel, when given
   RawFrame f;
   f.width = width_;
   f.height = height_;
@@ -588,17 +640,11 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
         else std::fill(colL, colL + kLanes, 0.0f);
         if (prnu) loadLanes(prnu, x0, n, prnuL);
         else std::fill(prnuL, prnuL + kLanes, 1.0f);
-        // Each pixel's own mean (meanPhotoElectrons), or with crosstalk what it collects; x0 is
-        // even, so a lane's parity is its pixel's.
-        if (!collected.empty()) {
-          loadLanes(collected.data() + row, x0, n, own);
-        } else if (bands == 1) {
-          const double wE = wEven[0], wO = wOdd[0];
-          loadLanes(Erow, x0, n, own);
-          for (int l = 0; l < kLanes; ++l) own[l] *= (l & 1) ? wO : wE;
-        } else {
-          bandSums(Erow, bands, x0, n, wEven, wOdd, own);
-        }
+        // Each pixel's own mean (the means given, else from its bands), or with crosstalk what it
+        // collects (the means given are not used: collect computes its own).
+        if (!collected.empty()) loadLanes(collected.data() + row, x0, n, own);
+        else if (ownOf) loadLanes(ownOf + row, x0, n, own);
+        else ownMeans(Erow, bands, x0, n, wEven, wOdd, own);
         {
           const double darkE = darkElectrons_, hotE = hotElectrons, above = clipAbove;
           const bool scale = collected.empty();  // PRNU scales the photo-response, for the noise draw only

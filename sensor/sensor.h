@@ -100,6 +100,16 @@ struct RawFrame {
 /// μp = A·t·E·λ/(hc).
 double photonCount(double irradiance_W_per_m2, double wavelength_nm, double area_m2, double time_s);
 
+/// \brief A frame's photo-electron means before the fixed pattern and the noise: per pixel, its
+/// band irradiance weighted by its channel's band weights, as Sensor::expose computes them. Made
+/// once for several exposures of one irradiance by sensors alike in those weights (a sweep
+/// point's two frames; its points that differ only in gain): Sensor::photoMeans.
+struct PhotoMeans {
+  const float* E = nullptr;  ///< the irradiance they are of
+  std::string key;           ///< the Sensor::meansKey of the sensors they serve
+  std::vector<double> e;     ///< photo-electrons per pixel, row-major (before PRNU and defects)
+};
+
 /// \brief A sensor instance: its per-band responses and fixed pattern are computed once here.
 class Sensor {
  public:
@@ -122,7 +132,15 @@ class Sensor {
   /// \brief Exposes one frame: band irradiance E[(y·W + x)·bands + b] in W/m² → DN. Temporal
   /// noise is keyed by (frameSeed, pixel). meanElectrons, when given, receives the expected
   /// electrons per pixel before noise (ground truth). Callers use exposeFrame.
-  RawFrame expose(const float* E, uint64_t frameSeed, int threads, std::vector<float>* meanElectrons) const;
+  /// `means`, when given, are photoMeans(E) of this sensor or one with the same meansKey (else
+  /// std::invalid_argument): the frame is the one expose computes without them.
+  RawFrame expose(const float* E, uint64_t frameSeed, int threads, std::vector<float>* meanElectrons,
+                  const PhotoMeans* means = nullptr) const;
+  /// Everything a frame's photo-electron means depend on but the irradiance: the frame's size,
+  /// its CFA phase, the bands and each channel's band weights (their bytes).
+  std::string meansKey() const;
+  /// The photo-electron means of irradiance E (as expose takes it), for expose.
+  PhotoMeans photoMeans(const float* E, int threads) const;
   /// The data a render needs to sample to a noise budget of `fraction` against this sensor.
   NoiseBudget noiseBudget(double fraction) const;
   int width() const { return width_; }
@@ -169,6 +187,6 @@ struct ExposedFrame {
 /// \brief The sensor stage: exposes an irradiance image (its size and bands must be the
 /// sensor's; std::invalid_argument otherwise) with temporal noise keyed by frameSeed.
 ExposedFrame exposeFrame(const Sensor& sensor, const IrradianceImage& image, uint64_t frameSeed, int threads,
-                         bool electrons = false);
+                         bool electrons = false, const PhotoMeans* means = nullptr);
 
 }  // namespace camsim

@@ -273,6 +273,38 @@ struct Rendered {
   std::vector<RenderedFrame> frames;
 };
 
+// The photo-electron means of a render group's frames, shared by its points: points that differ
+// only in what follows the means (gain, noise, the ADC) find them made. A few are kept, the
+// latest, within a byte budget: points that share means run close together (a sweep's last
+// axis varies fastest).
+class MeansCache {
+ public:
+  MeansCache(size_t budgetBytes, size_t maxKept) : budget_(budgetBytes), maxKept_(maxKept) {}
+  std::shared_ptr<const PhotoMeans> get(const Sensor& sensor, const float* E, int threads) {
+    const std::string key = sensor.meansKey();
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      for (const auto& m : kept_)
+        if (m->E == E && m->key == key) return m;
+    }
+    auto made = std::make_shared<const PhotoMeans>(sensor.photoMeans(E, threads));
+    std::lock_guard<std::mutex> lock(mu_);
+    kept_.push_back(made);
+    bytes_ += made->e.size() * sizeof(double);
+    while (kept_.size() > 1 && (bytes_ > budget_ || kept_.size() > maxKept_)) {  // the oldest go
+      bytes_ -= kept_.front()->e.size() * sizeof(double);
+      kept_.erase(kept_.begin());
+    }
+    return made;
+  }
+
+ private:
+  const size_t budget_, maxKept_;
+  size_t bytes_ = 0;
+  std::mutex mu_;
+  std::vector<std::shared_ptr<const PhotoMeans>> kept_;
+};
+
 // One invocation's share of the points: validated, resumed, rendered once per group and
 // exposed per point, in parallel jobs.
 class SweepRun {
@@ -403,10 +435,12 @@ class SweepRun {
     std::shared_ptr<const Rendered> rd;
     if (first.render.noiseBudget == 0.0) rd = render(first, renderThreads);
     saveRender(gw, rd, renderThreads, first);
+    // Means for a few points per job (a rig's cameras each), within 256 MiB at 8 bytes per pixel.
+    MeansCache means(size_t{256} << 20, 4 * static_cast<size_t>(jobs_) * camerasOf(first).size());
     if (parallelPoints)
-      parallel(gw.pending.size(), [&](size_t k) { runPoint(gw.pending[k], renderSeed, rd, pointThreads); });
+      parallel(gw.pending.size(), [&](size_t k) { runPoint(gw.pending[k], renderSeed, rd, pointThreads, means); });
     else
-      for (size_t i : gw.pending) runPoint(i, renderSeed, rd, pointThreads);
+      for (size_t i : gw.pending) runPoint(i, renderSeed, rd, pointThreads, means);
   }
 
   std::shared_ptr<const Rendered> render(const Config& cfg, int threads) {
@@ -433,8 +467,9 @@ class SweepRun {
     rdir.commit();
   }
 
-  // One point: two sensor passes on the group's render (or its own, under a noise budget).
-  void runPoint(size_t i, uint64_t renderSeed, std::shared_ptr<const Rendered> shared, int threads) {
+  // One point: two sensor passes on the group's render (or its own, under a noise budget), from
+  // the photo-electron means in `cache` when the render is the group's.
+  void runPoint(size_t i, uint64_t renderSeed, std::shared_ptr<const Rendered> shared, int threads, MeansCache& cache) {
     const Point& pt = sw_.points[i];
     const std::shared_ptr<const Config> kept = configOf(i, renderSeed, /*take=*/true);
     const Config& cfg = *kept;
@@ -452,8 +487,12 @@ class SweepRun {
       const FrameJob& job = rd->jobs[c];
       const auto t0 = std::chrono::steady_clock::now();
       const Sensor sensor(cc.sensor, cc.pixels, job.grid());
-      const ExposedFrame a = exposeFrame(sensor, rd->frames[c].image, pt.seed, threads, sw_.electronsExr);
-      const ExposedFrame b = exposeFrame(sensor, rd->frames[c].image, pt.seed + 1, threads);  // for temporal noise
+      const IrradianceImage& image = rd->frames[c].image;
+      const std::shared_ptr<const PhotoMeans> means =
+          shared ? cache.get(sensor, image.E.data(), threads)
+                 : std::make_shared<const PhotoMeans>(sensor.photoMeans(image.E.data(), threads));
+      const ExposedFrame a = exposeFrame(sensor, image, pt.seed, threads, sw_.electronsExr, means.get());
+      const ExposedFrame b = exposeFrame(sensor, image, pt.seed + 1, threads, false, means.get());  // for temporal noise
       exposeSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       renderSeconds += rd->frames[c].stats.seconds;
       renderError = std::max(renderError, rd->frames[c].stats.meanRelativeStdError);

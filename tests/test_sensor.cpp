@@ -289,6 +289,38 @@ TEST(Sensor, SameSeedsSameFrameForAnyThreadCount) {
   EXPECT_TRUE(s.expose(E.data(), 5, 1, nullptr).dn == s.expose(E.data(), 5, 2, nullptr).dn);
 }
 
+TEST(Sensor, MeansMadeOnceServeEverySensorAlikeInTheirBandWeightsAndNoOther) {
+  // A sweep exposes one render many times: the means of a sensor at gain 1 serve one at gain 4
+  // (the frame is the one it makes alone), and are refused by one at another exposure time, by
+  // another pattern phase and for another irradiance.
+  SensorDesc d = testSensor();
+  d.qe = {Spectrum::constant(0.3), Spectrum::constant(0.5), Spectrum::constant(0.4)};
+  d.cfa = Cfa::RGGB;
+  d.prnu = 0.01;
+  const WavelengthGrid g(400.0, 700.0, 5);
+  const int W = 37, H = 9;  // a row's last group partial (37 = 2·16 + 5)
+  std::vector<float> E(static_cast<size_t>(W) * H * g.bands());
+  for (size_t i = 0; i < E.size(); ++i) E[i] = static_cast<float>(irradianceFor(100.0 + 37.0 * (i % 101)));
+  const Sensor s(d, test::pixelArray(W, H, kArea), g);
+  const PhotoMeans m = s.photoMeans(E.data(), 2);
+  d.analogueGain = 4.0;
+  const Sensor s4(d, test::pixelArray(W, H, kArea), g);
+  EXPECT_TRUE(s4.expose(E.data(), 7, 1, nullptr, &m).dn == s4.expose(E.data(), 7, 1, nullptr).dn);
+  std::vector<float> withMeans, alone;
+  s4.expose(E.data(), 7, 1, &withMeans, &m);
+  s4.expose(E.data(), 7, 1, &alone);
+  EXPECT_TRUE(withMeans == alone);
+  d.exposureTime_s *= 2.0;
+  const Sensor longer(d, test::pixelArray(W, H, kArea), g);
+  EXPECT_THROW(longer.expose(E.data(), 7, 1, nullptr, &m), std::invalid_argument);
+  d.exposureTime_s /= 2.0;
+  d.cfa = Cfa::GRBG;
+  const Sensor phase(d, test::pixelArray(W, H, kArea), g);
+  EXPECT_THROW(phase.expose(E.data(), 7, 1, nullptr, &m), std::invalid_argument);
+  const std::vector<float> other = E;
+  EXPECT_THROW(s.expose(other.data(), 7, 1, nullptr, &m), std::invalid_argument);
+}
+
 TEST(Sensor, AllNoiseOffIsExactAndDrawsNothing) {
   SensorDesc d = testSensor();
   d.noise = {false, false, false, false, false, false, true};

@@ -356,24 +356,28 @@ TEST(Sweep, APointsRawFrameIsThatOfCamsimRenderWithItsSeeds) {
     const auto d = test::tempDir("sweep", "asrender" + std::to_string(n++));
     {
       std::ofstream(d / "sweep.yaml") << "set: {sensor.resolution_px: [48, 36], sensor.pixel_pitch_um: 46, render.spp: 2, "
-                                      << set << "}\naxes:\n  - {key: sensor.analogue_gain, values: [2]}\n";
+                                      << set << "}\naxes:\n  - {key: sensor.analogue_gain, values: [2, 3]}\n";
     }
     SweepOptions o;
     o.outDir = (d / "out").string();
-    ASSERT_EQ(runSweep((d / "sweep.yaml").string(), o).pointsRun, 1u);
-    fs::path point;
-    for (const auto& e : fs::directory_iterator(d / "out" / "points")) point = e.path();
-    std::ifstream mf(point / "metadata.json");
-    const auto meta = nlohmann::json::parse(mf);
-    const auto& rc = meta["resolved_config"];
-    // The same config through `camsim render` (the row's params include the fixed `set`), with the point's seeds.
-    std::string args = std::string(CAMSIM_EXE) + " render --out " + (d / "r").string();
-    for (auto it = meta["row"]["params"].begin(); it != meta["row"]["params"].end(); ++it)
-      args += " --set '" + it.key() + "=" + it.value().get<std::string>() + "'";
-    args += " --set render.seed=" + std::to_string(rc["render"]["seed"].get<uint64_t>());
-    args += " --set sensor.frame_seed=" + std::to_string(rc["sensor"]["frame_seed"].get<uint64_t>());
-    ASSERT_EQ(std::system((args + " >/dev/null 2>&1").c_str()), 0) << args;
-    EXPECT_TRUE(test::slurp(point / "raw.png") == test::slurp(d / "r" / "raw.png")) << set;
+    o.jobs = 1;  // the second point finds the first's photo-electron means made (a shared render)
+    ASSERT_EQ(runSweep((d / "sweep.yaml").string(), o).pointsRun, 2u);
+    int k = 0;
+    for (const auto& e : fs::directory_iterator(d / "out" / "points")) {
+      const fs::path point = e.path();
+      const std::string r = "r" + std::to_string(k++);
+      std::ifstream mf(point / "metadata.json");
+      const auto meta = nlohmann::json::parse(mf);
+      const auto& rc = meta["resolved_config"];
+      // The same config through `camsim render` (the row's params include the fixed `set`), with the point's seeds.
+      std::string args = std::string(CAMSIM_EXE) + " render --out " + (d / r).string();
+      for (auto it = meta["row"]["params"].begin(); it != meta["row"]["params"].end(); ++it)
+        args += " --set '" + it.key() + "=" + it.value().get<std::string>() + "'";
+      args += " --set render.seed=" + std::to_string(rc["render"]["seed"].get<uint64_t>());
+      args += " --set sensor.frame_seed=" + std::to_string(rc["sensor"]["frame_seed"].get<uint64_t>());
+      ASSERT_EQ(std::system((args + " >/dev/null 2>&1").c_str()), 0) << args;
+      EXPECT_TRUE(test::slurp(point / "raw.png") == test::slurp(d / r / "raw.png")) << set << " " << point;
+    }
   }
 }
 

@@ -443,6 +443,12 @@ class SweepRun {
       for (size_t i : gw.pending) runPoint(i, renderSeed, rd, pointThreads, means);
   }
 
+ public:
+  /// The row and timing of each point this run finished, as its metadata.json holds them.
+  const std::map<size_t, json>& results() const { return results_; }
+
+ private:
+
   std::shared_ptr<const Rendered> render(const Config& cfg, int threads) {
     auto r = std::make_shared<Rendered>();
     for (const auto& [name, c] : camerasOf(cfg)) {
@@ -524,6 +530,7 @@ class SweepRun {
     }
     pdir.commit();
     std::lock_guard<std::mutex> lock(mu_);
+    results_[i] = {{"row", std::move(row)}, {"timing", timing}};
     rep_.sensorPasses += 2 * cams.size();
     ++rep_.pointsRun;
     progress_->pointDone(rep_.renders);
@@ -559,6 +566,7 @@ class SweepRun {
   const fs::path outDir_;
   SweepReport& rep_;
   std::map<size_t, std::string> configHash_;
+  std::map<size_t, json> results_;  // the points this run finished: {"row", "timing"}
   static constexpr size_t kKeptConfigs = 1024;  // ~50 MB at most
   std::map<size_t, std::shared_ptr<const Config>> configs_;  // validated configs kept for their point's run
   std::mutex mu_;  // guards rep_ and the progress line
@@ -612,15 +620,17 @@ void writeSummaryCsv(const std::string& path, const std::vector<json>& rows) {
 // The summary from every finished point in the folder (this run's, earlier runs', other
 // shards'), in point order, so that a resumed or sharded sweep ends with the same table:
 // summary.jsonl, summary.csv, timings.csv (wall times, which differ from run to run) and plots.
-// A merge without every point fails, naming them, unless a partial summary is allowed.
-void writeSummary(const Sweep& sw, const SweepOptions& opts, SweepReport& rep) {
+// A merge without every point fails, naming them, unless a partial summary is allowed. The
+// points this run finished are taken as it wrote them (`ran`), the others read back.
+void writeSummary(const Sweep& sw, const SweepOptions& opts, SweepReport& rep, const std::map<size_t, json>& ran) {
   const std::string& outDir = opts.outDir;
   std::vector<json> rows, timings;
   std::vector<std::string> missing;
   for (const auto& p : sw.points) {
     const fs::path m = fs::path(outDir) / "points" / p.id / "metadata.json";
     const fs::path fl = fs::path(outDir) / "points" / p.id / "failed.json";
-    if (const auto meta = readPointResult(m, true)) {
+    const auto it = ran.find(p.index);
+    if (const auto meta = it != ran.end() ? std::optional<json>(it->second) : readPointResult(m, true)) {
       rows.push_back((*meta)["row"]);
       json t = meta->value("timing", json::object());
       t["point"] = p.index;
@@ -701,7 +711,7 @@ SweepReport runSweep(const std::string& sweepPath, const SweepOptions& opts) {
   SweepRun run(sw, sweepPath, opts, rep);
   run.validate();
   run.execute(run.pending(order, groups));
-  writeSummary(sw, opts, rep);
+  writeSummary(sw, opts, rep, run.results());
   appendRunLog(opts, rep, started);
   return rep;
 }

@@ -1,5 +1,6 @@
 // Config loading: typed values, defaults, --set overrides, and one-line errors that name
 // file:line:column and the key path.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -94,5 +95,34 @@ namespace camsim {
 TEST(Config, DuplicateKeyIsAnError) {
   const std::string e = test::configError("render:\n  spp: 4\n  spp: 8\n");
   EXPECT_EQ(e.rfind("test.yaml:3:3: render.spp: duplicate key", 0), 0u) << e;
+}
+}  // namespace camsim
+
+namespace camsim {
+// A thread keeps the YAML documents it parsed last (sim/config/reader.cpp): a config parsed
+// again, after others have pushed it out or while they are kept, a rig's (whose sections are
+// merged from the document's nodes) and one that failed among them, is the config it was.
+TEST(Config, ParsingAgainGivesTheSameConfigWhateverWasParsedBetween) {
+  auto text = [](int i) {
+    return fmt::format("camera: {{focal_length_mm: {}}}\nsensor: {{resolution_px: [64, 48]}}\n", 10 + i);
+  };
+  const std::string rig = "sensor: {resolution_px: [32, 24]}\nrig:\n  - {name: a}\n"
+                          "  - {name: b, offset_m: [0.1, 0, 0], camera: {focal_length_mm: 12}}\n";
+  auto resolved = [](const std::string& t, const std::vector<Override>& ov = {}) {
+    return parseConfig(t, "test.yaml", ".", ov).resolved->dump();
+  };
+  const std::string first = resolved(defaultConfigYaml()), rigFirst = resolved(rig);
+  const std::string e = test::configError("camera:\n  focal_length_cm: 5\n");
+  for (int round = 0; round < 3; ++round) {
+    for (int i = 0; i < 10; ++i) {  // more texts than the cache holds: the first ones leave it
+      EXPECT_NE(resolved(text(i)).find(fmt::format("\"focal_length_mm\":{}", 10 + i)), std::string::npos) << i;
+      EXPECT_EQ(test::configError("camera:\n  focal_length_cm: 5\n"), e);
+    }
+    EXPECT_EQ(resolved(defaultConfigYaml()), first) << round;
+    for (int k = 0; k < 100; ++k) EXPECT_EQ(resolved(rig), rigFirst) << k;  // beyond an entry's uses
+    // An override is the parse's, not the document's.
+    EXPECT_NE(resolved(defaultConfigYaml(), {parseOverride("sensor.exposure_time_ms=4")}), first);
+    EXPECT_EQ(resolved(defaultConfigYaml()), first) << round;
+  }
 }
 }  // namespace camsim

@@ -42,14 +42,40 @@ struct Context {
   mutable std::map<std::string, std::string> bounds;
 };
 
+/// The undefined node every absent CNode holds (one, never written: made once, shared, so an
+/// absent key costs no allocation).
+inline const YAML::Node& absentNode() {
+  static const YAML::Node n(YAML::NodeType::Undefined);
+  return n;
+}
+
 /// A config value with its key path and where it came from (file position or a --set).
 struct CNode {
-  YAML::Node y{YAML::NodeType::Undefined};  // undefined when absent
+  YAML::Node y = absentNode();  // undefined when absent
   std::string path;
   int source = -1;       // -1: the file; i ≥ 0: override i
   YAML::Mark fallback;   // the parent's position, for errors about absent keys
   const Context* ctx = nullptr;
   std::string file;      // the file this node is from, when not the config itself (a preset)
+
+  CNode() = default;
+  CNode(const CNode&) = default;
+  CNode(CNode&&) = default;
+  // Assignment takes the other's node as a handle (Node::reset). yaml-cpp's own Node assignment
+  // would write through this one: make the node it holds (the shared absent node, or a file's)
+  // an alias of the other's and merge the two documents' memory.
+  CNode& operator=(const CNode& o) {
+    if (this != &o) {
+      y.reset(o.y);
+      path = o.path, source = o.source, fallback = o.fallback, ctx = o.ctx, file = o.file;
+    }
+    return *this;
+  }
+  CNode& operator=(CNode&& o) {
+    y.reset(o.y);
+    path = std::move(o.path), source = o.source, fallback = o.fallback, ctx = o.ctx, file = std::move(o.file);
+    return *this;
+  }
 
   bool present() const { return y.IsDefined(); }
   YAML::Mark mark() const {
@@ -205,7 +231,7 @@ class MapReader {
         }
     // Found by iteration: yaml-cpp's operator[] inserts missing keys (non-const) or returns a
     // node that cannot be assigned (const).
-    YAML::Node fileChild(YAML::NodeType::Undefined);
+    YAML::Node fileChild = absentNode();
     if (node_.present() && node_.y.IsMap())
       for (auto it = node_.y.begin(); it != node_.y.end(); ++it)
         if (it->first.Scalar() == key) fileChild.reset(it->second);

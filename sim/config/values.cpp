@@ -174,23 +174,20 @@ Range quantityRange(const std::string& key) {
 }
 
 Quantity exactlyOneOf(MapReader& r, const CNode& parent, const std::vector<std::string>& keys) {
-  std::vector<std::string> names;
-  const std::string* chosen = nullptr;
-  CNode chosenNode;
-  for (const auto& k : keys) {
-    names.push_back(k);
-    const CNode c = r.child(k);
+  // The chosen key by its index: a CNode is not assigned (yaml-cpp's Node assignment merges
+  // the whole document's node memory into the target's each time).
+  size_t chosen = keys.size();
+  for (size_t i = 0; i < keys.size(); ++i) {
+    const CNode c = r.child(keys[i]);
     if (!c.present()) continue;
-    if (chosen) c.fail(fmt::format("give only one of: {}", fmt::join(names, ", ")));
-    chosen = &k;
-    chosenNode = c;
+    if (chosen < keys.size())
+      c.fail(fmt::format("give only one of: {}", fmt::join(keys.begin(), keys.begin() + static_cast<long>(i) + 1, ", ")));
+    chosen = i;
   }
-  if (!chosen) parent.fail(fmt::format("needs one of: {}", fmt::join(keys, ", ")));
-  Quantity q;
-  q.key = *chosen;
-  q.node = chosenNode;
-  q.value = r.number(*chosen, quantityRange(*chosen));
-  return q;
+  if (chosen == keys.size()) parent.fail(fmt::format("needs one of: {}", fmt::join(keys, ", ")));
+  const std::string& key = keys[chosen];
+  const double value = r.number(key, quantityRange(key));
+  return Quantity{key, value, r.child(key)};
 }
 
 double inWatts(const Quantity& q, bool photometric, const Spectrum& shape) {

@@ -200,13 +200,15 @@ class MapReader {
     if (!out_.is_object()) out_ = json::object();
     if (node_.present() && node_.y.IsMap()) {
       std::set<std::string> seen;
-      for (auto it = node_.y.begin(); it != node_.y.end(); ++it)
+      for (auto it = node_.y.begin(); it != node_.y.end(); ++it) {
         if (!seen.insert(it->first.Scalar()).second) {
           CNode k = node_;
           k.y.reset(it->first);
           k.path = joinPath(node_.path, it->first.Scalar());
           k.fail("duplicate key");
         }
+        own_.emplace_back(it->first.Scalar(), it->second);
+      }
     }
   }
 
@@ -218,24 +220,20 @@ class MapReader {
     if (!base.y.IsMap()) base.fail("expected a map of keys, got " + base.text());
     base_ = std::move(base);
     baseWinsOverFile_ = winsOverFile;
+    baseKeys_.clear();
+    for (auto it = base_.y.begin(); it != base_.y.end(); ++it) baseKeys_.emplace_back(it->first.Scalar(), it->second);
   }
   CNode child(const std::string& key) {
     known_.insert(key);
     if (base_.present() && (baseWinsOverFile_ || !hasOwn(key)) && !overridden(key))
-      for (auto it = base_.y.begin(); it != base_.y.end(); ++it)
-        if (it->first.Scalar() == key) {
-          CNode c = base_;
-          c.y.reset(it->second);
-          c.path = joinPath(node_.path, key);
-          return c;
-        }
-    // Found by iteration: yaml-cpp's operator[] inserts missing keys (non-const) or returns a
-    // node that cannot be assigned (const).
-    YAML::Node fileChild = absentNode();
-    if (node_.present() && node_.y.IsMap())
-      for (auto it = node_.y.begin(); it != node_.y.end(); ++it)
-        if (it->first.Scalar() == key) fileChild.reset(it->second);
-    return childOf(node_, key, fileChild);
+      if (const YAML::Node* v = find(baseKeys_, key)) {
+        CNode c = base_;
+        c.y.reset(*v);
+        c.path = joinPath(node_.path, key);
+        return c;
+      }
+    const YAML::Node* v = find(own_, key);
+    return childOf(node_, key, v ? *v : absentNode());
   }
   bool has(const std::string& key) { return child(key).present(); }
 
@@ -320,12 +318,16 @@ class MapReader {
   }
 
  private:
-  bool hasOwn(const std::string& key) const {
-    if (!node_.present() || !node_.y.IsMap()) return false;
-    for (auto it = node_.y.begin(); it != node_.y.end(); ++it)
-      if (it->first.Scalar() == key) return true;
-    return false;
+  // A map's keys and values, read once by iteration (yaml-cpp's operator[] inserts missing keys,
+  // non-const, or returns a node that cannot be assigned, const; and each step of an iteration
+  // copies node handles).
+  using Keys = std::vector<std::pair<std::string, YAML::Node>>;
+  static const YAML::Node* find(const Keys& keys, const std::string& key) {
+    for (const auto& [k, v] : keys)
+      if (k == key) return &v;
+    return nullptr;
   }
+  bool hasOwn(const std::string& key) const { return find(own_, key) != nullptr; }
   bool overridden(const std::string& key) const {
     const std::string path = joinPath(node_.path, key);
     for (const auto& o : node_.ctx->overrides)
@@ -399,6 +401,7 @@ class MapReader {
   }
 
   CNode node_, base_;
+  Keys own_, baseKeys_;  // node_'s keys and values, base_'s
   bool baseWinsOverFile_ = false;
   json& out_;
   std::set<std::string> known_;

@@ -28,6 +28,7 @@ add_library(camsim_sim STATIC
   frame.cpp
   preview.cpp
   progress.cpp
+  png16.cpp
   raw_preview.cpp
   sequence.cpp
   sfr.cpp

@@ -1,11 +1,11 @@
 #include "sim/raw_preview.h"
+#include "sim/png16.h"
 #include "sim/errors.h"
 #include "generated/version.h"
 
 #include <algorithm>
 #include <fmt/format.h>
 #include <fstream>
-#include <zlib.h>
 #include <cmath>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -14,24 +14,6 @@
 #include <vector>
 
 namespace camsim {
-
-namespace {
-
-void putBigEndian32(std::string& out, uint32_t v) {
-  for (int s = 24; s >= 0; s -= 8) out += static_cast<char>(static_cast<uint8_t>(v >> s));
-}
-
-// A PNG chunk: length, type, data, CRC-32 of type and data (ISO/IEC 15948 §5.3).
-std::string pngChunk(const std::string& type, const std::string& data) {
-  std::string c;
-  putBigEndian32(c, static_cast<uint32_t>(data.size()));
-  const std::string body = type + data;
-  c += body;
-  putBigEndian32(c, static_cast<uint32_t>(crc32(0L, reinterpret_cast<const Bytef*>(body.data()), static_cast<uInt>(body.size()))));
-  return c;
-}
-
-}  // namespace
 
 int openCvBayerToBgr(Cfa c, const char** name) {
   const char* n = "";
@@ -48,13 +30,6 @@ int openCvBayerToBgr(Cfa c, const char** name) {
 }
 
 void writeRawPng(const std::string& path, const RawFrame& raw, const Sensor& sensor) {
-  const cv::Mat m(raw.height, raw.width, CV_16UC1, const_cast<uint16_t*>(raw.dn.data()));
-  std::vector<uint8_t> png;
-  if (!cv::imencode(".png", m, png)) throw RunError("cannot encode '" + path + "'");
-  // The signature (8 bytes) and IHDR (25 bytes) come first; sBIT must precede IDAT.
-  constexpr size_t kAfterIhdr = 8 + 25;
-  if (png.size() < kAfterIhdr || std::string(png.begin() + 12, png.begin() + 16) != "IHDR")
-    throw RunError("cannot write '" + path + "': unexpected PNG from the encoder");
   const Cfa cfa = sensor.frameCfa();
   const char* bayerName = "";
   openCvBayerToBgr(cfa, &bayerName);
@@ -65,10 +40,22 @@ void writeRawPng(const std::string& path, const RawFrame& raw, const Sensor& sen
   text("WhiteLevel", fmt::format("{}", (1u << raw.bits) - 1u));
   if (cfa != Cfa::Mono) text("OpenCVBayerCode", bayerName);
   text("Software", "camsim " CAMSIM_VERSION);
+  // A frame with noise: blocks of literals (sim/png16.h). One whose bytes repeat: zlib.
+  std::string file = png16Literal(raw.dn.data(), raw.width, raw.height, extra);
+  if (file.empty()) {
+    const cv::Mat m(raw.height, raw.width, CV_16UC1, const_cast<uint16_t*>(raw.dn.data()));
+    std::vector<uint8_t> png;
+    if (!cv::imencode(".png", m, png)) throw RunError("cannot encode '" + path + "'");
+    // The signature (8 bytes) and IHDR (25 bytes) come first; sBIT must precede IDAT.
+    constexpr size_t kAfterIhdr = 8 + 25;
+    if (png.size() < kAfterIhdr || std::string(png.begin() + 12, png.begin() + 16) != "IHDR")
+      throw RunError("cannot write '" + path + "': unexpected PNG from the encoder");
+    file.assign(png.begin(), png.begin() + kAfterIhdr);
+    file += extra;
+    file.append(png.begin() + kAfterIhdr, png.end());
+  }
   std::ofstream f(path, std::ios::binary);
-  f.write(reinterpret_cast<const char*>(png.data()), kAfterIhdr);
-  f.write(extra.data(), static_cast<std::streamsize>(extra.size()));
-  f.write(reinterpret_cast<const char*>(png.data()) + kAfterIhdr, static_cast<std::streamsize>(png.size() - kAfterIhdr));
+  f.write(file.data(), static_cast<std::streamsize>(file.size()));
   if (!f) throw RunError("cannot write '" + path + "'");
 }
 

@@ -226,9 +226,12 @@ json channelStats(const Sensor& sensor, const RawFrame& a, const RawFrame& b) {
     size_t n = 0, sat = 0;
   };
   std::vector<Sums> per(static_cast<size_t>(d.channels()));
-  for (int y = 0; y < a.height; ++y)
+  for (int y = 0; y < a.height; ++y) {
+    // The row's channels at even and odd x (the pattern repeats every two pixels).
+    Sums* const even = &per[static_cast<size_t>(sensor.channelAt(0, y))];
+    Sums* const odd = &per[static_cast<size_t>(sensor.channelAt(1, y))];
     for (int x = 0; x < a.width; ++x) {
-      Sums& s = per[static_cast<size_t>(sensor.channelAt(x, y))];
+      Sums& s = (x & 1) ? *odd : *even;
       const size_t p = static_cast<size_t>(y) * a.width + x;
       s.sum += a.dn[p];
       const double diff = static_cast<double>(a.dn[p]) - b.dn[p];
@@ -237,6 +240,7 @@ json channelStats(const Sensor& sensor, const RawFrame& a, const RawFrame& b) {
       s.sat += a.dn[p] >= maxDn;
       ++s.n;
     }
+  }
   json channels;
   for (int c = 0; c < d.channels(); ++c) {
     const Sums& s = per[static_cast<size_t>(c)];

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <functional>
 #include <map>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -17,6 +19,7 @@
 #include <string>
 
 #include "sim/pipeline.h"
+#include "sim/png16.h"
 #include "sim/raw_preview.h"
 #include "test_util.h"
 
@@ -239,6 +242,68 @@ TEST(RawFiles, RawPngNamesItsBitsPatternLevelsAndTheOpenCvCodeThatDemosaicsIt) {
     const char* n = "";
     openCvBayerToBgr(cfa, &n);
     EXPECT_STREQ(n, name);
+  }
+}
+
+}  // namespace camsim
+
+namespace camsim {
+
+// raw.png's encoder (sim/png16.h) against two decoders it shares no code with: OpenCV's
+// (libpng) gives back every value, and Python's zlib (via the PNG's own chunks, checked by
+// their CRC) gives back the filtered rows, for frames of shot noise over one to several deflate
+// blocks, odd sizes, the whole 16-bit range, and a frame of repeats that goes to zlib instead.
+TEST(RawFiles, RawPngsLiteralEncoderGivesBackEveryValueAndLeavesRepeatsToZlib) {
+  const fs::path d = test::tempDir("png16", "literal");
+  struct Case {
+    const char* name;
+    int w, h;
+    std::function<uint16_t(int, int, uint64_t)> value;  // x, y, a hash of the pixel
+    bool literal;                                       // encoded here, not by zlib
+  };
+  auto hash = [](uint64_t k) {
+    k = (k ^ (k >> 30)) * 0xbf58476d1ce4e5b9ull;
+    k = (k ^ (k >> 27)) * 0x94d049bb133111ebull;
+    return k ^ (k >> 31);
+  };
+  const std::vector<Case> cases = {
+      {"shot noise, 12 bits", 320, 240, [](int x, int, uint64_t r) { return static_cast<uint16_t>(std::min<uint64_t>(4095, 800 + 3 * x + r % 200)); }, true},
+      {"three blocks, odd width", 701, 299, [](int, int y, uint64_t r) { return static_cast<uint16_t>(y * 100 + r % 997); }, true},
+      {"the whole 16-bit range", 256, 256, [](int, int, uint64_t r) { return static_cast<uint16_t>(r); }, true},
+      {"one pixel", 1, 1, [](int, int, uint64_t r) { return static_cast<uint16_t>(r); }, true},
+      {"a flat frame", 64, 48, [](int, int, uint64_t) { return uint16_t{1234}; }, false},
+      {"a ramp (sub-filtered, one byte value)", 256, 256, [](int x, int y, uint64_t) { return static_cast<uint16_t>(y * 256 + x); }, false},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    std::vector<uint16_t> px(static_cast<size_t>(c.w) * c.h);
+    for (int y = 0; y < c.h; ++y)
+      for (int x = 0; x < c.w; ++x) px[static_cast<size_t>(y) * c.w + x] = c.value(x, y, hash(static_cast<uint64_t>(y) * c.w + x));
+    const std::string chunks = pngChunk("tEXt", std::string("Software\0test", 13));
+    const std::string png = png16Literal(px.data(), c.w, c.h, chunks);
+    ASSERT_EQ(!png.empty(), c.literal);
+    if (png.empty()) continue;
+    const fs::path file = d / "f.png";
+    {
+      std::ofstream(file, std::ios::binary) << png;
+    }
+    const cv::Mat back = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(back.type(), CV_16UC1);
+    ASSERT_EQ(back.cols, c.w);
+    ASSERT_EQ(back.rows, c.h);
+    size_t wrong = 0;
+    for (int y = 0; y < c.h; ++y)
+      for (int x = 0; x < c.w; ++x) wrong += back.at<uint16_t>(y, x) != px[static_cast<size_t>(y) * c.w + x];
+    EXPECT_EQ(wrong, 0u);
+    // Python's zlib, on the IDAT data: the rows come back whole, each led by a filter type ≤ 2.
+    const auto [rc, out] = run(fmt::format(
+        "python3 -c \"import zlib,struct,sys\nd=open('{}','rb').read(); p=8; z=b''; t=[]\n"
+        "while p<len(d):\n n,=struct.unpack('>I',d[p:p+4]); k=d[p+4:p+8]; assert zlib.crc32(d[p+4:p+8+n])==struct.unpack('>I',d[p+8+n:p+12+n])[0]; t.append(k.decode())\n"
+        " z+=d[p+8:p+8+n] if k==b'IDAT' else b''; p+=12+n\n"
+        "r=zlib.decompress(z); w={}; print(len(r)==(2*w+1)*{}, all(r[i*(2*w+1)]<=2 for i in range({})), ','.join(dict.fromkeys(t)))\"",
+        file.string(), c.w, c.h, c.h));
+    EXPECT_EQ(rc, 0) << out;
+    EXPECT_EQ(out, "True True IHDR,tEXt,IDAT,IEND\n");
   }
 }
 

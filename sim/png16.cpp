@@ -1,0 +1,240 @@
+#include "sim/png16.h"
+
+#include <zlib.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <queue>
+#include <utility>
+#include <vector>
+
+namespace camsim {
+
+namespace {
+
+void putBigEndian32(std::string& out, uint32_t v) {
+  for (int s = 24; s >= 0; s -= 8) out += static_cast<char>(static_cast<uint8_t>(v >> s));
+}
+
+// Appends the chunk of `type` around data[0..n) without copying the data for its CRC.
+void appendChunk(std::string& out, const char* type, const char* data, size_t n) {
+  putBigEndian32(out, static_cast<uint32_t>(n));
+  out.append(type, 4);
+  out.append(data, n);
+  uLong crc = crc32(0L, reinterpret_cast<const Bytef*>(type), 4);
+  for (size_t done = 0; done < n;) {  // crc32 takes a uInt length
+    const size_t step = std::min<size_t>(n - done, size_t{1} << 30);
+    crc = crc32(crc, reinterpret_cast<const Bytef*>(data + done), static_cast<uInt>(step));
+    done += step;
+  }
+  putBigEndian32(out, static_cast<uint32_t>(crc));
+}
+
+// Huffman code lengths for the symbols of freq[0..n) that occur, none longer than maxLen:
+// Huffman's construction (ties by order, so the result is deterministic); while the longest
+// code is too long, every frequency is halved (an occurring symbol's kept at least 1) and the
+// code made again. Equal frequencies give a balanced code, so this ends.
+void huffmanLengths(const uint32_t* freq, int n, int maxLen, uint8_t* len) {
+  std::vector<uint64_t> f(freq, freq + n);
+  std::vector<int> used;
+  for (int i = 0; i < n; ++i)
+    if (f[i]) used.push_back(i);
+  for (;;) {
+    std::fill(len, len + n, uint8_t{0});
+    if (used.size() == 1) {
+      len[used[0]] = 1;
+      return;
+    }
+    using Item = std::pair<uint64_t, int>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
+    std::vector<int> parent(2 * used.size(), -1);
+    for (size_t k = 0; k < used.size(); ++k) q.push({f[static_cast<size_t>(used[k])], static_cast<int>(k)});
+    int next = static_cast<int>(used.size());
+    while (q.size() > 1) {
+      const Item a = q.top();
+      q.pop();
+      const Item b = q.top();
+      q.pop();
+      parent[static_cast<size_t>(a.second)] = parent[static_cast<size_t>(b.second)] = next;
+      q.push({a.first + b.first, next++});
+    }
+    int longest = 0;
+    for (size_t k = 0; k < used.size(); ++k) {
+      int d = 0;
+      for (int p = static_cast<int>(k); parent[static_cast<size_t>(p)] >= 0; p = parent[static_cast<size_t>(p)]) ++d;
+      len[used[k]] = static_cast<uint8_t>(d);
+      longest = std::max(longest, d);
+    }
+    if (longest <= maxLen) return;
+    for (int i : used) f[static_cast<size_t>(i)] = (f[static_cast<size_t>(i)] >> 1) | 1u;
+  }
+}
+
+// The canonical codes of the lengths (RFC 1951 §3.2.2), bit-reversed: deflate sends a Huffman
+// code from its first bit, and the bit writer fills from the low end.
+void canonicalCodes(const uint8_t* len, int n, uint16_t* code) {
+  int count[16] = {};
+  for (int i = 0; i < n; ++i) ++count[len[i]];
+  count[0] = 0;
+  int next[16] = {};
+  for (int bits = 1, c = 0; bits < 16; ++bits) {
+    c = (c + count[bits - 1]) << 1;
+    next[bits] = c;
+  }
+  for (int i = 0; i < n; ++i) {
+    code[i] = 0;
+    if (!len[i]) continue;
+    const int c = next[len[i]]++;
+    int r = 0;
+    for (int b = 0; b < len[i]; ++b) r |= ((c >> b) & 1) << (len[i] - 1 - b);
+    code[i] = static_cast<uint16_t>(r);
+  }
+}
+
+// Bits from the low end of each byte up (RFC 1951 §3.1.1).
+struct BitWriter {
+  uint8_t* p;
+  uint64_t acc = 0;
+  int n = 0;
+  void put(uint32_t v, int len) {
+    acc |= static_cast<uint64_t>(v) << n;
+    n += len;
+    if (n >= 32) {
+      const uint32_t w = static_cast<uint32_t>(acc);
+      p[0] = static_cast<uint8_t>(w), p[1] = static_cast<uint8_t>(w >> 8), p[2] = static_cast<uint8_t>(w >> 16),
+      p[3] = static_cast<uint8_t>(w >> 24);
+      p += 4;
+      acc >>= 32;
+      n -= 32;
+    }
+  }
+  void flush() {
+    for (; n > 0; n -= 8, acc >>= 8) *p++ = static_cast<uint8_t>(acc);
+    n = 0;
+  }
+};
+
+// One deflate block of literals: its codes and its size in bits.
+struct LiteralBlock {
+  size_t begin = 0, end = 0;
+  uint8_t len[258] = {};  // literals 0-255, end of block 256, the one distance code 257
+  uint16_t code[258] = {};
+  uint8_t clen[19] = {};  // the code-length code
+  uint16_t ccode[19] = {};
+  int hclen = 4;
+  uint64_t bits = 0;
+};
+
+constexpr int kCodeLengthOrder[19] = {16, 17, 18, 0, 8, 7, 9, 6, 10, 5, 11, 4, 12, 3, 13, 2, 14, 1, 15};
+
+void planBlock(const uint8_t* data, LiteralBlock& b) {
+  uint32_t freq[257] = {};
+  for (size_t i = b.begin; i < b.end; ++i) ++freq[data[i]];
+  freq[256] = 1;
+  huffmanLengths(freq, 257, 15, b.len);
+  b.len[257] = 1;  // one distance code of one bit, never sent: a block of literals has no match
+  canonicalCodes(b.len, 257, b.code);
+  uint32_t cfreq[19] = {};
+  for (int i = 0; i < 258; ++i) ++cfreq[b.len[i]];
+  huffmanLengths(cfreq, 19, 7, b.clen);
+  canonicalCodes(b.clen, 19, b.ccode);
+  b.hclen = 4;
+  for (int i = 0; i < 19; ++i)
+    if (b.clen[kCodeLengthOrder[i]]) b.hclen = std::max(b.hclen, i + 1);
+  b.bits = 3 + 5 + 5 + 4 + 3 * static_cast<uint64_t>(b.hclen);
+  for (int v = 0; v < 19; ++v) b.bits += static_cast<uint64_t>(cfreq[v]) * b.clen[v];
+  for (int v = 0; v < 257; ++v) b.bits += static_cast<uint64_t>(freq[v]) * b.len[v];
+}
+
+void emitBlock(const uint8_t* data, const LiteralBlock& b, bool last, BitWriter& w) {
+  w.put(last ? 1u : 0u, 1);
+  w.put(2u, 2);  // dynamic Huffman codes
+  w.put(0u, 5);  // 257 literal/length codes
+  w.put(0u, 5);  // 1 distance code
+  w.put(static_cast<uint32_t>(b.hclen - 4), 4);
+  for (int i = 0; i < b.hclen; ++i) w.put(b.clen[kCodeLengthOrder[i]], 3);
+  for (int i = 0; i < 258; ++i) w.put(b.ccode[b.len[i]], b.clen[b.len[i]]);
+  for (size_t i = b.begin; i < b.end; ++i) w.put(b.code[data[i]], b.len[data[i]]);
+  w.put(b.code[256], b.len[256]);
+}
+
+}  // namespace
+
+std::string pngChunk(const std::string& type, const std::string& data) {
+  std::string c;
+  appendChunk(c, type.data(), data.data(), data.size());
+  return c;
+}
+
+std::string png16Literal(const uint16_t* px, int width, int height, const std::string& chunks, double minShare) {
+  const size_t rowBytes = 2 * static_cast<size_t>(width), H = static_cast<size_t>(height);
+  const size_t N = H * (rowBytes + 1);
+  // Filtered rows (ISO/IEC 15948 §9): each row the filter whose bytes, read as signed, have the
+  // smallest sum of magnitudes (the standard's heuristic), of none, sub and up.
+  std::vector<uint8_t> data(N), prev(rowBytes, 0), cur(rowBytes), cand[3];
+  for (auto& c : cand) c.resize(rowBytes);
+  for (size_t y = 0; y < H; ++y) {
+    const uint16_t* row = px + y * static_cast<size_t>(width);
+    for (int x = 0; x < width; ++x) {
+      cur[2 * static_cast<size_t>(x)] = static_cast<uint8_t>(row[x] >> 8);
+      cur[2 * static_cast<size_t>(x) + 1] = static_cast<uint8_t>(row[x]);
+    }
+    uint64_t sum[3] = {};
+    for (size_t i = 0; i < rowBytes; ++i) {
+      const uint8_t v[3] = {cur[i], static_cast<uint8_t>(cur[i] - (i >= 2 ? cur[i - 2] : 0)),
+                            static_cast<uint8_t>(cur[i] - prev[i])};
+      for (int k = 0; k < 3; ++k) {
+        cand[k][i] = v[k];
+        sum[k] += static_cast<uint64_t>(std::abs(static_cast<int>(static_cast<int8_t>(v[k]))));
+      }
+    }
+    const int best = static_cast<int>(std::min_element(sum, sum + 3) - sum);
+    uint8_t* out = data.data() + y * (rowBytes + 1);
+    out[0] = static_cast<uint8_t>(best);
+    std::memcpy(out + 1, cand[best].data(), rowBytes);
+    std::swap(prev, cur);
+  }
+  // Blocks of 256 kB, each its own code (a frame's statistics change across it).
+  constexpr size_t kBlock = size_t{1} << 18;
+  std::vector<LiteralBlock> blocks((N + kBlock - 1) / kBlock);
+  uint64_t bits = 0;
+  for (size_t k = 0; k < blocks.size(); ++k) {
+    blocks[k].begin = k * kBlock;
+    blocks[k].end = std::min(N, (k + 1) * kBlock);
+    planBlock(data.data(), blocks[k]);
+    bits += blocks[k].bits;
+  }
+  if (static_cast<double>(bits) < minShare * 8.0 * static_cast<double>(N)) return {};
+  // The zlib stream (RFC 1950): header (deflate, 32 kB window, fastest), blocks, Adler-32.
+  std::string z(2 + bits / 8 + 16, '\0');
+  z[0] = 0x78, z[1] = 0x01;
+  BitWriter w{reinterpret_cast<uint8_t*>(z.data()) + 2};
+  for (size_t k = 0; k < blocks.size(); ++k) emitBlock(data.data(), blocks[k], k + 1 == blocks.size(), w);
+  w.flush();
+  z.resize(static_cast<size_t>(w.p - reinterpret_cast<uint8_t*>(z.data())));
+  uLong adler = adler32(0L, Z_NULL, 0);
+  for (size_t done = 0; done < N;) {
+    const size_t step = std::min<size_t>(N - done, size_t{1} << 30);
+    adler = adler32(adler, data.data() + done, static_cast<uInt>(step));
+    done += step;
+  }
+  putBigEndian32(z, static_cast<uint32_t>(adler));
+  // The file: signature, IHDR (16-bit greyscale), the caller's chunks, IDAT (in chunks of at
+  // most 16 MiB), IEND.
+  std::string png("\x89PNG\r\n\x1a\n", 8);
+  png.reserve(8 + 25 + chunks.size() + z.size() + 12 * (z.size() / (1u << 24) + 2));
+  std::string ihdr;
+  putBigEndian32(ihdr, static_cast<uint32_t>(width));
+  putBigEndian32(ihdr, static_cast<uint32_t>(height));
+  ihdr += std::string("\x10\x00\x00\x00\x00", 5);  // bit depth 16, greyscale, deflate, filters, no interlace
+  appendChunk(png, "IHDR", ihdr.data(), ihdr.size());
+  png += chunks;
+  for (size_t at = 0; at < z.size(); at += size_t{1} << 24)
+    appendChunk(png, "IDAT", z.data() + at, std::min(z.size() - at, size_t{1} << 24));
+  appendChunk(png, "IEND", "", 0);
+  return png;
+}
+
+}  // namespace camsim

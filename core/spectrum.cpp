@@ -124,23 +124,60 @@ std::pair<double, double> Spectrum::support() const {
 
 double Spectrum::eval(double nm) const { return std::visit(Evaluator{nm}, kind_); }
 
+namespace {
+
+// The integrals of the analytic spectra (Planck's, D65, A) this thread computed last, by their
+// inputs: every config parse of a scene asks for the same ones (its lights' luminous efficacy),
+// each a quadrature of some thousand evaluations. The result is the one computed, so the same.
+struct AnalyticIntegrals {
+  struct Entry {
+    size_t kind;
+    double temperature, a, b;
+    double (*weight)(double);
+    double value;
+  };
+  static constexpr size_t kEntries = 32;
+  Entry entries[kEntries];
+  size_t count = 0, next = 0;
+  template <class F>
+  double get(const Spectrum::Kind& k, double a, double b, double (*weight)(double), F&& compute) {
+    const auto* bb = std::get_if<Spectrum::Blackbody>(&k);
+    if (!bb && !std::holds_alternative<Spectrum::CieD65>(k) && !std::holds_alternative<Spectrum::CieA>(k)) return compute();
+    const double t = bb ? bb->temperature_K : 0.0;
+    for (size_t i = 0; i < count; ++i) {
+      const Entry& e = entries[i];
+      if (e.kind == k.index() && e.temperature == t && e.a == a && e.b == b && e.weight == weight) return e.value;
+    }
+    const double v = compute();
+    entries[next] = {k.index(), t, a, b, weight, v};
+    next = (next + 1) % kEntries;
+    count = std::min(count + 1, kEntries);
+    return v;
+  }
+};
+thread_local AnalyticIntegrals analyticIntegrals;
+
+}  // namespace
+
 double Spectrum::integral(double a_nm, double b_nm) const {
   if (const auto* m = std::get_if<Monochromatic>(&kind_))
     return (m->wavelength_nm >= a_nm && m->wavelength_nm < b_nm) ? 1.0 : 0.0;
   if (const auto* c = std::get_if<Constant>(&kind_))
     return c->value * std::max(0.0, std::min(b_nm, c->to_nm) - std::max(a_nm, c->from_nm));
-  // Integrate only where the spectrum is, so the ends of a table fall on quadrature nodes.
-  const auto [lo, hi] = support();
-  a_nm = std::max(a_nm, lo);
-  b_nm = std::min(b_nm, hi);
-  return integrate(a_nm, b_nm, [&](double nm) { return eval(nm); });
+  return analyticIntegrals.get(kind_, a_nm, b_nm, nullptr, [&] {
+    // Integrate only where the spectrum is, so the ends of a table fall on quadrature nodes.
+    const auto [lo, hi] = support();
+    return integrate(std::max(a_nm, lo), std::min(b_nm, hi), [&](double nm) { return eval(nm); });
+  });
 }
 
 double Spectrum::weightedIntegral(double a_nm, double b_nm, double (*weight)(double)) const {
   if (const auto* m = std::get_if<Monochromatic>(&kind_))
     return (m->wavelength_nm >= a_nm && m->wavelength_nm < b_nm) ? weight(m->wavelength_nm) : 0.0;
-  const auto [lo, hi] = support();
-  return integrate(std::max(a_nm, lo), std::min(b_nm, hi), [&](double nm) { return eval(nm) * weight(nm); });
+  return analyticIntegrals.get(kind_, a_nm, b_nm, weight, [&] {
+    const auto [lo, hi] = support();
+    return integrate(std::max(a_nm, lo), std::min(b_nm, hi), [&](double nm) { return eval(nm) * weight(nm); });
+  });
 }
 
 BandValues Spectrum::bandAverages(const WavelengthGrid& grid) const {

@@ -156,7 +156,13 @@ void emitBlock(const uint8_t* data, const LiteralBlock& b, bool last, BitWriter&
   w.put(static_cast<uint32_t>(b.hclen - 4), 4);
   for (int i = 0; i < b.hclen; ++i) w.put(b.clen[kCodeLengthOrder[i]], 3);
   for (int i = 0; i < 258; ++i) w.put(b.ccode[b.len[i]], b.clen[b.len[i]]);
-  for (size_t i = b.begin; i < b.end; ++i) w.put(b.code[data[i]], b.len[data[i]]);
+  // Two literals at a time (at most 30 bits: one check of the writer for both).
+  size_t i = b.begin;
+  for (; i + 1 < b.end; i += 2) {
+    const uint8_t u = data[i], v = data[i + 1];
+    w.put(static_cast<uint32_t>(b.code[u]) | static_cast<uint32_t>(b.code[v]) << b.len[u], b.len[u] + b.len[v]);
+  }
+  if (i < b.end) w.put(b.code[data[i]], b.len[data[i]]);
   w.put(b.code[256], b.len[256]);
 }
 
@@ -173,7 +179,7 @@ std::string png16Literal(const uint16_t* px, int width, int height, const std::s
   const size_t N = H * (rowBytes + 1);
   // Filtered rows (ISO/IEC 15948 §9): each row the filter whose bytes, read as signed, have the
   // smallest sum of magnitudes (the standard's heuristic), of none, sub and up.
-  std::vector<uint8_t> data(N), prev(rowBytes, 0), cur(rowBytes), cand[3];
+  std::vector<uint8_t> data(N), prev(rowBytes, 0), cur(rowBytes), cand[3];  // cand[0] unused: none is cur
   for (auto& c : cand) c.resize(rowBytes);
   for (size_t y = 0; y < H; ++y) {
     const uint16_t* row = px + y * static_cast<size_t>(width);
@@ -181,19 +187,23 @@ std::string png16Literal(const uint16_t* px, int width, int height, const std::s
       cur[2 * static_cast<size_t>(x)] = static_cast<uint8_t>(row[x] >> 8);
       cur[2 * static_cast<size_t>(x) + 1] = static_cast<uint8_t>(row[x]);
     }
+    // Each candidate in its own loop, so that each vectorises.
+    uint8_t* const sub = cand[1].data();
+    uint8_t* const up = cand[2].data();
+    sub[0] = cur[0], sub[1] = cur[1];
+    for (size_t i = 2; i < rowBytes; ++i) sub[i] = static_cast<uint8_t>(cur[i] - cur[i - 2]);
+    for (size_t i = 0; i < rowBytes; ++i) up[i] = static_cast<uint8_t>(cur[i] - prev[i]);
     uint64_t sum[3] = {};
-    for (size_t i = 0; i < rowBytes; ++i) {
-      const uint8_t v[3] = {cur[i], static_cast<uint8_t>(cur[i] - (i >= 2 ? cur[i - 2] : 0)),
-                            static_cast<uint8_t>(cur[i] - prev[i])};
-      for (int k = 0; k < 3; ++k) {
-        cand[k][i] = v[k];
-        sum[k] += static_cast<uint64_t>(std::abs(static_cast<int>(static_cast<int8_t>(v[k]))));
-      }
+    for (int k = 0; k < 3; ++k) {
+      const uint8_t* const v = k == 0 ? cur.data() : cand[static_cast<size_t>(k)].data();
+      uint32_t rowSum = 0;  // at most 128 per byte and 2¹⁷ bytes a row: within 32 bits
+      for (size_t i = 0; i < rowBytes; ++i) rowSum += static_cast<uint32_t>(std::abs(static_cast<int>(static_cast<int8_t>(v[i]))));
+      sum[k] = rowSum;
     }
     const int best = static_cast<int>(std::min_element(sum, sum + 3) - sum);
     uint8_t* out = data.data() + y * (rowBytes + 1);
     out[0] = static_cast<uint8_t>(best);
-    std::memcpy(out + 1, cand[best].data(), rowBytes);
+    std::memcpy(out + 1, best == 0 ? cur.data() : cand[static_cast<size_t>(best)].data(), rowBytes);
     std::swap(prev, cur);
   }
   // Blocks of 256 kB, each its own code (a frame's statistics change across it).

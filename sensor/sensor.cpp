@@ -465,9 +465,7 @@ PhotoMeans Sensor::photoMeans(const float* E, int threads) const {
   m.E = E;
   m.key = meansKey();
   m.e.resize(static_cast<size_t>(width_) * height_);
-  tbb::task_arena arena(usableThreads(threads));
-  arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<int>(0, height_, 8), [&](const tbb::blocked_range<int>& r) {
+  auto rows = [&](const tbb::blocked_range<int>& r) {
       for (int y = r.begin(); y != r.end(); ++y) {
         const size_t row = static_cast<size_t>(y) * width_;
         const float* const wEven = weights_[channelAt(0, y)].v.data();
@@ -479,8 +477,10 @@ PhotoMeans Sensor::photoMeans(const float* E, int threads) const {
           std::copy(own, own + n, m.e.data() + row + x0);
         }
       }
-    });
-  });
+  };
+  tbb::task_arena arena(usableThreads(threads));
+  if (usableThreads(threads) == 1) rows(tbb::blocked_range<int>(0, height_));
+  else arena.execute([&] { tbb::parallel_for(tbb::blocked_range<int>(0, height_, 8), rows); });
   return m;
 }
 
@@ -789,7 +789,8 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
       clippedPerRow[y] = clippedInRow;
     }
   };
-  arena.execute([&] { tbb::parallel_for(tbb::blocked_range<int>(0, height_, 8), rows); });
+  if (usableThreads(threads) == 1) rows(tbb::blocked_range<int>(0, height_));  // one thread: no tasks
+  else arena.execute([&] { tbb::parallel_for(tbb::blocked_range<int>(0, height_, 8), rows); });
   for (uint32_t c : clippedPerRow) f.saturated += c;
   return f;
 }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <exception>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -154,6 +155,7 @@ void writeSweepPlots(OutputDir& top, const Sweep& sw, const std::vector<json>& r
   static const unsigned palette[] = {0x1f77b4, 0xff7f0e, 0x2ca02c, 0xd62728, 0x9467bd,
                                      0x8c564b, 0xe377c2, 0x7f7f7f, 0xbcbd22, 0x17becf};
   const bool logX = lo > 0 && hi / lo > 50;
+  std::vector<std::pair<std::string, PlotSpec>> plots;
   for (const auto& [name, data, yLabel] :
        {std::make_tuple("snr.png", &snr, std::string("SNR, ") + ch + " (dB)"),
         std::make_tuple("mean_dn.png", &dn, std::string("mean DN, ") + ch)}) {
@@ -172,8 +174,25 @@ void writeSweepPlots(OutputDir& top, const Sweep& sw, const std::vector<json>& r
       spec.series.push_back(line);
       spec.series.push_back(dots);
     }
-    writePlotPng(top.stage(name), spec);
+    plots.emplace_back(top.stage(name), std::move(spec));
   }
+  // The two side by side (each some milliseconds, after every point).
+  std::exception_ptr error;
+  std::thread other([&] {
+    try {
+      writePlotPng(plots[1].first, plots[1].second);
+    } catch (...) {
+      error = std::current_exception();
+    }
+  });
+  try {
+    writePlotPng(plots[0].first, plots[0].second);
+  } catch (...) {
+    other.join();
+    throw;
+  }
+  other.join();
+  if (error) std::rethrow_exception(error);
 }
 
 // The dry run: the points, which render each shares and which shard runs it.
@@ -220,25 +239,34 @@ json rowOf(const Sweep& sw, const Point& pt) {
 json channelStats(const Sensor& sensor, const RawFrame& a, const RawFrame& b) {
   const SensorDesc& d = sensor.desc();
   const double maxDn = std::ldexp(1.0, d.adcBits) - 1.0;
-  // One pass over the frame, each pixel into its channel's sums (in pixel order, per channel).
+  // One pass over the frame, each pixel into its channel's sums.
   struct Sums {
     double sum = 0, sd = 0, sd2 = 0;
     size_t n = 0, sat = 0;
   };
   std::vector<Sums> per(static_cast<size_t>(d.channels()));
+  const uint16_t top = static_cast<uint16_t>(maxDn);
   for (int y = 0; y < a.height; ++y) {
-    // The row's channels at even and odd x (the pattern repeats every two pixels).
-    Sums* const even = &per[static_cast<size_t>(sensor.channelAt(0, y))];
-    Sums* const odd = &per[static_cast<size_t>(sensor.channelAt(1, y))];
+    // The row's sums in integers, by the parity of x (the pattern's two channels of the row):
+    // exact, as the per-pixel sums in doubles were up to 2⁵³.
+    int64_t sum[2] = {}, sd[2] = {}, sd2[2] = {}, sat[2] = {};
+    const uint16_t* const A = a.dn.data() + static_cast<size_t>(y) * a.width;
+    const uint16_t* const B = b.dn.data() + static_cast<size_t>(y) * a.width;
     for (int x = 0; x < a.width; ++x) {
-      Sums& s = (x & 1) ? *odd : *even;
-      const size_t p = static_cast<size_t>(y) * a.width + x;
-      s.sum += a.dn[p];
-      const double diff = static_cast<double>(a.dn[p]) - b.dn[p];
-      s.sd += diff;
-      s.sd2 += diff * diff;
-      s.sat += a.dn[p] >= maxDn;
-      ++s.n;
+      const int k = x & 1;
+      const int64_t diff = static_cast<int64_t>(A[x]) - B[x];
+      sum[k] += A[x];
+      sd[k] += diff;
+      sd2[k] += diff * diff;
+      sat[k] += A[x] >= top;
+    }
+    for (int k = 0; k < 2 && k < a.width; ++k) {
+      Sums& s = per[static_cast<size_t>(sensor.channelAt(k, y))];
+      s.sum += static_cast<double>(sum[k]);
+      s.sd += static_cast<double>(sd[k]);
+      s.sd2 += static_cast<double>(sd2[k]);
+      s.sat += static_cast<size_t>(sat[k]);
+      s.n += static_cast<size_t>((a.width - k + 1) / 2);
     }
   }
   json channels;

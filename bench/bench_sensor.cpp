@@ -83,6 +83,20 @@ int main(int argc, char** argv) {
     bestCopy = std::min(bestCopy, std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count());
     check ^= static_cast<uint64_t>(copy[n / 3]);
   }
+  // The ramp again from its photo-electron means made once (as a sweep exposes one render many
+  // times): the means' own time, then the pass that takes them (its frame must be the same).
+  double bestMeans = 1e30, bestWithMeans = 1e30;
+  bool sameFrame = true;
+  if (!only)
+    for (int r = 0; r < repeats; ++r) {
+      auto t = std::chrono::steady_clock::now();
+      const PhotoMeans m = sensor.photoMeans(image.E.data(), threads);
+      bestMeans = std::min(bestMeans, std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count());
+      t = std::chrono::steady_clock::now();
+      const RawFrame f = exposeFrame(sensor, image, 100 + r, threads, false, &m).raw;
+      bestWithMeans = std::min(bestWithMeans, std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count());
+      sameFrame = sameFrame && f.dn == exposeFrame(sensor, image, 100 + r, threads).raw.dn;
+    }
   // Each regime on its own: a flat frame of one mean, the same sensor (its fixed pattern is
   // shared, not drawn again), best of the repeats.
   struct Regime {
@@ -118,7 +132,11 @@ int main(int argc, char** argv) {
              bands == 1 ? "" : "s", threads, threads == 1 ? "" : "s", repeats);
   fmt::print("  ramp: column 0 dark, then {:.3g} to {:.3g} mean photo-electrons (green), full well {:g}\n", lo, hi, d.fullWell_e);
   fmt::print("  sensor setup (band weights, PRNU and DSNU maps drawn): {:.3f} s\n", setup);
-  if (!only) fmt::print("  sensor expose, the ramp: {:.3f} s = {:.1f} Mpixel/s\n", bestSensor, n / bestSensor * 1e-6);
+  if (!only) {
+    fmt::print("  sensor expose, the ramp: {:.3f} s = {:.1f} Mpixel/s\n", bestSensor, n / bestSensor * 1e-6);
+    fmt::print("  the ramp from its photo-electron means (made in {:.3f} s): {:.3f} s = {:.1f} Mpixel/s, {}\n", bestMeans,
+               bestWithMeans, n / bestWithMeans * 1e-6, sameFrame ? "the same frame" : "A DIFFERENT FRAME");
+  }
   fmt::print("  per regime (flat frames, green mean electrons):\n");
   for (const auto& [name, t] : perRegime)
     fmt::print("    {:<40} {:.3f} s = {:6.1f} Mpixel/s = {:.4f} of memcpy\n", name, t, n / t * 1e-6, bestCopy / t);

@@ -464,7 +464,7 @@ PhotoMeans Sensor::photoMeans(const float* E, int threads) const {
   PhotoMeans m;
   m.E = E;
   m.key = meansKey();
-  m.e.resize(static_cast<size_t>(width_) * height_);
+  assignOnHugePages(m.e, static_cast<size_t>(width_) * height_, 0.0);  // 8 bytes a pixel: few page faults
   auto rows = [&](const tbb::blocked_range<int>& r) {
       for (int y = r.begin(); y != r.end(); ++y) {
         const size_t row = static_cast<size_t>(y) * width_;

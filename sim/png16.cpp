@@ -116,11 +116,42 @@ struct BitWriter {
   }
 };
 
-// One deflate block of literals: its codes and its size in bits.
-struct LiteralBlock {
+// Deflate's length codes 257-285 (RFC 1951 §3.2.5): each one's first length and extra bits.
+constexpr int kLengthBase[29] = {3,  4,  5,  6,  7,  8,  9,  10, 11,  13,  15,  17,  19,  23, 27,
+                                 31, 35, 43, 51, 59, 67, 83, 99, 115, 131, 163, 195, 227, 258};
+constexpr int kLengthExtra[29] = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0};
+constexpr int kMaxRun = 258, kMinRun = 3;
+
+int lengthCode(int length) {  // the index into kLengthBase of a match of `length` (3-258)
+  int k = 28;
+  while (kLengthBase[k] > length) --k;
+  return k;
+}
+
+// A block's tokens: a run of kMinRun or more bytes equal to the byte before (a match at distance
+// 1: a saturated or flat stretch, which the filters turn into repeats), else a literal.
+template <class Literal, class Run>
+void forEachToken(const uint8_t* data, size_t begin, size_t end, Literal&& literal, Run&& run) {
+  for (size_t i = begin; i < end;) {
+    if (i > 0 && data[i] == data[i - 1]) {
+      size_t n = 1;
+      while (i + n < end && n < static_cast<size_t>(kMaxRun) && data[i + n] == data[i - 1]) ++n;
+      if (n >= static_cast<size_t>(kMinRun)) {
+        run(static_cast<int>(n));
+        i += n;
+        continue;
+      }
+    }
+    literal(data[i++]);
+  }
+}
+
+// One deflate block: its codes and its size in bits.
+struct Block {
   size_t begin = 0, end = 0;
-  uint8_t len[258] = {};  // literals 0-255, end of block 256, the one distance code 257
-  uint16_t code[258] = {};
+  int hlit = 257;         // literal/length codes sent
+  uint8_t len[286] = {};  // literals 0-255, end of block 256, lengths 257-285
+  uint16_t code[286] = {};
   uint8_t clen[19] = {};  // the code-length code
   uint16_t ccode[19] = {};
   int hclen = 4;
@@ -129,40 +160,51 @@ struct LiteralBlock {
 
 constexpr int kCodeLengthOrder[19] = {16, 17, 18, 0, 8, 7, 9, 6, 10, 5, 11, 4, 12, 3, 13, 2, 14, 1, 15};
 
-void planBlock(const uint8_t* data, LiteralBlock& b) {
-  uint32_t freq[257] = {};
-  for (size_t i = b.begin; i < b.end; ++i) ++freq[data[i]];
+void planBlock(const uint8_t* data, Block& b) {
+  uint32_t freq[286] = {};
+  uint64_t extraBits = 0;
+  forEachToken(data, b.begin, b.end, [&](uint8_t v) { ++freq[v]; },
+               [&](int n) {
+                 const int k = lengthCode(n);
+                 ++freq[257 + k];
+                 extraBits += static_cast<uint64_t>(kLengthExtra[k]) + 1;  // and the one-bit distance code
+               });
   freq[256] = 1;
-  huffmanLengths(freq, 257, 15, b.len);
-  b.len[257] = 1;  // one distance code of one bit, never sent: a block of literals has no match
-  canonicalCodes(b.len, 257, b.code);
+  huffmanLengths(freq, 286, 15, b.len);
+  canonicalCodes(b.len, 286, b.code);
+  b.hlit = 257;
+  for (int v = 257; v < 286; ++v)
+    if (b.len[v]) b.hlit = v + 1;
+  // The code lengths sent: hlit of the literal/length code, then the distance code's one.
   uint32_t cfreq[19] = {};
-  for (int i = 0; i < 258; ++i) ++cfreq[b.len[i]];
+  for (int i = 0; i < b.hlit; ++i) ++cfreq[b.len[i]];
+  ++cfreq[1];
   huffmanLengths(cfreq, 19, 7, b.clen);
   canonicalCodes(b.clen, 19, b.ccode);
   b.hclen = 4;
   for (int i = 0; i < 19; ++i)
     if (b.clen[kCodeLengthOrder[i]]) b.hclen = std::max(b.hclen, i + 1);
-  b.bits = 3 + 5 + 5 + 4 + 3 * static_cast<uint64_t>(b.hclen);
+  b.bits = 3 + 5 + 5 + 4 + 3 * static_cast<uint64_t>(b.hclen) + extraBits;
   for (int v = 0; v < 19; ++v) b.bits += static_cast<uint64_t>(cfreq[v]) * b.clen[v];
-  for (int v = 0; v < 257; ++v) b.bits += static_cast<uint64_t>(freq[v]) * b.len[v];
+  for (int v = 0; v < 286; ++v) b.bits += static_cast<uint64_t>(freq[v]) * b.len[v];
 }
 
-void emitBlock(const uint8_t* data, const LiteralBlock& b, bool last, BitWriter& w) {
+void emitBlock(const uint8_t* data, const Block& b, bool last, BitWriter& w) {
   w.put(last ? 1u : 0u, 1);
   w.put(2u, 2);  // dynamic Huffman codes
-  w.put(0u, 5);  // 257 literal/length codes
-  w.put(0u, 5);  // 1 distance code
+  w.put(static_cast<uint32_t>(b.hlit - 257), 5);
+  w.put(0u, 5);  // one distance code: distance 1, one bit (RFC 1951 §3.2.7)
   w.put(static_cast<uint32_t>(b.hclen - 4), 4);
   for (int i = 0; i < b.hclen; ++i) w.put(b.clen[kCodeLengthOrder[i]], 3);
-  for (int i = 0; i < 258; ++i) w.put(b.ccode[b.len[i]], b.clen[b.len[i]]);
-  // Two literals at a time (at most 30 bits: one check of the writer for both).
-  size_t i = b.begin;
-  for (; i + 1 < b.end; i += 2) {
-    const uint8_t u = data[i], v = data[i + 1];
-    w.put(static_cast<uint32_t>(b.code[u]) | static_cast<uint32_t>(b.code[v]) << b.len[u], b.len[u] + b.len[v]);
-  }
-  if (i < b.end) w.put(b.code[data[i]], b.len[data[i]]);
+  for (int i = 0; i < b.hlit; ++i) w.put(b.ccode[b.len[i]], b.clen[b.len[i]]);
+  w.put(b.ccode[1], b.clen[1]);
+  forEachToken(data, b.begin, b.end, [&](uint8_t v) { w.put(b.code[v], b.len[v]); },
+               [&](int n) {
+                 const int k = lengthCode(n);
+                 w.put(b.code[257 + k], b.len[257 + k]);
+                 w.put(static_cast<uint32_t>(n - kLengthBase[k]), kLengthExtra[k]);
+                 w.put(0u, 1);  // distance code 0: distance 1
+               });
   w.put(b.code[256], b.len[256]);
 }
 
@@ -208,7 +250,7 @@ std::string png16Literal(const uint16_t* px, int width, int height, const std::s
   }
   // Blocks of 256 kB, each its own code (a frame's statistics change across it).
   constexpr size_t kBlock = size_t{1} << 18;
-  std::vector<LiteralBlock> blocks((N + kBlock - 1) / kBlock);
+  std::vector<Block> blocks((N + kBlock - 1) / kBlock);
   uint64_t bits = 0;
   for (size_t k = 0; k < blocks.size(); ++k) {
     blocks[k].begin = k * kBlock;

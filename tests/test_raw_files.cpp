@@ -252,7 +252,8 @@ namespace camsim {
 // raw.png's encoder (sim/png16.h) against two decoders it shares no code with: OpenCV's
 // (libpng) gives back every value, and Python's zlib (via the PNG's own chunks, checked by
 // their CRC) gives back the filtered rows, for frames of shot noise over one to several deflate
-// blocks, odd sizes, the whole 16-bit range, and a frame of repeats that goes to zlib instead.
+// blocks, a saturated half (runs), odd sizes, the whole 16-bit range, and frames of repeats
+// that go to zlib instead.
 TEST(RawFiles, RawPngsLiteralEncoderGivesBackEveryValueAndLeavesRepeatsToZlib) {
   const fs::path d = test::tempDir("png16", "literal");
   struct Case {
@@ -268,6 +269,7 @@ TEST(RawFiles, RawPngsLiteralEncoderGivesBackEveryValueAndLeavesRepeatsToZlib) {
   };
   const std::vector<Case> cases = {
       {"shot noise, 12 bits", 320, 240, [](int x, int, uint64_t r) { return static_cast<uint16_t>(std::min<uint64_t>(4095, 800 + 3 * x + r % 200)); }, true},
+      {"half saturated (runs)", 320, 240, [](int x, int, uint64_t r) { return static_cast<uint16_t>(x < 160 ? 900 + r % 300 : 4095); }, true},
       {"three blocks, odd width", 701, 299, [](int, int y, uint64_t r) { return static_cast<uint16_t>(y * 100 + r % 997); }, true},
       {"the whole 16-bit range", 256, 256, [](int, int, uint64_t r) { return static_cast<uint16_t>(r); }, true},
       {"one pixel", 1, 1, [](int, int, uint64_t r) { return static_cast<uint16_t>(r); }, true},
@@ -283,6 +285,10 @@ TEST(RawFiles, RawPngsLiteralEncoderGivesBackEveryValueAndLeavesRepeatsToZlib) {
     const std::string png = png16Literal(px.data(), c.w, c.h, chunks);
     ASSERT_EQ(!png.empty(), c.literal);
     if (png.empty()) continue;
+    // Within 10 % of zlib's size (OpenCV's encoder) on the same pixels.
+    std::vector<uint8_t> z;
+    ASSERT_TRUE(cv::imencode(".png", cv::Mat(c.h, c.w, CV_16UC1, px.data()), z));
+    EXPECT_LT(static_cast<double>(png.size()), 1.1 * static_cast<double>(z.size() + chunks.size()) + 64) << z.size();
     const fs::path file = d / "f.png";
     {
       std::ofstream(file, std::ios::binary) << png;

@@ -466,21 +466,25 @@ PhotoMeans Sensor::photoMeans(const float* E, int threads) const {
   m.key = meansKey();
   assignOnHugePages(m.e, static_cast<size_t>(width_) * height_, 0.0);  // 8 bytes a pixel: few page faults
   auto rows = [&](const tbb::blocked_range<int>& r) {
-      for (int y = r.begin(); y != r.end(); ++y) {
-        const size_t row = static_cast<size_t>(y) * width_;
-        const float* const wEven = weights_[channelAt(0, y)].v.data();
-        const float* const wOdd = weights_[channelAt(1, y)].v.data();
-        for (int x0 = 0; x0 < width_; x0 += kLanes) {
-          const int n = std::min(kLanes, width_ - x0);
-          double own[kLanes];
-          ownMeans(E + row * bands_, bands_, x0, n, wEven, wOdd, own);
-          std::copy(own, own + n, m.e.data() + row + x0);
-        }
+    for (int y = r.begin(); y != r.end(); ++y) {
+      const size_t row = static_cast<size_t>(y) * width_;
+      const float* const wEven = weights_[channelAt(0, y)].v.data();
+      const float* const wOdd = weights_[channelAt(1, y)].v.data();
+      for (int x0 = 0; x0 < width_; x0 += kLanes) {
+        const int n = std::min(kLanes, width_ - x0);
+        double own[kLanes];
+        ownMeans(E + row * bands_, bands_, x0, n, wEven, wOdd, own);
+        std::copy(own, own + n, m.e.data() + row + x0);
       }
+    }
   };
-  tbb::task_arena arena(usableThreads(threads));
-  if (usableThreads(threads) == 1) rows(tbb::blocked_range<int>(0, height_));
-  else arena.execute([&] { tbb::parallel_for(tbb::blocked_range<int>(0, height_, 8), rows); });
+  const int t = usableThreads(threads);
+  if (t == 1) {
+    rows(tbb::blocked_range<int>(0, height_));
+  } else {
+    tbb::task_arena arena(t);
+    arena.execute([&] { tbb::parallel_for(tbb::blocked_range<int>(0, height_, 8), rows); });
+  }
   return m;
 }
 

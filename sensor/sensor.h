@@ -141,6 +141,8 @@ class Sensor {
   std::string meansKey() const;
   /// The photo-electron means of irradiance E (as expose takes it), for expose.
   PhotoMeans photoMeans(const float* E, int threads) const;
+  /// Whether expose uses means given to it: not with crosstalk, whose collected means it makes.
+  bool takesMeans() const { return desc_.crosstalk.empty(); }
   /// The data a render needs to sample to a noise budget of `fraction` against this sensor.
   NoiseBudget noiseBudget(double fraction) const;
   int width() const { return width_; }

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <exception>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -155,7 +154,6 @@ void writeSweepPlots(OutputDir& top, const Sweep& sw, const std::vector<json>& r
   static const unsigned palette[] = {0x1f77b4, 0xff7f0e, 0x2ca02c, 0xd62728, 0x9467bd,
                                      0x8c564b, 0xe377c2, 0x7f7f7f, 0xbcbd22, 0x17becf};
   const bool logX = lo > 0 && hi / lo > 50;
-  std::vector<std::pair<std::string, PlotSpec>> plots;
   for (const auto& [name, data, yLabel] :
        {std::make_tuple("snr.png", &snr, std::string("SNR, ") + ch + " (dB)"),
         std::make_tuple("mean_dn.png", &dn, std::string("mean DN, ") + ch)}) {
@@ -174,25 +172,8 @@ void writeSweepPlots(OutputDir& top, const Sweep& sw, const std::vector<json>& r
       spec.series.push_back(line);
       spec.series.push_back(dots);
     }
-    plots.emplace_back(top.stage(name), std::move(spec));
+    writePlotPng(top.stage(name), spec);
   }
-  // The two side by side (each some milliseconds, after every point).
-  std::exception_ptr error;
-  std::thread other([&] {
-    try {
-      writePlotPng(plots[1].first, plots[1].second);
-    } catch (...) {
-      error = std::current_exception();
-    }
-  });
-  try {
-    writePlotPng(plots[0].first, plots[0].second);
-  } catch (...) {
-    other.join();
-    throw;
-  }
-  other.join();
-  if (error) std::rethrow_exception(error);
 }
 
 // The dry run: the points, which render each shares and which shard runs it.
@@ -442,6 +423,9 @@ class SweepRun {
     progress_ = nullptr;
   }
 
+  /// The row and timing of each point this run finished, as its metadata.json holds them.
+  const std::map<size_t, json>& results() const { return results_; }
+
  private:
   // Point i's config: the one validate() kept (taken out of the cache when `take`: its point's
   // run is its last use), else parsed again.
@@ -475,11 +459,6 @@ class SweepRun {
       for (size_t i : gw.pending) runPoint(i, renderSeed, rd, pointThreads, means);
   }
 
- public:
-  /// The row and timing of each point this run finished, as its metadata.json holds them.
-  const std::map<size_t, json>& results() const { return results_; }
-
- private:
 
   std::shared_ptr<const Rendered> render(const Config& cfg, int threads) {
     auto r = std::make_shared<Rendered>();
@@ -527,8 +506,9 @@ class SweepRun {
       const Sensor sensor(cc.sensor, cc.pixels, job.grid());
       const IrradianceImage& image = rd->frames[c].image;
       const std::shared_ptr<const PhotoMeans> means =
-          shared ? cache.get(sensor, image.E.data(), threads)
-                 : std::make_shared<const PhotoMeans>(sensor.photoMeans(image.E.data(), threads));
+          !sensor.takesMeans() ? nullptr
+          : shared             ? cache.get(sensor, image.E.data(), threads)
+                               : std::make_shared<const PhotoMeans>(sensor.photoMeans(image.E.data(), threads));
       const ExposedFrame a = exposeFrame(sensor, image, pt.seed, threads, sw_.electronsExr, means.get());
       const ExposedFrame b = exposeFrame(sensor, image, pt.seed + 1, threads, false, means.get());  // for temporal noise
       exposeSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -19,51 +19,6 @@ bool isBlankOrComment(const std::string& line) {
   return p == std::string::npos || line[p] == '#';
 }
 
-}  // namespace
-
-namespace {
-
-YAML::Node parseYamlDocument(const std::string& text, const std::string& name);
-
-// The documents this thread loaded last, by name and text: a sweep parses the same base config
-// for every point, and YAML parsing is a quarter of a config's parse. A document is read, not
-// changed, by the parsers (they look keys up by iteration or on maps only, so yaml-cpp adds no
-// nodes but an absent key's once); its node memory can still grow (a rig's merged sections
-// join it), so an entry serves a bounded number of loads before it is parsed afresh.
-struct DocumentCache {
-  struct Entry {
-    std::string name, text;
-    YAML::Node doc;
-    int uses = 0;
-  };
-  static constexpr size_t kEntries = 4;
-  static constexpr int kUses = 64;
-  // A list: erasing from a vector would move entries by assignment, and yaml-cpp's Node
-  // assignment makes the assigned-to document an alias of the other's.
-  std::list<Entry> entries;  // the latest last
-};
-
-}  // namespace
-
-YAML::Node loadYamlDocument(const std::string& text, const std::string& name) {
-  thread_local DocumentCache cache;
-  auto& e = cache.entries;
-  for (auto it = e.begin(); it != e.end(); ++it)
-    if (it->text == text && it->name == name) {
-      if (++it->uses > DocumentCache::kUses) {
-        e.erase(it);
-        break;
-      }
-      return it->doc;
-    }
-  YAML::Node doc = parseYamlDocument(text, name);
-  if (e.size() == DocumentCache::kEntries) e.pop_front();
-  e.push_back({name, text, doc, 1});
-  return doc;
-}
-
-namespace {
-
 YAML::Node parseYamlDocument(const std::string& text, const std::string& name) {
   YAML::Node root;
   try {
@@ -105,7 +60,42 @@ YAML::Node parseYamlDocument(const std::string& text, const std::string& name) {
   return root.IsDefined() ? root : YAML::Node(YAML::NodeType::Null);
 }
 
+// The documents this thread loaded last, by name and text: a sweep parses the same base config
+// for every point, and YAML parsing is a quarter of a config's parse. A document is read, not
+// changed, by the parsers (they look keys up by iteration or on maps only, so yaml-cpp adds no
+// nodes but an absent key's once); its node memory can still grow (a rig's merged sections
+// join it), so an entry serves a bounded number of loads before it is parsed afresh.
+struct DocumentCache {
+  struct Entry {
+    std::string name, text;
+    YAML::Node doc;
+    int uses = 0;
+  };
+  static constexpr size_t kEntries = 4;
+  static constexpr int kUses = 64;
+  // A list: erasing from a vector would move entries by assignment, and yaml-cpp's Node
+  // assignment makes the assigned-to document an alias of the other's.
+  std::list<Entry> entries;  // the latest last
+};
+
 }  // namespace
+
+YAML::Node loadYamlDocument(const std::string& text, const std::string& name) {
+  thread_local DocumentCache cache;
+  auto& e = cache.entries;
+  for (auto it = e.begin(); it != e.end(); ++it)
+    if (it->text == text && it->name == name) {
+      if (++it->uses > DocumentCache::kUses) {
+        e.erase(it);
+        break;
+      }
+      return it->doc;
+    }
+  YAML::Node doc = parseYamlDocument(text, name);
+  if (e.size() == DocumentCache::kEntries) e.pop_front();
+  e.push_back({name, text, doc, 1});
+  return doc;
+}
 
 std::string readConfigText(const std::string& path, const std::string& what) {
   try {

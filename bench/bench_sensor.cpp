@@ -3,7 +3,8 @@
 //
 //   build/bench/bench_sensor [--bands B] [--threads T] [--repeats R] [--only TEXT]
 //
-// --only TEXT runs just the regimes whose name holds TEXT (not the ramp), for profiling one.
+// --only TEXT runs just the regimes whose name holds TEXT (not the ramp), for profiling one;
+// --only ramp runs just the ramp (not its pass from the means).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -19,12 +20,14 @@ using namespace camsim;
 int main(int argc, char** argv) {
   int bands = 1, threads = 2, repeats = 3;
   const char* only = nullptr;
+  bool rampOnly = false;
   for (int i = 1; i + 1 < argc; ++i) {
     if (!std::strcmp(argv[i], "--bands")) bands = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--repeats")) repeats = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--only")) only = argv[++i];
   }
+  if (only && !std::strcmp(only, "ramp")) rampOnly = true, only = nullptr;
   const int W = 4000, H = 3000;
   const WavelengthGrid grid(380.0, 730.0, bands);
   SensorDesc d;
@@ -87,7 +90,7 @@ int main(int argc, char** argv) {
   // times): the means' own time, then the pass that takes them (its frame must be the same).
   double bestMeans = 1e30, bestWithMeans = 1e30;
   bool sameFrame = true;
-  if (!only)
+  if (!only && !rampOnly)
     for (int r = 0; r < repeats; ++r) {
       auto t = std::chrono::steady_clock::now();
       const PhotoMeans m = sensor.photoMeans(image.E.data(), threads);
@@ -114,7 +117,7 @@ int main(int argc, char** argv) {
   std::vector<std::pair<const char*, double>> perRegime;
   IrradianceImage flat = image;
   for (const Regime& g : regimes) {
-    if (only && !std::strstr(g.name, only)) continue;
+    if (rampOnly || (only && !std::strstr(g.name, only))) continue;
     SensorDesc dg = d;
     dg.noise.fullWell = g.fullWell;
     const Sensor sg(dg, pixels, grid);
@@ -134,8 +137,9 @@ int main(int argc, char** argv) {
   fmt::print("  sensor setup (band weights, PRNU and DSNU maps drawn): {:.3f} s\n", setup);
   if (!only) {
     fmt::print("  sensor expose, the ramp: {:.3f} s = {:.1f} Mpixel/s\n", bestSensor, n / bestSensor * 1e-6);
-    fmt::print("  the ramp from its photo-electron means (made in {:.3f} s): {:.3f} s = {:.1f} Mpixel/s, {}\n", bestMeans,
-               bestWithMeans, n / bestWithMeans * 1e-6, sameFrame ? "the same frame" : "A DIFFERENT FRAME");
+    if (!rampOnly)
+      fmt::print("  the ramp from its photo-electron means (made in {:.3f} s): {:.3f} s = {:.1f} Mpixel/s, {}\n", bestMeans,
+                 bestWithMeans, n / bestWithMeans * 1e-6, sameFrame ? "the same frame" : "A DIFFERENT FRAME");
   }
   fmt::print("  per regime (flat frames, green mean electrons):\n");
   for (const auto& [name, t] : perRegime)

@@ -244,8 +244,10 @@ inline __m512i words64(const uint32_t* hi, const uint32_t* lo) {
 #endif
 
 uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4][kPoissonLanes],
-                      const uint32_t (&b1)[4][kPoissonLanes], double (&k)[kPoissonLanes], int (&used)[kPoissonLanes]) {
+                      const uint32_t (&b1)[4][kPoissonLanes], double (&k)[kPoissonLanes], int (&used)[kPoissonLanes],
+                      uint32_t* deferred) {
 #if CAMSIM_POISSON_LANES
+  if (deferred) *deferred = 0u;
   static_assert(kPoissonLanesTrials == 2, "a trial per block: b0, then b1");
   const __m512d zero = _mm512_setzero_pd(), one = set1(1.0);
   // The two halves of the 16 lanes go through each step side by side: their chains of dependent
@@ -352,6 +354,13 @@ uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4]
         test[h] = pending[h] & static_cast<__mmask8>(~(squeeze | reject));
         accepted[h] = squeeze;
       }
+      if (deferred) {  // the squeeze's lanes only: the rest are the caller's to gather
+        for (int h = 0; h < H; ++h) {
+          *deferred |= static_cast<uint32_t>(pending[h] & static_cast<__mmask8>(~accepted[h])) << (8 * h);
+          test[h] = 0;
+          pending[h] = 0;
+        }
+      }
       if (test[0] | test[1]) {
         // poissonVariate's test log V + log(1/α) − log(a/us² + b) ≤ poissonLogPmf(k, μ), its
         // logs gathered into one (the comparison is all that is kept, and it moves by a few
@@ -429,6 +438,7 @@ uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4]
   return decided;
 #else
   (void)mu, (void)b0, (void)b1, (void)k, (void)used;
+  if (deferred) *deferred = 0u;
   return 0u;
 #endif
 }

@@ -24,9 +24,14 @@ inline constexpr int kPoissonLanes = 16;
 /// Two trials: a third (for the ~1.5 % of lanes two leave undecided) ran for the whole group
 /// in a fifth of groups and cost more than drawing those lanes one by one (bench/RESULTS.md).
 /// A trial takes one block, so two trials are what b0 and b1 hold.
+/// With `deferred` given, PTRS stops at its first trial's squeeze: a lane of mean ≥ 12 that the
+/// squeeze does not accept is left undecided with its bit set in *deferred, for the caller to
+/// gather with others alike and draw in full later (by poissonLanes again, from the same words);
+/// b1 is not read. Without AVX-512, *deferred is 0.
 inline constexpr int kPoissonLanesTrials = 2;
 uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4][kPoissonLanes],
-                      const uint32_t (&b1)[4][kPoissonLanes], double (&k)[kPoissonLanes], int (&used)[kPoissonLanes]);
+                      const uint32_t (&b1)[4][kPoissonLanes], double (&k)[kPoissonLanes], int (&used)[kPoissonLanes],
+                      uint32_t* deferred = nullptr);
 
 /// The first pass of poissonLanes' PTRS test, in single precision, for tests of its error
 /// bound: n ≤ 16 lanes of mean mu[l] ≥ 12, candidate count k[l] ≥ 0 (an integer), the trial's

@@ -205,6 +205,30 @@ void loadLanes(const T* row, int x0, int n, U (&lanes)[kLanes]) {
   }
 }
 
+// What the chain from the means on takes of a group's 16 lanes (lanes past its n pixels repeat
+// its last): each lane's electrons (photo and dark), the mean its Poisson draw takes (0 where
+// the well is certainly full), its DSNU, column offset, whether it is stuck, and its column.
+struct LaneInputs {
+  double total[kLanes], drawMean[kLanes];
+  float dsnu[kLanes], col[kLanes];
+  int64_t stuck[kLanes];  // 64-bit flags beside the doubles, for the vectoriser
+  int x[kLanes];
+};
+// A row's pixels whose PTRS draw the first trial's squeeze leaves open (about a quarter of
+// those of mean ≥ 12), with their inputs and their stream's first two blocks: gathered from the
+// row's groups and drawn 16 at a time, so that PTRS's test against the log pmf and its second
+// trial run on full vectors rather than for whole groups (bench/RESULTS.md, 2026-12-24).
+// A ring of two halves: pixels are added after the waiting ones, and 16 are drawn from the
+// first half-ring (`head`) as soon as they are waiting, so a full group is contiguous.
+struct Deferred {
+  static constexpr int kCapacity = 2 * kLanes;
+  int head = 0, count = 0;  // head: 0 or kLanes
+  int x[kCapacity];
+  double total[kCapacity];
+  float dsnu[kCapacity], col[kCapacity];
+  int64_t stuck[kCapacity];
+  uint32_t b0[4][kCapacity], b1[4][kCapacity];
+};
 // The smallest mean μ whose Poisson count is below k with probability under 2⁻¹¹⁰, by the
 // Chernoff bound P(X ≤ k) ≤ exp(−(μ − k − k·ln(μ/k))) for k < μ (0 for k ≤ 0: e^−μ). Two 53-bit
 // uniforms, the most a Poisson draw of PTRS consumes per trial, resolve no event below 2⁻¹⁰⁶:
@@ -598,6 +622,7 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
   const double wellCap = wellOn ? fullWell : std::numeric_limits<double>::infinity();  // clips at and above
   const bool noDefects = defects_.empty();
   auto rows = [&](const tbb::blocked_range<int>& r) {
+    Deferred later;
     for (int y = r.begin(); y != r.end(); ++y) {
       uint32_t clippedInRow = 0;
       const uint64_t rowKey = keyOf(0, y);
@@ -612,71 +637,40 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
       const float* const wEven = weights_[channelAt(0, y)].v.data();
       const float* const wOdd = weights_[channelAt(1, y)].v.data();
       const double rowOffset = rowCol ? rowOff[y] : 0.0;
-      // (The group's body out of line: inlined into the row loop, GCC 12 spilled more and every
-      // regime ran 10–15 % slower, bench/RESULTS.md of 2026-12-24.)
-      forEachGroup(frameSeed, kTemporalStream, rowKey, width_, [&](int x0, int n, GroupBlocks& blocks) __attribute__((noinline)) {
+      // The chain from the means on, for a group's lanes: their Poisson counts in vector lanes
+      // where poissonLanes decides them; the read noise's normal from the word after the count
+      // (the ziggurat's common case in lanes); the rest of the chain, the same arithmetic for
+      // every lane; the codes written at the lanes' columns. A lane whose count or normal needs
+      // more draws them by the scalar variates from the same stream (PrefetchedStream), so every
+      // pixel's result is its stream's whatever path it took. Returns how many of its pixels
+      // clipped. With Defer (a row's group), the lanes PTRS's squeeze leaves open are set in
+      // `deferred` and neither drawn nor counted: their codes, written here too, are overwritten
+      // when they are drawn with others (drawDeferred).
+      auto finish = [&](auto deferTag, GroupBlocks& blocks, const LaneInputs& in, int n,
+                        uint32_t& deferred) __attribute__((always_inline)) -> uint32_t {
+        constexpr bool kDefer = decltype(deferTag)::value;
         const auto& b0 = blocks.b0;
         const auto& b1 = blocks.b1;  // block 1 as far as blocks.second() has made it
-        // Phases over the group's 16 pixels, each a loop over lanes: their means; their
-        // Poisson counts in vector lanes where poissonLanes decides them; the read noise's normal
-        // from the word after the count (the ziggurat's common case in lanes); the rest of the
-        // chain, the same arithmetic for every lane. A lane whose count or normal needs more
-        // draws them by the scalar variates from the same stream (PrefetchedStream), so every
-        // pixel's result is its stream's whatever path it took.
-        double total[kLanes], drawMean[kLanes], own[kLanes];
-        float dsnuL[kLanes], colL[kLanes], prnuL[kLanes];  // each lane's DSNU, column offset, PRNU
-        int64_t hot[kLanes], stuck[kLanes], dead[kLanes];   // 64-bit flags beside the doubles, for the vectoriser
-        // Lanes past the row repeat its last pixel and are not written.
-        if (defects) {
-          uint8_t defectL[kLanes];
-          loadLanes(defects, x0, n, defectL);
-          for (int l = 0; l < kLanes; ++l) {
-            hot[l] = defectL[l] == kHot;
-            stuck[l] = defectL[l] == kStuck;
-            dead[l] = defectL[l] == kDead;
-          }
-        } else {
-          for (int l = 0; l < kLanes; ++l) hot[l] = stuck[l] = dead[l] = 0;
-        }
-        if (dsnu) loadLanes(dsnu, x0, n, dsnuL);
-        else std::fill(dsnuL, dsnuL + kLanes, 0.0f);
-        if (rowCol) loadLanes(colOff.data(), x0, n, colL);
-        else std::fill(colL, colL + kLanes, 0.0f);
-        if (prnu) loadLanes(prnu, x0, n, prnuL);
-        else std::fill(prnuL, prnuL + kLanes, 1.0f);
-        // Each pixel's own mean (the means given, else from its bands), or with crosstalk what it
-        // collects (the means given are not used: collect computes its own).
-        if (!collected.empty()) loadLanes(collected.data() + row, x0, n, own);
-        else if (ownOf) loadLanes(ownOf + row, x0, n, own);
-        else ownMeans(Erow, bands, x0, n, wEven, wOdd, own);
-        {
-          const double darkE = darkElectrons_, hotE = hotElectrons, above = clipAbove;
-          const bool scale = collected.empty();  // PRNU scales the photo-response, for the noise draw only
-          for (int l = 0; l < kLanes; ++l) {
-            const double o = scale && dead[l] ? 0.0 : own[l];
-            own[l] = o;
-            const double mu = scale ? o * static_cast<double>(prnuL[l]) : o;
-            // Photo- and dark electrons: independent Poisson counts, so one Poisson of their
-            // summed mean (or, shot noise off, the expectation). None drawn where the well is
-            // certainly full.
-            total[l] = mu + (darkE + (hot[l] ? hotE : 0.0));
-            drawMean[l] = total[l] < above ? total[l] : 0.0;
-          }
-        }
-        if (meanElectrons)  // expected electrons before temporal noise and PRNU
-          for (int l = 0; l < n; ++l) {
-            const size_t p = row + static_cast<size_t>(x0 + l);
-            (*meanElectrons)[p] = static_cast<float>((collected.empty() ? own[l] : collectedMean[p]) + darkElectrons_ +
-                                                     (hot[l] ? hotElectrons : 0.0));
-          }
+        auto stream = [&](int l) {
+          return PrefetchedStream(frameSeed, rowKey + static_cast<uint64_t>(in.x[l]), kTemporalStream, blocks.b0,
+                                  blocks.second(), l);
+        };
         int used[kLanes] = {};  // poissonLanes writes every lane with AVX-512, none without
         double count[kLanes] = {};
         if (shot) {  // block 1 holds PTRS's second trial (poissonLanes reads it only for such lanes)
+#if defined(__AVX512F__)
+          const __m512d from = _mm512_set1_pd(kPoissonRejectionFrom);
+          const bool rejection = (_mm512_cmp_pd_mask(_mm512_loadu_pd(in.drawMean), from, _CMP_GE_OQ) |
+                                  _mm512_cmp_pd_mask(_mm512_loadu_pd(in.drawMean + 8), from, _CMP_GE_OQ)) != 0;
+#else
           bool rejection = false;
-          for (int l = 0; l < kLanes; ++l) rejection |= drawMean[l] >= kPoissonRejectionFrom;
+          for (int l = 0; l < kLanes; ++l) rejection |= in.drawMean[l] >= kPoissonRejectionFrom;
+#endif
           if (rejection) blocks.second();
         }
-        const uint32_t decided = shot ? poissonLanes(drawMean, b0, b1, count, used) : 0u;
+        uint32_t deferredHere = 0;
+        const uint32_t decided =
+            shot ? poissonLanes(in.drawMean, b0, b1, count, used, kDefer ? &deferredHere : nullptr) : 0u;
         // Each lane's electrons before the fixed pattern, whether the well is certainly full, and
         // where its stream stands (the words a decided count took: 0 when none was drawn; 2, 4 or
         // 8 when drawn, so the normal's word is in block 0, 1 or 2).
@@ -688,29 +682,42 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
         if (!shot) {
           for (int l = 0; l < kLanes; ++l) {
             full[l] = 0;
-            e0[l] = total[l];
+            e0[l] = in.total[l];
             at[l] = 0;
           }
         } else {
           const double FW = fullWell, above = clipAbove;
           for (int l = 0; l < kLanes; ++l) {
-            full[l] = total[l] >= above;
+            full[l] = in.total[l] >= above;
             e0[l] = full[l] ? FW : count[l];
             at[l] = full[l] ? 0 : used[l];
           }
           uint32_t fullBits = 0;
           for (int l = 0; l < kLanes; ++l) fullBits |= static_cast<uint32_t>(full[l]) << l;
-          scalarLanes = ~(fullBits | decided);
+          scalarLanes = ~(fullBits | decided | deferredHere);
         }
-        const uint32_t mine = (1u << n) - 1u;  // the lanes of this row's pixels (n ≤ 16)
+        const uint32_t mine = (1u << n) - 1u;  // the lanes of the group's pixels (n ≤ 16)
         scalarLanes &= mine;
+        deferredHere &= mine;
         if (gaussian && !tukey) {
           // The ziggurat's common case (zigguratNormal) on the 64-bit word at each lane's place.
           const NormalZiggurat& z = zig;
-          // The 64-bit word at stream position a (0, 2 or 4: after a count of 0, 2 or 4 words) of lane l.
+          // After two PTRS trials (8 words, not in a deferring group) the normal's word is block 2's
+          // first: made for the group in lanes.
+          if constexpr (!kDefer) {
+            bool third = false;
+            for (int l = 0; l < kLanes; ++l) third |= at[l] == 8;
+            if (third) blocks.third();
+          }
+          const auto& b2 = blocks.b2;
+          // The 64-bit word at stream position a (0, 2, 4 or 8: after a count of 0, 2, 4 or 8 words) of lane l.
           auto wordAt = [&](int a, int l) {
-            const uint32_t hi = a == 0 ? b0[0][l] : a == 2 ? b0[2][l] : b1[0][l];
-            const uint32_t lo = a == 0 ? b0[1][l] : a == 2 ? b0[3][l] : b1[1][l];
+            uint32_t hi = a == 0 ? b0[0][l] : a == 2 ? b0[2][l] : b1[0][l];
+            uint32_t lo = a == 0 ? b0[1][l] : a == 2 ? b0[3][l] : b1[1][l];
+            if constexpr (!kDefer) {
+              hi = a == 8 ? b2[0][l] : hi;
+              lo = a == 8 ? b2[1][l] : lo;
+            }
             return static_cast<uint64_t>(hi) << 32 | lo;
           };
           uint32_t outside = 0;
@@ -721,27 +728,15 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
             const double x = static_cast<double>(static_cast<int64_t>(w >> 11)) * 0x1p-53 * z.x[i];
             const double sx = (w & 0x100u) ? -x : x;
             noise[l] = sigma * sx;
-            // Outside its layer's rectangle, or after a count that took more than the words here.
-            outside |= static_cast<uint32_t>(!(x < z.x[i + 1]) | (a > 4)) << l;
+            outside |= static_cast<uint32_t>(!(x < z.x[i + 1])) << l;  // outside its layer's rectangle
           }
-          outside &= ~scalarLanes & mine;
+          outside &= ~(scalarLanes | deferredHere) & mine;
           for (; outside; outside &= outside - 1) {
             const int l = std::countr_zero(outside);
-            auto stream = [&] { return laneStream(frameSeed, rowKey + static_cast<uint64_t>(x0), kTemporalStream, blocks, l); };
-            uint64_t w;
-            if (at[l] == 8) {  // two PTRS trials: the normal from block 2, made for the group in lanes
-              const auto& b2 = blocks.third();
-              w = static_cast<uint64_t>(b2[0][l]) << 32 | b2[1][l];
-            } else {
-              w = wordAt(at[l], l);
-            }
+            const uint64_t w = wordAt(at[l], l);
             const int i = static_cast<int>(w & 0xFFu);
             const double x = static_cast<double>(w >> 11) * 0x1p-53 * z.x[i];
-            if (x < z.x[i + 1]) {  // the ziggurat's common case (the vector loop's, for block 2's word)
-              noise[l] = sigma * ((w & 0x100u) ? -x : x);
-              continue;
-            }
-            PrefetchedStream s = stream();
+            PrefetchedStream s = stream(l);
             s.skip(at[l] + 2);
             noise[l] = sigma * zigguratOutside(s, z, i, (w & 0x100u) ? -1.0 : 1.0, x);
           }
@@ -750,10 +745,10 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
         }
         // The lanes left to the scalar variates: the count, then the read noise, from the stream.
         // A Tukey-lambda read noise: every lane's drawn so.
-        for (uint32_t lanes = tukey ? mine : scalarLanes; lanes; lanes &= lanes - 1) {
+        for (uint32_t lanes = tukey ? mine & ~deferredHere : scalarLanes; lanes; lanes &= lanes - 1) {
           const int l = std::countr_zero(lanes);
-          PrefetchedStream s = laneStream(frameSeed, rowKey + static_cast<uint64_t>(x0), kTemporalStream, blocks, l);
-          if (scalarLanes >> l & 1u) e0[l] = poissonVariate(total[l], s);
+          PrefetchedStream s = stream(l);
+          if (scalarLanes >> l & 1u) e0[l] = poissonVariate(in.total[l], s);
           else s.skip(at[l]);
           if (tukey) {
             noise[l] = (read ? desc_.readNoise_e * tukeyLambdaVariate(desc_.tukeyLambda, tukeyInvStd_, s) : 0.0) +
@@ -773,23 +768,148 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
         const double FW = fullWell, cap = wellCap, bpw = betaPerWell, offset = rowOffset, gainK = K, blackDn = black,
                      stuckCode = stuckDn, topCode = maxDn;
         for (int l = 0; l < kLanes; ++l) {
-          const double withDsnu = e0[l] + static_cast<double>(dsnuL[l]);
+          const double withDsnu = e0[l] + static_cast<double>(in.dsnu[l]);
           const int64_t sat = full[l] | static_cast<int64_t>(withDsnu >= cap);
           double e = sat ? FW : withDsnu;
           e = e > 0.0 ? e * (1.0 - bpw * e) : e;
-          e += noise[l] + (offset + static_cast<double>(colL[l]));
+          e += noise[l] + (offset + static_cast<double>(in.col[l]));
           const double rounded = std::rint(gainK * e + blackDn);  // the rounding mode is to nearest
-          const double y_dn = stuck[l] ? stuckCode : rounded;
+          const double y_dn = in.stuck[l] ? stuckCode : rounded;
           code[l] = std::min(std::max(y_dn, 0.0), topCode);
           clipped[l] = sat | static_cast<int64_t>(y_dn >= topCode);
         }
         uint32_t clippedHere = 0;
-        for (int l = 0; l < n; ++l) {
-          dn[x0 + l] = static_cast<uint16_t>(code[l]);
-          clippedHere += static_cast<uint32_t>(clipped[l]);
+        if constexpr (kDefer) {  // the group's pixels are consecutive
+          uint16_t* const out = dn + in.x[0];
+          for (int l = 0; l < n; ++l) {
+            out[l] = static_cast<uint16_t>(code[l]);
+            clippedHere += static_cast<uint32_t>(clipped[l]);
+          }
+          for (uint32_t d = deferredHere; d; d &= d - 1) clippedHere -= static_cast<uint32_t>(clipped[std::countr_zero(d)]);
+        } else {
+          for (int l = 0; l < n; ++l) {
+            dn[in.x[l]] = static_cast<uint16_t>(code[l]);
+            clippedHere += static_cast<uint32_t>(clipped[l]);
+          }
         }
-        clippedInRow += clippedHere;
+        deferred = deferredHere;
+        return clippedHere;
+      };
+      // The first `count` (≤ 16) deferred pixels, drawn as a group of their own (each from its
+      // own stream, so the grouping changes nothing), and taken off the ring.
+      auto drawDeferred = [&](int count) __attribute__((noinline)) {
+        GroupBlocks blocks;
+        blocks.seedLo = static_cast<uint32_t>(frameSeed);
+        blocks.seedHi = static_cast<uint32_t>(frameSeed >> 32);
+        LaneInputs in;
+        const int h = later.head;
+        if (count == kLanes) {  // contiguous from the head: plain copies
+          std::copy_n(later.total + h, kLanes, in.total);
+          std::copy_n(later.total + h, kLanes, in.drawMean);  // below the certainly-full mean: drawn
+          std::copy_n(later.dsnu + h, kLanes, in.dsnu);
+          std::copy_n(later.col + h, kLanes, in.col);
+          std::copy_n(later.stuck + h, kLanes, in.stuck);
+          std::copy_n(later.x + h, kLanes, in.x);
+          for (int w = 0; w < 4; ++w) {
+            std::copy_n(later.b0[w] + h, kLanes, blocks.b0[w]);
+            std::copy_n(later.b1[w] + h, kLanes, blocks.b1[w]);
+          }
+        } else {  // the row's last few: the lanes past them repeat the last
+          for (int l = 0; l < kLanes; ++l) {
+            const int j = h + std::min(l, count - 1);
+            in.total[l] = in.drawMean[l] = later.total[j];
+            in.dsnu[l] = later.dsnu[j];
+            in.col[l] = later.col[j];
+            in.stuck[l] = later.stuck[j];
+            in.x[l] = later.x[j];
+            for (int w = 0; w < 4; ++w) {
+              blocks.b0[w][l] = later.b0[w][j];
+              blocks.b1[w][l] = later.b1[w][j];
+            }
+          }
+        }
+        for (int l = 0; l < kLanes; ++l) {
+          const uint64_t key = rowKey + static_cast<uint64_t>(in.x[l]);
+          blocks.ctr[0][l] = static_cast<uint32_t>(key);
+          blocks.ctr[1][l] = static_cast<uint32_t>(key >> 32);
+          blocks.ctr[2][l] = kTemporalStream;
+          blocks.ctr[3][l] = 0u;
+        }
+        blocks.haveSecond = true;
+        uint32_t none = 0;
+        clippedInRow += finish(std::false_type{}, blocks, in, count, none);
+        later.head ^= kLanes;
+        later.count -= count;
+      };
+      // (The group's body out of line: inlined into the row loop, GCC 12 spilled more and every
+      // regime ran 10–15 % slower, bench/RESULTS.md of 2026-12-24.)
+      forEachGroup(frameSeed, kTemporalStream, rowKey, width_, [&](int x0, int n, GroupBlocks& blocks) __attribute__((noinline)) {
+        // Each lane's inputs; then the chain (finish); then the lanes it defers put aside.
+        LaneInputs in;
+        double own[kLanes];
+        float prnuL[kLanes];  // each lane's PRNU
+        int64_t hot[kLanes], dead[kLanes];   // 64-bit flags beside the doubles, for the vectoriser
+        // Lanes past the row repeat its last pixel and are not written.
+        if (defects) {
+          uint8_t defectL[kLanes];
+          loadLanes(defects, x0, n, defectL);
+          for (int l = 0; l < kLanes; ++l) {
+            hot[l] = defectL[l] == kHot;
+            in.stuck[l] = defectL[l] == kStuck;
+            dead[l] = defectL[l] == kDead;
+          }
+        } else {
+          for (int l = 0; l < kLanes; ++l) hot[l] = in.stuck[l] = dead[l] = 0;
+        }
+        if (dsnu) loadLanes(dsnu, x0, n, in.dsnu);
+        else std::fill(in.dsnu, in.dsnu + kLanes, 0.0f);
+        if (rowCol) loadLanes(colOff.data(), x0, n, in.col);
+        else std::fill(in.col, in.col + kLanes, 0.0f);
+        if (prnu) loadLanes(prnu, x0, n, prnuL);
+        else std::fill(prnuL, prnuL + kLanes, 1.0f);
+        for (int l = 0; l < kLanes; ++l) in.x[l] = x0 + std::min(l, n - 1);
+        // Each pixel's own mean (the means given, else from its bands), or with crosstalk what it
+        // collects (the means given are not used: collect computes its own).
+        if (!collected.empty()) loadLanes(collected.data() + row, x0, n, own);
+        else if (ownOf) loadLanes(ownOf + row, x0, n, own);
+        else ownMeans(Erow, bands, x0, n, wEven, wOdd, own);
+        {
+          const double darkE = darkElectrons_, hotE = hotElectrons, above = clipAbove;
+          const bool scale = collected.empty();  // PRNU scales the photo-response, for the noise draw only
+          for (int l = 0; l < kLanes; ++l) {
+            const double o = scale && dead[l] ? 0.0 : own[l];
+            own[l] = o;
+            const double mu = scale ? o * static_cast<double>(prnuL[l]) : o;
+            // Photo- and dark electrons: independent Poisson counts, so one Poisson of their
+            // summed mean (or, shot noise off, the expectation). None drawn where the well is
+            // certainly full.
+            in.total[l] = mu + (darkE + (hot[l] ? hotE : 0.0));
+            in.drawMean[l] = in.total[l] < above ? in.total[l] : 0.0;
+          }
+        }
+        if (meanElectrons)  // expected electrons before temporal noise and PRNU
+          for (int l = 0; l < n; ++l) {
+            const size_t p = row + static_cast<size_t>(x0 + l);
+            (*meanElectrons)[p] = static_cast<float>((collected.empty() ? own[l] : collectedMean[p]) + darkElectrons_ +
+                                                     (hot[l] ? hotElectrons : 0.0));
+          }
+        uint32_t deferred = 0;
+        clippedInRow += finish(std::true_type{}, blocks, in, n, deferred);
+        for (; deferred; deferred &= deferred - 1) {
+          const int l = std::countr_zero(deferred), i = (later.head + later.count++) & (Deferred::kCapacity - 1);
+          later.x[i] = x0 + l;
+          later.total[i] = in.total[l];
+          later.dsnu[i] = in.dsnu[l];
+          later.col[i] = in.col[l];
+          later.stuck[i] = in.stuck[l];
+          for (int w = 0; w < 4; ++w) {
+            later.b0[w][i] = blocks.b0[w][l];
+            later.b1[w][i] = blocks.b1[w][l];
+          }
+        }
+        if (later.count >= kLanes) drawDeferred(kLanes);
       });
+      if (later.count > 0) drawDeferred(later.count);
       clippedPerRow[y] = clippedInRow;
     }
   };

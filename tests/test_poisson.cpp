@@ -317,7 +317,12 @@ TEST(PoissonLanes, DecidedLanesAreTheScalarDrawOfTheSameWords) {
   constexpr int N = kPoissonLanes;
   const double means[] = {0.0, 1e-9, 0.3, 0.5, 2.0, 7.0, 11.99, 12.0, 20.0, 50.0, 300.0, 3000.0, 9000.0, 1e5, 2e6, 5e6, 1e17};
   int decidedCount = 0, lanesCount = 0;
-  for (double mu0 : means)
+  for (double mu0 : means) {
+    // With `deferred` given (PTRS stopped at its first trial's squeeze): the lanes it decides are
+    // decided alike without it, and the lanes it defers are PTRS's lanes that the squeeze did not
+    // accept, a share 1 − (1 − 2·0.07)·v_r of them (the squeeze accepts |U| ≤ 0.43 and
+    // V ≤ v_r = 0.9277 − 3.6224/(b − 2), b = 0.931 + 2.53·√μ: Hörmann 1993, algorithm PTRS).
+    double deferredLanes = 0, squeezeExpected = 0, ptrsLanes = 0;
     for (int g = 0; g < 4000; ++g) {
       uint32_t ctr[4][N], b0[4][N], b1[4][N];
       double mu[N], k[N];
@@ -334,6 +339,30 @@ TEST(PoissonLanes, DecidedLanesAreTheScalarDrawOfTheSameWords) {
       for (int l = 0; l < N; ++l) ctr[3][l] = 1u;
       philox4x32x10Lanes(ctr, 5u, 6u, b1);
       const uint32_t decided = poissonLanes(mu, b0, b1, k, used);
+      double kFirst[N];
+      int usedFirst[N];
+      uint32_t deferred = ~0u;
+      const uint32_t decidedFirst = poissonLanes(mu, b0, b1, kFirst, usedFirst, &deferred);
+      for (int l = 0; l < N; ++l) {
+        const bool ptrs = mu[l] >= 12.0 && mu[l] <= 0x1p52;
+        if (decidedFirst >> l & 1u) {
+          ASSERT_TRUE(decided >> l & 1u) << "mean " << mu[l];
+          ASSERT_EQ(kFirst[l], k[l]) << "mean " << mu[l];
+          ASSERT_EQ(usedFirst[l], used[l]) << "mean " << mu[l];
+          ASSERT_LE(usedFirst[l], 4);  // the first trial's words at most
+        }
+#if defined(__AVX512F__) && defined(__AVX512DQ__) && defined(__AVX512CD__)
+        ASSERT_EQ((deferred >> l & 1u) != 0, ptrs && !(decidedFirst >> l & 1u)) << "mean " << mu[l];
+#else
+        ASSERT_EQ(deferred, 0u);
+#endif
+        if (ptrs) {
+          const double b = 0.931 + 2.53 * std::sqrt(mu[l]);
+          squeezeExpected += (1.0 - 2.0 * 0.07) * (0.9277 - 3.6224 / (b - 2.0));
+          deferredLanes += deferred >> l & 1u;
+          ++ptrsLanes;
+        }
+      }
       for (int l = 0; l < N; ++l) {
         ++lanesCount;
         if (!(decided >> l & 1u)) continue;
@@ -347,6 +376,13 @@ TEST(PoissonLanes, DecidedLanesAreTheScalarDrawOfTheSameWords) {
         ASSERT_EQ(s.nextU32(), after.nextU32()) << "mean " << mu[l];
       }
     }
+#if defined(__AVX512F__) && defined(__AVX512DQ__) && defined(__AVX512CD__)
+    // 64 000 lanes a mean: the binomial share's σ is below 0.0018, so 0.01 is over 5σ.
+    if (ptrsLanes > 0) {
+      EXPECT_NEAR(deferredLanes / ptrsLanes, 1.0 - squeezeExpected / ptrsLanes, 0.01) << "mean " << mu0;
+    }
+#endif
+  }
   if (std::getenv("CAMSIM_VERBOSE")) std::printf("decided %d of %d lanes\n", decidedCount, lanesCount);
 #if defined(__AVX512F__) && defined(__AVX512DQ__) && defined(__AVX512CD__)
   // Most lanes are decided: all but the 1e17 ones (1/17), PTRS's that its first

@@ -47,14 +47,15 @@ struct GroupBlocks {
   alignas(64) uint32_t b2[4][kLanes] = {};
   alignas(64) uint32_t ctr[4][kLanes];
   uint32_t seedLo, seedHi;
+  uint32_t base = 0;  // the block b0 holds: 0, or 2 for PTRS's third and fourth trials
   bool haveSecond = false, haveThird = false;
   const uint32_t (&second())[4][kLanes] {
-    if (!haveSecond) make(1, b1), haveSecond = true;
+    if (!haveSecond) make(base + 1, b1), haveSecond = true;
     return b1;
   }
-  // Block 2 (words 8–11), for what follows a count of two PTRS trials.
+  // Block base + 2, for what follows a count of two PTRS trials from b0 and b1.
   const uint32_t (&third())[4][kLanes] {
-    if (!haveThird) make(2, b2), haveThird = true;
+    if (!haveThird) make(base + 2, b2), haveThird = true;
     return b2;
   }
   // Out of line: called for some groups only.
@@ -218,7 +219,7 @@ struct LaneInputs {
 // those of mean ≥ 12), with their inputs and their stream's first two blocks: gathered from the
 // row's groups and drawn 16 at a time, so that PTRS's test against the log pmf and its second
 // trial run on full vectors rather than for whole groups (bench/RESULTS.md, 2026-12-24).
-// A ring of two halves: pixels are added after the waiting ones, and 16 are drawn from the
+// A ring of two halves: pixels are added after the waiting ones, and 16 are taken from the
 // first half-ring (`head`) as soon as they are waiting, so a full group is contiguous.
 struct Deferred {
   static constexpr int kCapacity = 2 * kLanes;
@@ -227,8 +228,61 @@ struct Deferred {
   double total[kCapacity];
   float dsnu[kCapacity], col[kCapacity];
   int64_t stuck[kCapacity];
-  uint32_t b0[4][kCapacity], b1[4][kCapacity];
+  uint32_t b0[4][kCapacity], b1[4][kCapacity];  // when kept: the stream's first two blocks
+  // Lane l of a group, with its blocks when given.
+  void put(const LaneInputs& in, int l, const GroupBlocks* blocks) {
+    const int i = (head + count++) & (kCapacity - 1);
+    x[i] = in.x[l];
+    total[i] = in.total[l];
+    dsnu[i] = in.dsnu[l];
+    col[i] = in.col[l];
+    stuck[i] = in.stuck[l];
+    if (blocks)
+      for (int w = 0; w < 4; ++w) {
+        b0[w][i] = blocks->b0[w][l];
+        b1[w][i] = blocks->b1[w][l];
+      }
+  }
+  // The first n (≤ 16) as a group's lanes (the lanes past them repeat the last), and into
+  // `blocks` their first two blocks when asked; taken off the ring.
+  void take(int n, LaneInputs& in, GroupBlocks* blocks) {
+    const int h = head;
+    if (n == kLanes) {  // contiguous from the head: plain copies
+      std::copy_n(total + h, kLanes, in.total);
+      std::copy_n(total + h, kLanes, in.drawMean);  // below the certainly-full mean: drawn
+      std::copy_n(dsnu + h, kLanes, in.dsnu);
+      std::copy_n(col + h, kLanes, in.col);
+      std::copy_n(stuck + h, kLanes, in.stuck);
+      std::copy_n(x + h, kLanes, in.x);
+      if (blocks)
+        for (int w = 0; w < 4; ++w) {
+          std::copy_n(b0[w] + h, kLanes, blocks->b0[w]);
+          std::copy_n(b1[w] + h, kLanes, blocks->b1[w]);
+        }
+    } else {
+      for (int l = 0; l < kLanes; ++l) {
+        const int j = h + std::min(l, n - 1);
+        in.total[l] = in.drawMean[l] = total[j];
+        in.dsnu[l] = dsnu[j];
+        in.col[l] = col[j];
+        in.stuck[l] = stuck[j];
+        in.x[l] = x[j];
+        if (blocks)
+          for (int w = 0; w < 4; ++w) {
+            blocks->b0[w][l] = b0[w][j];
+            blocks->b1[w][l] = b1[w][j];
+          }
+      }
+    }
+    head ^= kLanes;
+    count -= n;
+  }
 };
+
+// What a deferred group's chain does (Sensor::expose's finish).
+constexpr int kSqueeze = 0, kTrials = 1, kLater = 2;
+template <int M>
+using Mode = std::integral_constant<int, M>;
 // The smallest mean μ whose Poisson count is below k with probability under 2⁻¹¹⁰, by the
 // Chernoff bound P(X ≤ k) ≤ exp(−(μ − k − k·ln(μ/k))) for k < μ (0 for k ≤ 0: e^−μ). Two 53-bit
 // uniforms, the most a Poisson draw of PTRS consumes per trial, resolve no event below 2⁻¹⁰⁶:
@@ -622,7 +676,7 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
   const double wellCap = wellOn ? fullWell : std::numeric_limits<double>::infinity();  // clips at and above
   const bool noDefects = defects_.empty();
   auto rows = [&](const tbb::blocked_range<int>& r) {
-    Deferred later;
+    Deferred later, laterStill;  // after PTRS's first squeeze; after its first two trials
     for (int y = r.begin(); y != r.end(); ++y) {
       uint32_t clippedInRow = 0;
       const uint64_t rowKey = keyOf(0, y);
@@ -643,12 +697,17 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
       // every lane; the codes written at the lanes' columns. A lane whose count or normal needs
       // more draws them by the scalar variates from the same stream (PrefetchedStream), so every
       // pixel's result is its stream's whatever path it took. Returns how many of its pixels
-      // clipped. With Defer (a row's group), the lanes PTRS's squeeze leaves open are set in
-      // `deferred` and neither drawn nor counted: their codes, written here too, are overwritten
-      // when they are drawn with others (drawDeferred).
-      auto finish = [&](auto deferTag, GroupBlocks& blocks, const LaneInputs& in, int n,
+      // clipped. By the mode: kSqueeze (a row's group), the lanes PTRS's first squeeze leaves
+      // open are set in `deferred` and neither drawn nor counted: their codes, written here too,
+      // are overwritten when they are drawn with others (drawDeferred). kTrials (such a group of
+      // 16): PTRS's first two trials, and the lanes they leave open deferred alike (drawLater).
+      // kLater (those, 16 at a time): the third and fourth trials from blocks 2 and 3 (`blocks`
+      // holds them); the lanes still open drawn by the scalar variates.
+      auto finish = [&](auto modeTag, GroupBlocks& blocks, const LaneInputs& in, int n,
                         uint32_t& deferred) __attribute__((always_inline)) -> uint32_t {
-        constexpr bool kDefer = decltype(deferTag)::value;
+        constexpr int kMode = decltype(modeTag)::value;
+        constexpr bool kDefer = kMode == kSqueeze;
+        constexpr int kBaseWords = kMode == kLater ? 8 : 0;  // where b0 starts in the stream
         const auto& b0 = blocks.b0;
         const auto& b1 = blocks.b1;  // block 1 as far as blocks.second() has made it
         auto stream = [&](int l) {
@@ -671,6 +730,12 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
         uint32_t deferredHere = 0;
         const uint32_t decided =
             shot ? poissonLanes(in.drawMean, b0, b1, count, used, kDefer ? &deferredHere : nullptr) : 0u;
+        if constexpr (kMode == kTrials) {  // PTRS's lanes that two trials leave open
+          for (int l = 0; l < kLanes; ++l)
+            deferredHere |= static_cast<uint32_t>(in.drawMean[l] >= kPoissonRejectionFrom &&
+                                                  in.drawMean[l] <= kPoissonExactLimit) << l;
+          deferredHere &= ~decided;
+        }
         // Each lane's electrons before the fixed pattern, whether the well is certainly full, and
         // where its stream stands (the words a decided count took: 0 when none was drawn; 2, 4 or
         // 8 when drawn, so the normal's word is in block 0, 1 or 2).
@@ -737,7 +802,7 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
             const int i = static_cast<int>(w & 0xFFu);
             const double x = static_cast<double>(w >> 11) * 0x1p-53 * z.x[i];
             PrefetchedStream s = stream(l);
-            s.skip(at[l] + 2);
+            s.skip(kBaseWords + at[l] + 2);  // (past block 1: the block holding it is computed)
             noise[l] = sigma * zigguratOutside(s, z, i, (w & 0x100u) ? -1.0 : 1.0, x);
           }
         } else {
@@ -747,15 +812,24 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
         // A Tukey-lambda read noise: every lane's drawn so.
         for (uint32_t lanes = tukey ? mine & ~deferredHere : scalarLanes; lanes; lanes &= lanes - 1) {
           const int l = std::countr_zero(lanes);
+          auto readNoise = [&](auto& s) {
+            if (tukey) {
+              noise[l] = (read ? desc_.readNoise_e * tukeyLambdaVariate(desc_.tukeyLambda, tukeyInvStd_, s) : 0.0) +
+                         (postRead ? postSigma_e * zigguratNormal(s, zig) : 0.0);
+            } else if (gaussian) {
+              noise[l] = sigma * zigguratNormal(s, zig);
+            }
+          };
+          if (kMode == kLater && (scalarLanes >> l & 1u)) {  // from the stream's start: blocks 0 and 1 are not here
+            Sampler s(frameSeed, rowKey + static_cast<uint64_t>(in.x[l]), kTemporalStream);
+            e0[l] = poissonVariate(in.total[l], s);
+            readNoise(s);
+            continue;
+          }
           PrefetchedStream s = stream(l);
           if (scalarLanes >> l & 1u) e0[l] = poissonVariate(in.total[l], s);
-          else s.skip(at[l]);
-          if (tukey) {
-            noise[l] = (read ? desc_.readNoise_e * tukeyLambdaVariate(desc_.tukeyLambda, tukeyInvStd_, s) : 0.0) +
-                       (postRead ? postSigma_e * zigguratNormal(s, zig) : 0.0);
-          } else if (gaussian) {
-            noise[l] = sigma * zigguratNormal(s, zig);
-          }
+          else s.skip(kBaseWords + at[l]);
+          readNoise(s);
         }
         // The chain on from the count, lane by lane alike: DSNU, the well, the response's
         // compression, read noise, row and column offsets, gain, black level, ADC (round to the
@@ -785,49 +859,44 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
             out[l] = static_cast<uint16_t>(code[l]);
             clippedHere += static_cast<uint32_t>(clipped[l]);
           }
-          for (uint32_t d = deferredHere; d; d &= d - 1) clippedHere -= static_cast<uint32_t>(clipped[std::countr_zero(d)]);
         } else {
           for (int l = 0; l < n; ++l) {
             dn[in.x[l]] = static_cast<uint16_t>(code[l]);
             clippedHere += static_cast<uint32_t>(clipped[l]);
           }
         }
+        for (uint32_t d = deferredHere; d; d &= d - 1) clippedHere -= static_cast<uint32_t>(clipped[std::countr_zero(d)]);
         deferred = deferredHere;
         return clippedHere;
       };
-      // The first `count` (≤ 16) deferred pixels, drawn as a group of their own (each from its
-      // own stream, so the grouping changes nothing), and taken off the ring.
+      // The first `count` (≤ 16) pixels deferred by the row's groups, drawn as a group of their
+      // own (each from its own stream, so the grouping changes nothing); those its two trials
+      // leave open wait for two more (drawLater).
+      auto drawLater = [&](int count) __attribute__((noinline)) {
+        GroupBlocks blocks;
+        blocks.seedLo = static_cast<uint32_t>(frameSeed);
+        blocks.seedHi = static_cast<uint32_t>(frameSeed >> 32);
+        blocks.base = 2;
+        LaneInputs in;
+        laterStill.take(count, in, nullptr);
+        for (int l = 0; l < kLanes; ++l) {
+          const uint64_t key = rowKey + static_cast<uint64_t>(in.x[l]);
+          blocks.ctr[0][l] = static_cast<uint32_t>(key);
+          blocks.ctr[1][l] = static_cast<uint32_t>(key >> 32);
+          blocks.ctr[2][l] = kTemporalStream;
+        }
+        blocks.make(2, blocks.b0);
+        blocks.make(3, blocks.b1);
+        blocks.haveSecond = true;
+        uint32_t none = 0;
+        clippedInRow += finish(Mode<kLater>{}, blocks, in, count, none);
+      };
       auto drawDeferred = [&](int count) __attribute__((noinline)) {
         GroupBlocks blocks;
         blocks.seedLo = static_cast<uint32_t>(frameSeed);
         blocks.seedHi = static_cast<uint32_t>(frameSeed >> 32);
         LaneInputs in;
-        const int h = later.head;
-        if (count == kLanes) {  // contiguous from the head: plain copies
-          std::copy_n(later.total + h, kLanes, in.total);
-          std::copy_n(later.total + h, kLanes, in.drawMean);  // below the certainly-full mean: drawn
-          std::copy_n(later.dsnu + h, kLanes, in.dsnu);
-          std::copy_n(later.col + h, kLanes, in.col);
-          std::copy_n(later.stuck + h, kLanes, in.stuck);
-          std::copy_n(later.x + h, kLanes, in.x);
-          for (int w = 0; w < 4; ++w) {
-            std::copy_n(later.b0[w] + h, kLanes, blocks.b0[w]);
-            std::copy_n(later.b1[w] + h, kLanes, blocks.b1[w]);
-          }
-        } else {  // the row's last few: the lanes past them repeat the last
-          for (int l = 0; l < kLanes; ++l) {
-            const int j = h + std::min(l, count - 1);
-            in.total[l] = in.drawMean[l] = later.total[j];
-            in.dsnu[l] = later.dsnu[j];
-            in.col[l] = later.col[j];
-            in.stuck[l] = later.stuck[j];
-            in.x[l] = later.x[j];
-            for (int w = 0; w < 4; ++w) {
-              blocks.b0[w][l] = later.b0[w][j];
-              blocks.b1[w][l] = later.b1[w][j];
-            }
-          }
-        }
+        later.take(count, in, &blocks);
         for (int l = 0; l < kLanes; ++l) {
           const uint64_t key = rowKey + static_cast<uint64_t>(in.x[l]);
           blocks.ctr[0][l] = static_cast<uint32_t>(key);
@@ -836,10 +905,10 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
           blocks.ctr[3][l] = 0u;
         }
         blocks.haveSecond = true;
-        uint32_t none = 0;
-        clippedInRow += finish(std::false_type{}, blocks, in, count, none);
-        later.head ^= kLanes;
-        later.count -= count;
+        uint32_t open = 0;
+        clippedInRow += finish(Mode<kTrials>{}, blocks, in, count, open);
+        for (; open; open &= open - 1) laterStill.put(in, std::countr_zero(open), nullptr);
+        if (laterStill.count >= kLanes) drawLater(kLanes);
       };
       // (The group's body out of line: inlined into the row loop, GCC 12 spilled more and every
       // regime ran 10–15 % slower, bench/RESULTS.md of 2026-12-24.)
@@ -894,22 +963,12 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
                                                      (hot[l] ? hotElectrons : 0.0));
           }
         uint32_t deferred = 0;
-        clippedInRow += finish(std::true_type{}, blocks, in, n, deferred);
-        for (; deferred; deferred &= deferred - 1) {
-          const int l = std::countr_zero(deferred), i = (later.head + later.count++) & (Deferred::kCapacity - 1);
-          later.x[i] = x0 + l;
-          later.total[i] = in.total[l];
-          later.dsnu[i] = in.dsnu[l];
-          later.col[i] = in.col[l];
-          later.stuck[i] = in.stuck[l];
-          for (int w = 0; w < 4; ++w) {
-            later.b0[w][i] = blocks.b0[w][l];
-            later.b1[w][i] = blocks.b1[w][l];
-          }
-        }
+        clippedInRow += finish(Mode<kSqueeze>{}, blocks, in, n, deferred);
+        for (; deferred; deferred &= deferred - 1) later.put(in, std::countr_zero(deferred), &blocks);
         if (later.count >= kLanes) drawDeferred(kLanes);
       });
       if (later.count > 0) drawDeferred(later.count);
+      if (laterStill.count > 0) drawLater(laterStill.count);
       clippedPerRow[y] = clippedInRow;
     }
   };

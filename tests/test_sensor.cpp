@@ -334,6 +334,56 @@ TEST(Sensor, AllNoiseOffIsExactAndDrawsNothing) {
   EXPECT_EQ(std::count(st.begin(), st.end(), "read_noise"), 0);
 }
 
+TEST(Sensor, APixelsCodeIsTheSameInWhateverGroupItIsDrawn) {
+  // Pixels are drawn 16 at a time, and PTRS's pixels that its first squeeze, then its first two
+  // trials, leave open are gathered from many groups and drawn together later. A pixel's code
+  // must not depend on which pixels share its groups: a region of interest shifts every
+  // grouping, and must read the crop of the full frame bit for bit. Means from 0.1 to 3·10⁴ e⁻
+  // (the inversion, PTRS, beyond the full well), every term on, Gaussian and Tukey read noise.
+  for (const bool tukey : {false, true}) {
+    SensorDesc d;
+    d.qe = {Spectrum::constant(0.6)};
+    d.darkCurrent_e_per_s = 200.0;
+    d.readNoise_e = 3.0;
+    d.readNoiseTukey = tukey;
+    d.readNoisePostGain_e = 1.0;
+    d.rowNoise_e = d.columnNoise_e = 0.7;
+    d.dsnu_e = 1.5;
+    d.prnu = 0.02;
+    d.nonlinearity = 0.03;
+    d.defects.hotFraction = d.defects.deadFraction = d.defects.stuckFraction = 0.01;
+    d.fullWell_e = 10000.0;
+    d.systemGain_DN_per_e = 0.3;
+    d.blackLevel_DN = 50.0;
+    d.adcBits = 14;
+    const int W = 403, H = 20;
+    const Sensor full(d, test::pixelArray(W, H, kArea), kLine);
+    const float unit = 1.0f;
+    const double ePerE = full.meanPhotoElectrons(&unit, 0);
+    std::vector<float> E(static_cast<size_t>(W) * H);
+    uint64_t h = 12345;
+    for (float& e : E) {
+      h = h * 6364136223846793005ull + 1442695040888963407ull;
+      e = static_cast<float>(std::pow(10.0, -1.0 + 5.5 * static_cast<double>(h >> 11) * 0x1p-53) / ePerE);
+    }
+    const RawFrame whole = full.expose(E.data(), 77, 2, nullptr);
+    for (const int x0 : {1, 7, 16}) {
+      PixelArray roi = test::pixelArray(W, H, kArea);
+      roi.roiX0 = x0, roi.roiY0 = 1, roi.roiWidth = W - x0 - 3, roi.roiHeight = H - 3;
+      const Sensor part(d, roi, kLine);
+      std::vector<float> Ecrop;
+      for (int y = 0; y < roi.roiHeight; ++y)
+        for (int x = 0; x < roi.roiWidth; ++x) Ecrop.push_back(E[static_cast<size_t>(y + 1) * W + x + x0]);
+      const RawFrame f = part.expose(Ecrop.data(), 77, 1, nullptr);
+      int differ = 0;
+      for (int y = 0; y < roi.roiHeight; ++y)
+        for (int x = 0; x < roi.roiWidth; ++x)
+          differ += f.dn[static_cast<size_t>(y) * roi.roiWidth + x] != whole.dn[static_cast<size_t>(y + 1) * W + x + x0];
+      EXPECT_EQ(differ, 0) << "tukey " << tukey << ", region from x = " << x0;
+    }
+  }
+}
+
 TEST(Sensor, DarkCurrentDoublesWithTemperature) {
   SensorDesc d;
   d.darkCurrent_e_per_s = 10.0;

@@ -266,17 +266,23 @@ class PrefetchedStream : public WordDraws<PrefetchedStream> {
       words_[4 + w] = b1[w][lane];
     }
   }
+  /// Lane `lane` of block b0 alone: the next block is computed when the stream gets to it.
+  template <int N>
+  PrefetchedStream(uint64_t seed, uint64_t pixel, uint32_t sample, const uint32_t (&b0)[4][N], int lane)
+      : used_(4), shift_(4), sample_(sample), nextBlock_(1), seed_(seed), pixel_(pixel) {
+    for (int w = 0; w < 4; ++w) words_[4 + w] = b0[w][lane];
+  }
   uint32_t nextU32() {
     if (used_ == 8) refill();
     return words_[used_++];
   }
   /// Uniform in [0, 1) from one word, as Sampler::next1D draws it without Sobol points.
   double next1D() { return static_cast<double>(nextU32()) * 0x1p-32; }
-  /// Passes over the first n words (drawn elsewhere from the same stream); past the two given
+  /// Passes over the first n words (drawn elsewhere from the same stream); past the given
   /// blocks, the one holding word n is computed.
   void skip(int n) {
-    if (n <= 8) {
-      used_ = n;
+    if (n + shift_ <= 8) {
+      used_ = n + shift_;
       return;
     }
     nextBlock_ = static_cast<uint32_t>(n / 4);
@@ -296,6 +302,7 @@ class PrefetchedStream : public WordDraws<PrefetchedStream> {
   }
   uint32_t words_[8];
   int used_ = 0;
+  int shift_ = 0;  // where word 0 sits in words_: 0 (two blocks given) or 4 (one)
   uint32_t sample_, nextBlock_ = 2;
   uint64_t seed_, pixel_;
 };

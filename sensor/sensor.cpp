@@ -801,8 +801,13 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
             const uint64_t w = wordAt(at[l], l);
             const int i = static_cast<int>(w & 0xFFu);
             const double x = static_cast<double>(w >> 11) * 0x1p-53 * z.x[i];
-            PrefetchedStream s = stream(l);
-            s.skip(kBaseWords + at[l] + 2);  // (past block 1: the block holding it is computed)
+            // Without block 1 made, the lane's own is computed if the draw gets to it (a
+            // ziggurat's draw outside the rectangle mostly takes one more word pair).
+            PrefetchedStream s = kMode == kSqueeze && !blocks.haveSecond
+                                     ? PrefetchedStream(frameSeed, rowKey + static_cast<uint64_t>(in.x[l]),
+                                                        kTemporalStream, blocks.b0, l)
+                                     : stream(l);
+            s.skip(kBaseWords + at[l] + 2);  // (past the blocks given: the block holding it is computed)
             noise[l] = sigma * zigguratOutside(s, z, i, (w & 0x100u) ? -1.0 : 1.0, x);
           }
         } else {

@@ -145,4 +145,19 @@ TEST(PrefetchedStream, RepeatsTheSamplersWordsWithinAndBeyondItsTwoBlocks) {
     EXPECT_EQ(p.next53(), s.next53());
     EXPECT_EQ(p.nextOpenFine(), s.nextOpenFine());
   }
+  // Given block 0 alone, and from each word skipped to: the same words as the Sampler's.
+  for (int l = 0; l < N; ++l)
+    for (int from = 0; from <= 13; ++from) {
+      PrefetchedStream p(seed, first + l, 77u, b0, l);
+      PrefetchedStream q(seed, first + l, 77u, b0, b1, l);
+      Sampler s(seed, first + l, 77u);
+      p.skip(from);
+      q.skip(from);
+      for (int w = 0; w < from; ++w) s.nextU32();
+      for (int w = from; w < 20; ++w) {
+        const uint32_t want = s.nextU32();
+        ASSERT_EQ(p.nextU32(), want) << "one block, lane " << l << " from " << from << " word " << w;
+        ASSERT_EQ(q.nextU32(), want) << "two blocks, lane " << l << " from " << from << " word " << w;
+      }
+    }
 }

@@ -714,9 +714,53 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
           return PrefetchedStream(frameSeed, rowKey + static_cast<uint64_t>(in.x[l]), kTemporalStream, blocks.b0,
                                   blocks.second(), l);
         };
+        const auto& b2 = blocks.b2;  // block 2 as far as blocks.third() has made it
+        // The 64-bit word at stream position a (0, 2, 4 or 8: after a count of 0, 2, 4 or 8 words) of lane l.
+        auto wordAt = [&](int a, int l) {
+          uint32_t hi = a == 0 ? b0[0][l] : a == 2 ? b0[2][l] : b1[0][l];
+          uint32_t lo = a == 0 ? b0[1][l] : a == 2 ? b0[3][l] : b1[1][l];
+          if constexpr (!kDefer) {
+            hi = a == 8 ? b2[0][l] : hi;
+            lo = a == 8 ? b2[1][l] : lo;
+          }
+          return static_cast<uint64_t>(hi) << 32 | lo;
+        };
+        double noise[kLanes];
+        int at[kLanes];
+        // The ziggurat's common case (zigguratNormal) on the 64-bit word at each lane's place
+        // (at): the normal in noise, and the lanes outside their layer's rectangle.
+        auto zigguratLanes = [&]() __attribute__((always_inline)) {
+          const NormalZiggurat& z = zig;
+          uint32_t outside = 0;
+          for (int l = 0; l < kLanes; ++l) {
+            const int a = at[l];
+            const uint64_t w = wordAt(a, l);
+            const int i = static_cast<int>(w & 0xFFu);
+            const double x = static_cast<double>(static_cast<int64_t>(w >> 11)) * 0x1p-53 * z.x[i];
+            const double sx = (w & 0x100u) ? -x : x;
+            noise[l] = sigma * sx;
+            outside |= static_cast<uint32_t>(!(x < z.x[i + 1])) << l;
+          }
+          return outside;
+        };
         int used[kLanes] = {};  // poissonLanes writes every lane with AVX-512, none without
         double count[kLanes] = {};
-        if (shot) {  // block 1 holds PTRS's second trial (poissonLanes reads it only for such lanes)
+        uint32_t outsideAll = 0;
+        if constexpr (kDefer) {
+          // Where a lane's stream will stand after its count is known here before the count: a
+          // count decided in lanes takes 2 words below a mean of 12 (the inversion), 4 from 12
+          // (PTRS's first trial's squeeze), none for a mean of 0 (no charge, or the well
+          // certainly full); the other lanes are drawn by the scalar variates or deferred. So
+          // the normals need not wait for the counts.
+          for (int l = 0; l < kLanes; ++l)
+            at[l] = !shot || !(in.drawMean[l] > 0.0) ? 0 : in.drawMean[l] < kPoissonRejectionFrom ? 2 : 4;
+          if (shot) {  // PTRS's first trial's normal is block 1's
+            bool ptrs = false;
+            for (int l = 0; l < kLanes; ++l) ptrs |= at[l] == 4;
+            if (ptrs) blocks.second();
+          }
+          if (gaussian && !tukey) outsideAll = zigguratLanes();
+        } else if (shot) {  // block 1 holds PTRS's second trial (poissonLanes reads it only for such lanes)
 #if defined(__AVX512F__)
           const __m512d from = _mm512_set1_pd(kPoissonRejectionFrom);
           const bool rejection = (_mm512_cmp_pd_mask(_mm512_loadu_pd(in.drawMean), from, _CMP_GE_OQ) |
@@ -740,22 +784,21 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
         // where its stream stands (the words a decided count took: 0 when none was drawn; 2, 4 or
         // 8 when drawn, so the normal's word is in block 0, 1 or 2).
         static_assert(kPoissonLanesTrials == 2, "a decided count takes at most blocks 0 and 1");
-        double e0[kLanes], noise[kLanes];
+        double e0[kLanes];
         int64_t full[kLanes];
-        int at[kLanes];
         uint32_t scalarLanes = 0;  // the count drawn by poissonVariate
         if (!shot) {
           for (int l = 0; l < kLanes; ++l) {
             full[l] = 0;
             e0[l] = in.total[l];
-            at[l] = 0;
+            if constexpr (!kDefer) at[l] = 0;
           }
         } else {
           const double FW = fullWell, above = clipAbove;
           for (int l = 0; l < kLanes; ++l) {
             full[l] = in.total[l] >= above;
             e0[l] = full[l] ? FW : count[l];
-            at[l] = full[l] ? 0 : used[l];
+            if constexpr (!kDefer) at[l] = full[l] ? 0 : used[l];
           }
           uint32_t fullBits = 0;
           for (int l = 0; l < kLanes; ++l) fullBits |= static_cast<uint32_t>(full[l]) << l;
@@ -765,37 +808,16 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
         scalarLanes &= mine;
         deferredHere &= mine;
         if (gaussian && !tukey) {
-          // The ziggurat's common case (zigguratNormal) on the 64-bit word at each lane's place.
           const NormalZiggurat& z = zig;
-          // After two PTRS trials (8 words, not in a deferring group) the normal's word is block 2's
-          // first: made for the group in lanes.
           if constexpr (!kDefer) {
+            // After two PTRS trials (8 words) the normal's word is block 2's first: made for the
+            // group in lanes.
             bool third = false;
             for (int l = 0; l < kLanes; ++l) third |= at[l] == 8;
             if (third) blocks.third();
+            outsideAll = zigguratLanes();
           }
-          const auto& b2 = blocks.b2;
-          // The 64-bit word at stream position a (0, 2, 4 or 8: after a count of 0, 2, 4 or 8 words) of lane l.
-          auto wordAt = [&](int a, int l) {
-            uint32_t hi = a == 0 ? b0[0][l] : a == 2 ? b0[2][l] : b1[0][l];
-            uint32_t lo = a == 0 ? b0[1][l] : a == 2 ? b0[3][l] : b1[1][l];
-            if constexpr (!kDefer) {
-              hi = a == 8 ? b2[0][l] : hi;
-              lo = a == 8 ? b2[1][l] : lo;
-            }
-            return static_cast<uint64_t>(hi) << 32 | lo;
-          };
-          uint32_t outside = 0;
-          for (int l = 0; l < kLanes; ++l) {
-            const int a = at[l];
-            const uint64_t w = wordAt(a, l);
-            const int i = static_cast<int>(w & 0xFFu);
-            const double x = static_cast<double>(static_cast<int64_t>(w >> 11)) * 0x1p-53 * z.x[i];
-            const double sx = (w & 0x100u) ? -x : x;
-            noise[l] = sigma * sx;
-            outside |= static_cast<uint32_t>(!(x < z.x[i + 1])) << l;  // outside its layer's rectangle
-          }
-          outside &= ~(scalarLanes | deferredHere) & mine;
+          uint32_t outside = outsideAll & ~(scalarLanes | deferredHere) & mine;
           for (; outside; outside &= outside - 1) {
             const int l = std::countr_zero(outside);
             const uint64_t w = wordAt(at[l], l);

@@ -1,10 +1,11 @@
 // Sensor-stage throughput on a 12-megapixel Bayer frame with every noise term on, against a
 // plain memory copy of the same input frame, in one run.
 //
-//   build/bench/bench_sensor [--bands B] [--threads T] [--repeats R] [--only TEXT]
+//   build/bench/bench_sensor [--bands B] [--threads T] [--repeats R] [--only TEXT] [--decades]
 //
 // --only TEXT runs just the regimes whose name holds TEXT (not the ramp), for profiling one;
-// --only ramp runs just the ramp (not its pass from the means).
+// --only ramp runs just the ramp (not its pass from the means). --decades adds a flat frame at
+// the middle of each of the ramp's decades (10^-2.5 … 10^7.5 e-, not in the checksum).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -20,7 +21,9 @@ using namespace camsim;
 int main(int argc, char** argv) {
   int bands = 1, threads = 2, repeats = 3;
   const char* only = nullptr;
-  bool rampOnly = false;
+  bool rampOnly = false, decades = false;
+  for (int i = 1; i < argc; ++i)
+    if (!std::strcmp(argv[i], "--decades")) decades = true;
   for (int i = 1; i + 1 < argc; ++i) {
     if (!std::strcmp(argv[i], "--bands")) bands = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[++i]);
@@ -144,6 +147,24 @@ int main(int argc, char** argv) {
   fmt::print("  per regime (flat frames, green mean electrons):\n");
   for (const auto& [name, t] : perRegime)
     fmt::print("    {:<40} {:.3f} s = {:6.1f} Mpixel/s = {:.4f} of memcpy\n", name, t, n / t * 1e-6, bestCopy / t);
+  if (decades) {
+    // The ramp's decades one by one: which means cost what (the ramp's time is about their mean).
+    fmt::print("  the ramp's decades, a flat frame at each one's middle:\n");
+    double sum = 0.0;
+    int count = 0;
+    for (double lg = -2.5; lg < 8.0; lg += 1.0, ++count) {
+      std::fill(flat.E.begin(), flat.E.end(), static_cast<float>(std::pow(10.0, lg) / ePerIrradiance / bands));
+      double best = 1e30;
+      for (int r = 0; r < repeats; ++r) {
+        const auto t = std::chrono::steady_clock::now();
+        const RawFrame f = exposeFrame(sensor, flat, 300 + r, threads).raw;
+        best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count());
+      }
+      sum += best;
+      fmt::print("    10^{:<4} e-  {:.3f} s = {:6.1f} Mpixel/s\n", lg, best, n / best * 1e-6);
+    }
+    fmt::print("    their mean {:.3f} s = {:.1f} Mpixel/s\n", sum / count, n / (sum / count) * 1e-6);
+  }
   fmt::print("  memcpy of the input frame ({:.0f} MB): {:.3f} s = {:.1f} Mpixel/s\n",
              E.size() * sizeof(float) / 1e6, bestCopy, n / bestCopy * 1e-6);
   if (!only) fmt::print("  ratio sensor / memcpy throughput: {:.4f}  (checksum {:016x})\n", bestCopy / bestSensor, check);

@@ -218,7 +218,8 @@ struct LaneInputs {
 // A row's pixels whose PTRS draw the first trial's squeeze leaves open (about a quarter of
 // those of mean ≥ 12), with their inputs and their stream's first two blocks: gathered from the
 // row's groups and drawn 16 at a time, so that PTRS's test against the log pmf and its second
-// trial run on full vectors rather than for whole groups (bench/RESULTS.md, 2026-12-24).
+// trial run on full vectors rather than for whole groups (bench/RESULTS.md, 2026-12-24,
+// evening); and, on a second ring without the blocks, those the first two trials leave open.
 // A ring of two halves: pixels are added after the waiting ones, and 16 are taken from the
 // first half-ring (`head`) as soon as they are waiting, so a full group is contiguous.
 struct Deferred {
@@ -279,7 +280,8 @@ struct Deferred {
   }
 };
 
-// What a deferred group's chain does (Sensor::expose's finish).
+// How Sensor::expose's finish draws a group: a row's (kSqueeze), the first ring's (kTrials),
+// the second ring's (kLater).
 constexpr int kSqueeze = 0, kTrials = 1, kLater = 2;
 template <int M>
 using Mode = std::integral_constant<int, M>;

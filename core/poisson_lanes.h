@@ -23,7 +23,10 @@ inline constexpr int kPoissonLanes = 16;
 /// kPoissonRejectionFrom (its second trial): below that, b1 may be left unset.
 /// Two trials: a third (for the ~1.5 % of lanes two leave undecided) ran for the whole group
 /// in a fifth of groups and cost more than drawing those lanes one by one (bench/RESULTS.md).
-/// A trial takes one block, so two trials are what b0 and b1 hold.
+/// A trial takes one block, so two trials are what b0 and b1 hold. For lanes of mean ≥ 12 alone
+/// b0 and b1 may be any two consecutive blocks t and t + 1 of their streams: PTRS's trials are
+/// alike, so these are its trials t + 1 and t + 2, and used[l] counts from block t (the sensor
+/// gathers the lanes two trials leave open and draws them so from blocks 2 and 3).
 /// With `deferred` given, PTRS stops at its first trial's squeeze: a lane of mean ≥ 12 that the
 /// squeeze does not accept is left undecided with its bit set in *deferred, for the caller to
 /// gather with others alike and draw in full later (by poissonLanes again, from the same words);

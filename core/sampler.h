@@ -34,33 +34,33 @@ inline void philox4x32x10Lanes(const uint32_t (&ctr)[4][N], uint32_t key0, uint3
   constexpr uint32_t kW0 = 0x9E3779B9u, kW1 = 0xBB67AE85u;
 #if defined(__AVX512F__)
   if constexpr (N % 16 == 0) {
-   // 16 lanes in 512-bit registers, as the 8-lane AVX2 path below.
+   // 16 lanes as two registers of 8 per word, each word in the low half of a 64-bit lane: a
+   // 32 × 32-bit product is then one multiply, its high word one shift, and its low word the
+   // product itself (what lies above the low half is never read: the multiplies take only
+   // their operands' low halves, and the words are narrowed at the end).
    for (int g = 0; g < N; g += 16) {
-    __m512i c0 = _mm512_loadu_si512(ctr[0] + g), c1 = _mm512_loadu_si512(ctr[1] + g);
-    __m512i c2 = _mm512_loadu_si512(ctr[2] + g), c3 = _mm512_loadu_si512(ctr[3] + g);
+    __m512i c[4][2];
+    for (int w = 0; w < 4; ++w)
+      for (int h = 0; h < 2; ++h)
+        c[w][h] = _mm512_cvtepu32_epi64(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(ctr[w] + g + 8 * h)));
     uint32_t k0 = key0, k1 = key1;
     const __m512i m0 = _mm512_set1_epi64(kM0), m1 = _mm512_set1_epi64(kM1);
-    auto mulhilo = [](__m512i a, __m512i m, __m512i& hi, __m512i& lo) {
-      const __m512i even = _mm512_mul_epu32(a, m);
-      const __m512i odd = _mm512_mul_epu32(_mm512_srli_epi64(a, 32), m);
-      lo = _mm512_mask_blend_epi32(0xAAAA, even, _mm512_slli_epi64(odd, 32));
-      hi = _mm512_mask_blend_epi32(0xAAAA, _mm512_srli_epi64(even, 32), odd);
-    };
     for (int r = 0; r < 10; ++r) {
-      __m512i hi0, lo0, hi1, lo1;
-      mulhilo(c0, m0, hi0, lo0);
-      mulhilo(c2, m1, hi1, lo1);
-      c0 = _mm512_xor_si512(_mm512_xor_si512(hi1, c1), _mm512_set1_epi32(static_cast<int>(k0)));
-      c1 = lo1;
-      c2 = _mm512_xor_si512(_mm512_xor_si512(hi0, c3), _mm512_set1_epi32(static_cast<int>(k1)));
-      c3 = lo0;
+      const __m512i key0v = _mm512_set1_epi32(static_cast<int>(k0)), key1v = _mm512_set1_epi32(static_cast<int>(k1));
+      for (int h = 0; h < 2; ++h) {
+        const __m512i p0 = _mm512_mul_epu32(c[0][h], m0), p1 = _mm512_mul_epu32(c[2][h], m1);
+        // hi1 ^ c1 ^ key0 and hi0 ^ c3 ^ key1 (0x96: the three-way exclusive or)
+        c[0][h] = _mm512_ternarylogic_epi32(_mm512_srli_epi64(p1, 32), c[1][h], key0v, 0x96);
+        c[2][h] = _mm512_ternarylogic_epi32(_mm512_srli_epi64(p0, 32), c[3][h], key1v, 0x96);
+        c[1][h] = p1;
+        c[3][h] = p0;
+      }
       k0 += kW0;
       k1 += kW1;
     }
-    _mm512_storeu_si512(out[0] + g, c0);
-    _mm512_storeu_si512(out[1] + g, c1);
-    _mm512_storeu_si512(out[2] + g, c2);
-    _mm512_storeu_si512(out[3] + g, c3);
+    for (int w = 0; w < 4; ++w)
+      for (int h = 0; h < 2; ++h)
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(out[w] + g + 8 * h), _mm512_cvtepi64_epi32(c[w][h]));
    }
    return;
   }

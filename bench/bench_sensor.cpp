@@ -1,11 +1,12 @@
 // Sensor-stage throughput on a 12-megapixel Bayer frame with every noise term on, against a
 // plain memory copy of the same input frame, in one run.
 //
-//   build/bench/bench_sensor [--bands B] [--threads T] [--repeats R] [--only TEXT] [--decades]
+//   build/bench/bench_sensor [--bands B] [--threads T] [--repeats R] [--only TEXT] [--decades] [--flat E]
 //
 // --only TEXT runs just the regimes whose name holds TEXT (not the ramp), for profiling one;
 // --only ramp runs just the ramp (not its pass from the means). --decades adds a flat frame at
 // the middle of each of the ramp's decades (10^-2.5 … 10^7.5 e-, not in the checksum).
+// --flat E runs just one flat frame of E mean photo-electrons (green), for profiling one mean.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -21,6 +22,7 @@ using namespace camsim;
 int main(int argc, char** argv) {
   int bands = 1, threads = 2, repeats = 3;
   const char* only = nullptr;
+  double flatMean = -1.0;
   bool rampOnly = false, decades = false;
   for (int i = 1; i < argc; ++i)
     if (!std::strcmp(argv[i], "--decades")) decades = true;
@@ -29,6 +31,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--repeats")) repeats = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--only")) only = argv[++i];
+    else if (!std::strcmp(argv[i], "--flat")) flatMean = std::atof(argv[++i]), only = "flat frame";
   }
   if (only && !std::strcmp(only, "ramp")) rampOnly = true, only = nullptr;
   const int W = 4000, H = 3000;
@@ -116,11 +119,12 @@ int main(int argc, char** argv) {
                             {"1000 e- (transformed rejection)", 1000.0, true},
                             {"9000 e- (rejection, 0.9 of the well)", 9000.0, true},
                             {"1e6 e- (certainly full: no draw)", 1e6, true},
-                            {"1e17 e-, well off (normal beyond 2^52)", 1e17, false}};
+                            {"1e17 e-, well off (normal beyond 2^52)", 1e17, false},
+                            {"flat frame", flatMean, true}};
   std::vector<std::pair<const char*, double>> perRegime;
   IrradianceImage flat = image;
   for (const Regime& g : regimes) {
-    if (rampOnly || (only && !std::strstr(g.name, only))) continue;
+    if (rampOnly || (only && !std::strstr(g.name, only)) || g.mean_e < 0.0) continue;
     SensorDesc dg = d;
     dg.noise.fullWell = g.fullWell;
     const Sensor sg(dg, pixels, grid);

@@ -10,6 +10,11 @@
 #include <map>
 #if defined(__AVX512F__)
 #include <immintrin.h>
+#if defined(__GNUC__) && !defined(__clang__)
+// GCC 12 flags the _mm512_undefined_* inside its own AVX-512 intrinsics (a false positive).
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#endif
 #endif
 #include <mutex>
 #include <stdexcept>
@@ -34,6 +39,39 @@ constexpr uint32_t kColumnStream = 0x53450004u;
 constexpr uint32_t kDefectStream = 0x53450005u;
 
 constexpr int kLanes = kPoissonLanes;
+
+// Bit l set where v[l] > t (lanesAbove), v[l] ≥ t (lanesAtLeast), of 16 lanes (NaN: clear).
+inline uint32_t lanesAbove(const double (&v)[kLanes], double t) {
+#if defined(__AVX512F__)
+  const __m512d T = _mm512_set1_pd(t);
+  return _mm512_cmp_pd_mask(_mm512_loadu_pd(v), T, _CMP_GT_OQ) |
+         static_cast<uint32_t>(_mm512_cmp_pd_mask(_mm512_loadu_pd(v + 8), T, _CMP_GT_OQ)) << 8;
+#else
+  uint32_t m = 0;
+  for (int l = 0; l < kLanes; ++l) m |= static_cast<uint32_t>(v[l] > t) << l;
+  return m;
+#endif
+}
+inline uint32_t lanesEqual(const int (&v)[kLanes], int c) {
+#if defined(__AVX512F__)
+  return _mm512_cmpeq_epi32_mask(_mm512_loadu_si512(v), _mm512_set1_epi32(c));
+#else
+  uint32_t m = 0;
+  for (int l = 0; l < kLanes; ++l) m |= static_cast<uint32_t>(v[l] == c) << l;
+  return m;
+#endif
+}
+inline uint32_t lanesAtLeast(const double (&v)[kLanes], double t) {
+#if defined(__AVX512F__)
+  const __m512d T = _mm512_set1_pd(t);
+  return _mm512_cmp_pd_mask(_mm512_loadu_pd(v), T, _CMP_GE_OQ) |
+         static_cast<uint32_t>(_mm512_cmp_pd_mask(_mm512_loadu_pd(v + 8), T, _CMP_GE_OQ)) << 8;
+#else
+  uint32_t m = 0;
+  for (int l = 0; l < kLanes; ++l) m |= static_cast<uint32_t>(v[l] >= t) << l;
+  return m;
+#endif
+}
 
 // The first Philox blocks of 16 consecutive pixels' streams, Sampler(seed, key0 + l, tag) for
 // lane l: word w of lane l at b0[w][l] (block 0), b1[w][l] (block 1) and b2[w][l] (block 2).
@@ -733,6 +771,36 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
         // (at): the normal in noise, and the lanes outside their layer's rectangle.
         auto zigguratLanes = [&]() __attribute__((always_inline)) {
           const NormalZiggurat& z = zig;
+#if defined(__AVX512F__) && defined(__AVX512DQ__)
+          // In vector lanes: each lane's word picked by its place, then two halves of 8 (the
+          // arithmetic is the loop's below; the comparisons give the mask at once).
+          const __m512i place = _mm512_loadu_si512(at);
+          const __mmask16 at0 = _mm512_cmpeq_epi32_mask(place, _mm512_setzero_si512()),
+                          at2 = _mm512_cmpeq_epi32_mask(place, _mm512_set1_epi32(2)),
+                          at4 = _mm512_cmpeq_epi32_mask(place, _mm512_set1_epi32(4));
+          __m512i hi = _mm512_maskz_loadu_epi32(at0, b0[0]), lo = _mm512_maskz_loadu_epi32(at0, b0[1]);
+          hi = _mm512_mask_loadu_epi32(hi, at2, b0[2]), lo = _mm512_mask_loadu_epi32(lo, at2, b0[3]);
+          hi = _mm512_mask_loadu_epi32(hi, at4, b1[0]), lo = _mm512_mask_loadu_epi32(lo, at4, b1[1]);
+          if constexpr (!kDefer) {
+            const __mmask16 at8 = _mm512_cmpeq_epi32_mask(place, _mm512_set1_epi32(8));
+            hi = _mm512_mask_loadu_epi32(hi, at8, b2[0]), lo = _mm512_mask_loadu_epi32(lo, at8, b2[1]);
+          }
+          const __m512d sig = _mm512_set1_pd(sigma), scale = _mm512_set1_pd(0x1p-53);
+          uint32_t outsideV = 0;
+          for (int h = 0; h < 2; ++h) {
+            const __m512i H = _mm512_cvtepu32_epi64(h ? _mm512_extracti64x4_epi64(hi, 1) : _mm512_castsi512_si256(hi));
+            const __m512i L = _mm512_cvtepu32_epi64(h ? _mm512_extracti64x4_epi64(lo, 1) : _mm512_castsi512_si256(lo));
+            const __m512i w = _mm512_or_si512(_mm512_slli_epi64(H, 32), L);
+            const __m512i i = _mm512_and_si512(w, _mm512_set1_epi64(0xFF));
+            const __m512d xi = _mm512_i64gather_pd(i, z.x, 8), xi1 = _mm512_i64gather_pd(i, z.x + 1, 8);
+            const __m512d x = _mm512_mul_pd(_mm512_mul_pd(_mm512_cvtepi64_pd(_mm512_srli_epi64(w, 11)), scale), xi);
+            const __m512d sx = _mm512_castsi512_pd(
+                _mm512_xor_si512(_mm512_castpd_si512(x), _mm512_slli_epi64(_mm512_and_si512(w, _mm512_set1_epi64(0x100)), 55)));
+            _mm512_storeu_pd(noise + 8 * h, _mm512_mul_pd(sig, sx));
+            outsideV |= static_cast<uint32_t>(_mm512_cmp_pd_mask(x, xi1, _CMP_NLT_UQ)) << (8 * h);
+          }
+          return outsideV;
+#endif
           uint32_t outside = 0;
           for (int l = 0; l < kLanes; ++l) {
             const int a = at[l];
@@ -756,31 +824,21 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
           // the normals need not wait for the counts.
           for (int l = 0; l < kLanes; ++l)
             at[l] = !shot || !(in.drawMean[l] > 0.0) ? 0 : in.drawMean[l] < kPoissonRejectionFrom ? 2 : 4;
-          if (shot) {  // PTRS's first trial's normal is block 1's
-            bool ptrs = false;
-            for (int l = 0; l < kLanes; ++l) ptrs |= at[l] == 4;
-            if (ptrs) blocks.second();
-          }
+          if (shot && lanesAtLeast(in.drawMean, kPoissonRejectionFrom)) blocks.second();  // PTRS's first trial's normal is block 1's
           if (gaussian && !tukey) outsideAll = zigguratLanes();
         } else if (shot) {  // block 1 holds PTRS's second trial (poissonLanes reads it only for such lanes)
-#if defined(__AVX512F__)
-          const __m512d from = _mm512_set1_pd(kPoissonRejectionFrom);
-          const bool rejection = (_mm512_cmp_pd_mask(_mm512_loadu_pd(in.drawMean), from, _CMP_GE_OQ) |
-                                  _mm512_cmp_pd_mask(_mm512_loadu_pd(in.drawMean + 8), from, _CMP_GE_OQ)) != 0;
-#else
-          bool rejection = false;
-          for (int l = 0; l < kLanes; ++l) rejection |= in.drawMean[l] >= kPoissonRejectionFrom;
-#endif
-          if (rejection) blocks.second();
+          if (lanesAtLeast(in.drawMean, kPoissonRejectionFrom)) blocks.second();
         }
         uint32_t deferredHere = 0;
-        const uint32_t decided =
-            shot ? poissonLanes(in.drawMean, b0, b1, count, used, kDefer ? &deferredHere : nullptr) : 0u;
+        // No lane of positive mean (all dark-free or certainly full): every count is 0, from no
+        // words, as poissonLanes would decide them.
+        const uint32_t decided = !shot                          ? 0u
+                                 : !lanesAbove(in.drawMean, 0.0) ? (1u << kLanes) - 1u
+                                                                 : poissonLanes(in.drawMean, b0, b1, count, used,
+                                                                                kDefer ? &deferredHere : nullptr);
         if constexpr (kMode == kTrials) {  // PTRS's lanes that two trials leave open
-          for (int l = 0; l < kLanes; ++l)
-            deferredHere |= static_cast<uint32_t>(in.drawMean[l] >= kPoissonRejectionFrom &&
-                                                  in.drawMean[l] <= kPoissonExactLimit) << l;
-          deferredHere &= ~decided;
+          deferredHere = lanesAtLeast(in.drawMean, kPoissonRejectionFrom) & ~lanesAbove(in.drawMean, kPoissonExactLimit) &
+                         ~decided;
         }
         // Each lane's electrons before the fixed pattern, whether the well is certainly full, and
         // where its stream stands (the words a decided count took: 0 when none was drawn; 2, 4 or
@@ -802,9 +860,7 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
             e0[l] = full[l] ? FW : count[l];
             if constexpr (!kDefer) at[l] = full[l] ? 0 : used[l];
           }
-          uint32_t fullBits = 0;
-          for (int l = 0; l < kLanes; ++l) fullBits |= static_cast<uint32_t>(full[l]) << l;
-          scalarLanes = ~(fullBits | decided | deferredHere);
+          scalarLanes = ~(lanesAtLeast(in.total, above) | decided | deferredHere);  // (full's lanes)
         }
         const uint32_t mine = (1u << n) - 1u;  // the lanes of the group's pixels (n ≤ 16)
         scalarLanes &= mine;
@@ -814,9 +870,7 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
           if constexpr (!kDefer) {
             // After two PTRS trials (8 words) the normal's word is block 2's first: made for the
             // group in lanes.
-            bool third = false;
-            for (int l = 0; l < kLanes; ++l) third |= at[l] == 8;
-            if (third) blocks.third();
+            if (lanesEqual(at, 8)) blocks.third();
             outsideAll = zigguratLanes();
           }
           uint32_t outside = outsideAll & ~(scalarLanes | deferredHere) & mine;

@@ -149,12 +149,20 @@ inline __m512 vlogF(__m512 x) {
 // log(1 + y) for y > −1, single precision: the kernel on y itself inside its range, else
 // log(1 + y) (the rounding of 1 + y moves the result by at most 2⁻²⁴, and outside the kernel's
 // range |log(1 + y)| ≥ 0.34).
+// One kernel for both: where y is inside, its argument is y and E is 0; elsewhere vlogF's.
 inline __m512 vlog1pF(__m512 y) {
   const __mmask16 inside = _mm512_cmp_ps_mask(y, set1f(-0.292893219f), _CMP_GE_OQ) &
                            _mm512_cmp_ps_mask(y, set1f(0.414213562f), _CMP_LE_OQ);
-  const __m512 direct = vlog1pKernelF(y);
-  if (inside == 0xFFFF) return direct;
-  return _mm512_mask_blend_ps(inside, vlogF(_mm512_add_ps(set1f(1.0f), y)), direct);
+  if (inside == 0xFFFF) return vlog1pKernelF(y);
+  const __m512 x = _mm512_add_ps(set1f(1.0f), y);
+  const __m512 m0 = _mm512_getmant_ps(x, _MM_MANT_NORM_1_2, _MM_MANT_SIGN_zero);  // [1, 2)
+  __m512 E = _mm512_getexp_ps(x);
+  const __mmask16 big = _mm512_cmp_ps_mask(m0, set1f(1.41421356f), _CMP_GE_OQ);
+  const __m512 m = _mm512_mask_mul_ps(m0, big, m0, set1f(0.5f));
+  E = _mm512_mask_add_ps(E, big, E, set1f(1.0f));
+  const __m512 f = _mm512_mask_blend_ps(inside, _mm512_sub_ps(m, set1f(1.0f)), y);
+  E = _mm512_mask_blend_ps(inside, E, _mm512_setzero_ps());
+  return _mm512_fmadd_ps(E, set1f(0.693147181f), vlog1pKernelF(f));
 }
 
 // Two halves of 8 doubles as 16 floats.
@@ -181,10 +189,17 @@ const std::array<float, 16>& logFactorialsF() {
 // most 2⁻²⁴·|k − μ| as x = (k − μ)/μ is rounded (k·|x|/(1 + x) = |k − μ|). The double sides
 // are within 10⁻¹⁴·S of exact, so where this pass is sure the test in doubles answers alike;
 // the rest (two sides that close, an argument below 2⁻¹⁰⁰) are left to it.
+// log(1/α) = log(1.1239 + 1.1328/(b − 3.4)) in single precision, b − 3.4 ≥ 6.3 (μ ≥ 12): about
+// 0.1–0.3; the same for every trial of a lane (so computed once for them).
+[[gnu::always_inline]] inline __m512 logInvAlphaF(const __m512d (&b)[2]) {
+  const __m512 bf = toFloats(b[0], b[1]);
+  return vlogF(_mm512_add_ps(set1f(1.1239f), _mm512_div_ps(set1f(1.1328f), _mm512_sub_ps(bf, set1f(3.4f)))));
+}
+
 [[gnu::always_inline]] inline __mmask16 ptrsTestInFloat(const __mmask8 (&test)[2], const __mmask8 (&smallK)[2], const __mmask8 (&largeK)[2],
                                  const __m512d (&V)[2], const __m512d (&us)[2], const __m512d (&a)[2],
                                  const __m512d (&b)[2], const __m512d (&kr)[2], const __m512d (&kk1)[2],
-                                 const __m512d (&m)[2], __mmask8 (&accepted)[2]) {
+                                 const __m512d (&m)[2], const __m512 lia, __mmask8 (&accepted)[2]) {
   auto both = [](const __mmask8 (&x)[2]) { return static_cast<__mmask16>(x[0] | x[1] << 8); };
   // Beyond a mean of 2²² (4·10⁶) the bound, which grows with |k − μ| ~ √μ, would leave most
   // lanes undecided: those go straight to the test in doubles.
@@ -194,8 +209,6 @@ const std::array<float, 16>& logFactorialsF() {
   const __mmask16 large = both(largeK) & usable, small = both(smallK) & usable;
   const __m512 Vf = toFloats(V[0], V[1]), usf = toFloats(us[0], us[1]), af = toFloats(a[0], a[1]),
                bf = toFloats(b[0], b[1]), k1f = toFloats(kk1[0], kk1[1]);
-  // log(1/α) = log(1.1239 + 1.1328/(b − 3.4)), b − 3.4 ≥ 6.3 (μ ≥ 12): about 0.1–0.3.
-  const __m512 lia = vlogF(_mm512_add_ps(set1f(1.1239f), _mm512_div_ps(set1f(1.1328f), _mm512_sub_ps(bf, set1f(3.4f)))));
   const __m512 us2 = _mm512_mul_ps(usf, usf);
   __m512 arg = _mm512_div_ps(_mm512_mul_ps(Vf, us2), _mm512_fmadd_ps(bf, us2, af));
   arg = _mm512_mask_mul_ps(arg, large, arg, _mm512_sqrt_ps(_mm512_mul_ps(set1f(6.28318531f), k1f)));
@@ -333,7 +346,8 @@ uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4]
       invM[h] = logInvAlpha[h] = zero;
       pending[h] = large[h];
     }
-    bool haveLogInvAlpha = false;
+    bool haveLogInvAlpha = false, haveLiaF = false;
+    __m512 liaF = _mm512_setzero_ps();  // log(1/α) in single precision, once a trial needs it
     for (int t = 0; t < kPoissonLanesTrials && (pending[0] | pending[1]); ++t) {
       const auto& bt = t == 0 ? b0 : b1;
       __m512d U[H], V[H], us[H], kr[H];
@@ -379,7 +393,8 @@ uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4]
         }
         // First the same test in single precision, all 16 lanes at once: where its two sides
         // differ by more than a bound on its error, the test in doubles decides the same way.
-        const __mmask16 sure = ptrsTestInFloat(test, smallK, largeK, V, us, a, b, kr, kk1, m, accepted);
+        if (!haveLiaF) liaF = logInvAlphaF(b), haveLiaF = true;
+        const __mmask16 sure = ptrsTestInFloat(test, smallK, largeK, V, us, a, b, kr, kk1, m, liaF, accepted);
         for (int h = 0; h < H; ++h) {
           const __mmask8 s = static_cast<__mmask8>(sure >> (8 * h));
           test[h] &= static_cast<__mmask8>(~s);
@@ -466,7 +481,7 @@ uint32_t ptrsFloatTestLanes(const double* mu, const double* k, const double* U, 
     largeK[h] = test[h] & static_cast<__mmask8>(~smallK[h]);
     kk1[h] = _mm512_mask_blend_pd(largeK[h], set1(10.0), kr[h]);
   }
-  const __mmask16 sure = ptrsTestInFloat(test, smallK, largeK, Vv, us, a, b, kr, kk1, m, accepted);
+  const __mmask16 sure = ptrsTestInFloat(test, smallK, largeK, Vv, us, a, b, kr, kk1, m, logInvAlphaF(b), accepted);
   *accept = static_cast<uint32_t>(accepted[0]) | static_cast<uint32_t>(accepted[1]) << 8;
   return sure;
 #else

@@ -938,6 +938,19 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
         uint32_t clippedHere = 0;
         if constexpr (kDefer) {  // the group's pixels are consecutive
           uint16_t* const out = dn + in.x[0];
+#if defined(__AVX512F__)
+          if (n == kLanes) {  // the 16 codes (integers in [0, 2^16 − 1]) as one store; the count by a mask
+            const __m512i codes = _mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvttpd_epi32(_mm512_loadu_pd(code))),
+                                                     _mm512_cvttpd_epi32(_mm512_loadu_pd(code + 8)), 1);
+            _mm256_storeu_si256(reinterpret_cast<__m256i*>(out), _mm512_cvtepi32_epi16(codes));
+            const __m512i zero = _mm512_setzero_si512();
+            const uint32_t clippedLanes =
+                _mm512_cmpneq_epi64_mask(_mm512_loadu_si512(clipped), zero) |
+                static_cast<uint32_t>(_mm512_cmpneq_epi64_mask(_mm512_loadu_si512(clipped + 8), zero)) << 8;
+            deferred = deferredHere;
+            return static_cast<uint32_t>(std::popcount(clippedLanes & ~deferredHere));
+          }
+#endif
           for (int l = 0; l < n; ++l) {
             out[l] = static_cast<uint16_t>(code[l]);
             clippedHere += static_cast<uint32_t>(clipped[l]);

@@ -822,9 +822,15 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
           // (PTRS's first trial's squeeze), none for a mean of 0 (no charge, or the well
           // certainly full); the other lanes are drawn by the scalar variates or deferred. So
           // the normals need not wait for the counts.
-          for (int l = 0; l < kLanes; ++l)
-            at[l] = !shot || !(in.drawMean[l] > 0.0) ? 0 : in.drawMean[l] < kPoissonRejectionFrom ? 2 : 4;
-          if (shot && lanesAtLeast(in.drawMean, kPoissonRejectionFrom)) blocks.second();  // PTRS's first trial's normal is block 1's
+          const uint32_t drawn = shot ? lanesAbove(in.drawMean, 0.0) : 0u,
+                         ptrs = shot ? lanesAtLeast(in.drawMean, kPoissonRejectionFrom) : 0u;
+#if defined(__AVX512F__)
+          _mm512_storeu_si512(at, _mm512_mask_mov_epi32(_mm512_maskz_mov_epi32(drawn, _mm512_set1_epi32(2)), ptrs,
+                                                        _mm512_set1_epi32(4)));
+#else
+          for (int l = 0; l < kLanes; ++l) at[l] = (ptrs >> l & 1u) ? 4 : (drawn >> l & 1u) ? 2 : 0;
+#endif
+          if (ptrs) blocks.second();  // PTRS's first trial's normal is block 1's
           if (gaussian && !tukey) outsideAll = zigguratLanes();
         } else if (shot) {  // block 1 holds PTRS's second trial (poissonLanes reads it only for such lanes)
           if (lanesAtLeast(in.drawMean, kPoissonRejectionFrom)) blocks.second();

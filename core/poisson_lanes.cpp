@@ -312,16 +312,21 @@ uint32_t poissonLanes(const double (&mu)[kPoissonLanes], const uint32_t (&b0)[4]
     const __mmask8 drawn[H] = {act[0], act[1]};  // the lanes with k ≥ 1
     // The pmf and cdf go on in every lane (a finished lane's are not read again): only the
     // count waits on each step's comparison, so the recurrence's chain is a multiply and an add
-    // per step, not those and the comparison.
-    for (int j = 2; j <= 200; ++j) {
+    // per step, not those and the comparison. Two steps per test of whether any lane goes on
+    // (a lane that stopped at the first is not counted at the second: act only loses lanes).
+    auto step = [&](int j) __attribute__((always_inline)) {
       for (int h = 0; h < H; ++h) act[h] &= _mm512_cmp_pd_mask(w[h], cdf[h], _CMP_GT_OQ);
-      if (!(act[0] | act[1])) break;
       const __m512d r = set1(kReciprocals[j]);
       for (int h = 0; h < H; ++h) {
         kf[h] = _mm512_mask_add_pd(kf[h], act[h], kf[h], one);
         p[h] = _mm512_mul_pd(p[h], _mm512_mul_pd(m[h], r));
         cdf[h] = _mm512_add_pd(cdf[h], p[h]);
       }
+    };
+    for (int j = 2; j <= 200; j += 2) {  // k at most 200, as poissonVariate's
+      step(j);
+      if (!(act[0] | act[1]) || j == 200) break;
+      step(j + 1);
     }
     for (int h = 0; h < H; ++h) {
       kk[h] = _mm512_mask_blend_pd(drawn[h], kk[h], kf[h]);

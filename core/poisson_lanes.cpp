@@ -180,6 +180,13 @@ const std::array<float, 16>& logFactorialsF() {
   return t;
 }
 
+// log(1/α) = log(1.1239 + 1.1328/(b − 3.4)) in single precision, b − 3.4 ≥ 6.3 (μ ≥ 12): about
+// 0.1–0.3; the same for every trial of a lane (so computed once for them).
+[[gnu::always_inline]] inline __m512 logInvAlphaF(const __m512d (&b)[2]) {
+  const __m512 bf = toFloats(b[0], b[1]);
+  return vlogF(_mm512_add_ps(set1f(1.1239f), _mm512_div_ps(set1f(1.1328f), _mm512_sub_ps(bf, set1f(3.4f)))));
+}
+
 // The PTRS test of poissonLanes in single precision for the lanes of `test` (two halves of 8,
 // k < 10 in smallK, k ≥ 10 in largeK): returns the lanes it is sure of, and adds those it
 // accepts to `accepted`. It is sure of a lane when its two sides differ by more than 2⁻¹⁷ (128
@@ -188,14 +195,7 @@ const std::array<float, 16>& logFactorialsF() {
 // once, the logs are within a few units of 2⁻²⁴ of max(1, |log|), and k·log1p(x) moves by at
 // most 2⁻²⁴·|k − μ| as x = (k − μ)/μ is rounded (k·|x|/(1 + x) = |k − μ|). The double sides
 // are within 10⁻¹⁴·S of exact, so where this pass is sure the test in doubles answers alike;
-// the rest (two sides that close, an argument below 2⁻¹⁰⁰) are left to it.
-// log(1/α) = log(1.1239 + 1.1328/(b − 3.4)) in single precision, b − 3.4 ≥ 6.3 (μ ≥ 12): about
-// 0.1–0.3; the same for every trial of a lane (so computed once for them).
-[[gnu::always_inline]] inline __m512 logInvAlphaF(const __m512d (&b)[2]) {
-  const __m512 bf = toFloats(b[0], b[1]);
-  return vlogF(_mm512_add_ps(set1f(1.1239f), _mm512_div_ps(set1f(1.1328f), _mm512_sub_ps(bf, set1f(3.4f)))));
-}
-
+// the rest (two sides that close, an argument below 2⁻¹⁰⁰) are left to it. lia: logInvAlphaF(b).
 [[gnu::always_inline]] inline __mmask16 ptrsTestInFloat(const __mmask8 (&test)[2], const __mmask8 (&smallK)[2], const __mmask8 (&largeK)[2],
                                  const __m512d (&V)[2], const __m512d (&us)[2], const __m512d (&a)[2],
                                  const __m512d (&b)[2], const __m512d (&kr)[2], const __m512d (&kk1)[2],

@@ -40,7 +40,8 @@ constexpr uint32_t kDefectStream = 0x53450005u;
 
 constexpr int kLanes = kPoissonLanes;
 
-// Bit l set where v[l] > t (lanesAbove), v[l] ≥ t (lanesAtLeast), of 16 lanes (NaN: clear).
+// Bit l set where v[l] > t (lanesAbove), v[l] = c (lanesEqual), v[l] ≥ t (lanesAtLeast), of 16
+// lanes (NaN: clear).
 inline uint32_t lanesAbove(const double (&v)[kLanes], double t) {
 #if defined(__AVX512F__)
   const __m512d T = _mm512_set1_pd(t);
@@ -836,7 +837,7 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
           if (lanesAtLeast(in.drawMean, kPoissonRejectionFrom)) blocks.second();
         }
         uint32_t deferredHere = 0;
-        // No lane of positive mean (all dark-free or certainly full): every count is 0, from no
+        // No lane of positive mean (no charge, or the well certainly full): every count is 0, from no
         // words, as poissonLanes would decide them.
         const uint32_t decided = !shot                          ? 0u
                                  : !lanesAbove(in.drawMean, 0.0) ? (1u << kLanes) - 1u

@@ -40,36 +40,29 @@ constexpr uint32_t kDefectStream = 0x53450005u;
 
 constexpr int kLanes = kPoissonLanes;
 
-// Bit l set where v[l] > t (lanesAbove), v[l] = c (lanesEqual), v[l] ≥ t (lanesAtLeast), of 16
-// lanes (NaN: clear).
-inline uint32_t lanesAbove(const double (&v)[kLanes], double t) {
+// Bit l set where v[l] > t (or, kOrEqual, v[l] ≥ t) of 16 lanes (NaN: clear).
+template <bool kOrEqual>
+inline uint32_t lanesOver(const double (&v)[kLanes], double t) {
 #if defined(__AVX512F__)
+  constexpr int kCmp = kOrEqual ? _CMP_GE_OQ : _CMP_GT_OQ;
   const __m512d T = _mm512_set1_pd(t);
-  return _mm512_cmp_pd_mask(_mm512_loadu_pd(v), T, _CMP_GT_OQ) |
-         static_cast<uint32_t>(_mm512_cmp_pd_mask(_mm512_loadu_pd(v + 8), T, _CMP_GT_OQ)) << 8;
+  return _mm512_cmp_pd_mask(_mm512_loadu_pd(v), T, kCmp) |
+         static_cast<uint32_t>(_mm512_cmp_pd_mask(_mm512_loadu_pd(v + 8), T, kCmp)) << 8;
 #else
   uint32_t m = 0;
-  for (int l = 0; l < kLanes; ++l) m |= static_cast<uint32_t>(v[l] > t) << l;
+  for (int l = 0; l < kLanes; ++l) m |= static_cast<uint32_t>(kOrEqual ? v[l] >= t : v[l] > t) << l;
   return m;
 #endif
 }
+inline uint32_t lanesAbove(const double (&v)[kLanes], double t) { return lanesOver<false>(v, t); }
+inline uint32_t lanesAtLeast(const double (&v)[kLanes], double t) { return lanesOver<true>(v, t); }
+// Bit l set where v[l] = c, of 16 lanes.
 inline uint32_t lanesEqual(const int (&v)[kLanes], int c) {
 #if defined(__AVX512F__)
   return _mm512_cmpeq_epi32_mask(_mm512_loadu_si512(v), _mm512_set1_epi32(c));
 #else
   uint32_t m = 0;
   for (int l = 0; l < kLanes; ++l) m |= static_cast<uint32_t>(v[l] == c) << l;
-  return m;
-#endif
-}
-inline uint32_t lanesAtLeast(const double (&v)[kLanes], double t) {
-#if defined(__AVX512F__)
-  const __m512d T = _mm512_set1_pd(t);
-  return _mm512_cmp_pd_mask(_mm512_loadu_pd(v), T, _CMP_GE_OQ) |
-         static_cast<uint32_t>(_mm512_cmp_pd_mask(_mm512_loadu_pd(v + 8), T, _CMP_GE_OQ)) << 8;
-#else
-  uint32_t m = 0;
-  for (int l = 0; l < kLanes; ++l) m |= static_cast<uint32_t>(v[l] >= t) << l;
   return m;
 #endif
 }
@@ -801,7 +794,7 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
             outsideV |= static_cast<uint32_t>(_mm512_cmp_pd_mask(x, xi1, _CMP_NLT_UQ)) << (8 * h);
           }
           return outsideV;
-#endif
+#else
           uint32_t outside = 0;
           for (int l = 0; l < kLanes; ++l) {
             const int a = at[l];
@@ -813,18 +806,19 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
             outside |= static_cast<uint32_t>(!(x < z.x[i + 1])) << l;
           }
           return outside;
+#endif
         };
         int used[kLanes] = {};  // poissonLanes writes every lane with AVX-512, none without
         double count[kLanes] = {};
         uint32_t outsideAll = 0;
+        const uint32_t drawn = shot ? lanesAbove(in.drawMean, 0.0) : 0u;  // the lanes of positive mean
         if constexpr (kDefer) {
           // Where a lane's stream will stand after its count is known here before the count: a
           // count decided in lanes takes 2 words below a mean of 12 (the inversion), 4 from 12
           // (PTRS's first trial's squeeze), none for a mean of 0 (no charge, or the well
           // certainly full); the other lanes are drawn by the scalar variates or deferred. So
           // the normals need not wait for the counts.
-          const uint32_t drawn = shot ? lanesAbove(in.drawMean, 0.0) : 0u,
-                         ptrs = shot ? lanesAtLeast(in.drawMean, kPoissonRejectionFrom) : 0u;
+          const uint32_t ptrs = shot ? lanesAtLeast(in.drawMean, kPoissonRejectionFrom) : 0u;
 #if defined(__AVX512F__)
           _mm512_storeu_si512(at, _mm512_mask_mov_epi32(_mm512_maskz_mov_epi32(drawn, _mm512_set1_epi32(2)), ptrs,
                                                         _mm512_set1_epi32(4)));
@@ -839,10 +833,9 @@ RawFrame Sensor::expose(const float* E, uint64_t frameSeed, int threads, std::ve
         uint32_t deferredHere = 0;
         // No lane of positive mean (no charge, or the well certainly full): every count is 0, from no
         // words, as poissonLanes would decide them.
-        const uint32_t decided = !shot                          ? 0u
-                                 : !lanesAbove(in.drawMean, 0.0) ? (1u << kLanes) - 1u
-                                                                 : poissonLanes(in.drawMean, b0, b1, count, used,
-                                                                                kDefer ? &deferredHere : nullptr);
+        const uint32_t decided = !shot   ? 0u
+                                 : !drawn ? (1u << kLanes) - 1u
+                                          : poissonLanes(in.drawMean, b0, b1, count, used, kDefer ? &deferredHere : nullptr);
         if constexpr (kMode == kTrials) {  // PTRS's lanes that two trials leave open
           deferredHere = lanesAtLeast(in.drawMean, kPoissonRejectionFrom) & ~lanesAbove(in.drawMean, kPoissonExactLimit) &
                          ~decided;
